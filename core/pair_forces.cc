@@ -1,0 +1,130 @@
+#include "core/pair_forces.h"
+
+#include <omp.h>
+
+#include <algorithm>
+
+#include "core/contact_law.h"
+#include "core/units.h"
+
+namespace chute {
+
+namespace {
+
+// Rows [begin, end) of the list; forces and torques summed into f and t.
+template <class Law>
+PairStats pair_rows(const ContactParams& params, double kt, double dt, std::int64_t step,
+                    const Box& box, const Particles& p, NeighborList& list, std::size_t begin,
+                    std::size_t end, bool update_history, Vec3* f, Vec3* t) {
+  constexpr double d2 = units::kDiameter * units::kDiameter;
+  PairStats stats;
+  for (std::size_t i = begin; i < end; ++i) {
+    const Vec3 xi = p.x[i];
+    for (std::uint32_t k = list.row_begin(i); k < list.row_end(i); ++k) {
+      const std::uint32_t j = list.neighbor(k);
+      ContactHistory& h = list.history(k);
+      const Vec3 rij = box.delta(xi, p.x[j]);
+      const double r2 = norm2(rij);
+      if (r2 >= d2) {
+        // Not touching: a contact that existed has ended; its spring goes.
+        if (update_history) h = ContactHistory{};
+        continue;
+      }
+      const bool with_base = p.frozen[i] || p.frozen[j];
+      const double r = std::sqrt(r2);
+      ContactInput c;
+      c.n = rij * (1.0 / r);
+      c.overlap = units::kDiameter - r;
+      c.v_rel = p.v[i] - p.v[j];
+      c.omega_sum = p.omega[i] + p.omega[j];
+      // A frozen partner has infinite mass: m_eff is the flowing sphere's.
+      c.m_eff = with_base ? units::kMass : 0.5 * units::kMass;
+      Vec3 spring = h.spring;
+      const ContactOutput out = evaluate_contact<Law>(params, kt, dt, c, spring);
+      if (update_history) {
+        h.spring = spring;
+        if (h.birth_step < 0) h.birth_step = step;
+      }
+      f[i] += out.force_i;
+      f[j] -= out.force_i;
+      t[i] += out.torque;
+      t[j] += out.torque;
+      if (with_base) {
+        ++stats.base_contacts;
+      } else {
+        ++stats.flowing_contacts;
+      }
+    }
+  }
+  return stats;
+}
+
+template <class Law>
+PairStats compute_with(const ContactParams& params, double kt, double dt, std::int64_t step,
+                       const Box& box, Particles& p, NeighborList& list, int threads,
+                       bool update_history, std::vector<std::vector<Vec3>>& tf, std::vector<std::vector<Vec3>>& tt) {
+  const std::size_t n = p.size();
+  if (threads <= 1) {
+    return pair_rows<Law>(params, kt, dt, step, box, p, list, 0, n, update_history,
+                          p.force.data(), p.torque.data());
+  }
+  tf.resize(static_cast<std::size_t>(threads));
+  tt.resize(static_cast<std::size_t>(threads));
+  std::vector<PairStats> stats(static_cast<std::size_t>(threads));
+#pragma omp parallel num_threads(threads)
+  {
+    const int tid = omp_get_thread_num();
+    const int nt = omp_get_num_threads();
+    auto& f = tf[static_cast<std::size_t>(tid)];
+    auto& t = tt[static_cast<std::size_t>(tid)];
+    f.assign(n, Vec3{});
+    t.assign(n, Vec3{});
+    // Contiguous row blocks balanced by pair count, fixed for a thread count.
+    const std::size_t pairs = list.pair_count();
+    auto row_at = [&](int k) {
+      const std::size_t target = pairs * static_cast<std::size_t>(k) / static_cast<std::size_t>(nt);
+      std::size_t lo = 0, hi = n;
+      while (lo < hi) {
+        const std::size_t mid = (lo + hi) / 2;
+        if (list.row_begin(mid) < target) lo = mid + 1; else hi = mid;
+      }
+      return k == nt ? n : lo;
+    };
+    stats[static_cast<std::size_t>(tid)] = pair_rows<Law>(
+        params, kt, dt, step, box, p, list, row_at(tid), row_at(tid + 1), update_history, f.data(),
+        t.data());
+#pragma omp barrier
+    // Reduce: each thread owns a slice of particles and sums the buffers
+    // in thread order.
+#pragma omp for schedule(static)
+    for (std::size_t i = 0; i < n; ++i) {
+      for (int k = 0; k < nt; ++k) {
+        p.force[i] += tf[static_cast<std::size_t>(k)][i];
+        p.torque[i] += tt[static_cast<std::size_t>(k)][i];
+      }
+    }
+  }
+  PairStats total;
+  for (const auto& s : stats) {
+    total.flowing_contacts += s.flowing_contacts;
+    total.base_contacts += s.base_contacts;
+  }
+  return total;
+}
+
+}  // namespace
+
+PairStats PairForces::compute(double dt, std::int64_t step, const Box& box, Particles& p,
+                              NeighborList& list, int threads, bool update_history) {
+  switch (params_.model) {
+    case ContactModel::kHertz:
+      return compute_with<HertzLaw>(params_, kt_, dt, step, box, p, list, threads,
+                                    update_history, thread_force_, thread_torque_);
+    case ContactModel::kHooke:
+    default:
+      return compute_with<HookeLaw>(params_, kt_, dt, step, box, p, list, threads,
+                                    update_history, thread_force_, thread_torque_);
+  }
+}
+
+}  // namespace chute

@@ -1,0 +1,90 @@
+#include "core/simulation.h"
+
+#include "core/contact_law.h"
+#include "core/units.h"
+
+namespace chute {
+
+Simulation::Simulation(Particles particles, const Box& box, const ContactParams& contact,
+                       const SimulationOptions& options)
+    : p_(std::move(particles)), box_(box), opt_(options), pair_(contact), list_(options.skin) {
+  refresh();
+}
+
+void Simulation::refresh() {
+  list_.invalidate();
+  compute_forces(false);
+}
+
+void Simulation::compute_forces(bool advance_springs) {
+  const std::size_t n = p_.size();
+  if (list_.needs_rebuild(p_, box_)) {
+    for (std::size_t i = 0; i < n; ++i) p_.x[i] = box_.wrap(p_.x[i]);
+    list_.build(p_, box_);
+  }
+  const Vec3 weight = units::kMass * opt_.gravity;
+  for (std::size_t i = 0; i < n; ++i) {
+    p_.force[i] = p_.frozen[i] ? Vec3{} : weight;
+    p_.torque[i] = Vec3{};
+  }
+  stats_ = pair_.compute(opt_.dt, step_, box_, p_, list_, opt_.threads, advance_springs);
+}
+
+void Simulation::step() {
+  const double dt = opt_.dt;
+  const double hv = 0.5 * dt * units::kInvMass;
+  const double hw = 0.5 * dt * units::kInvInertia;
+  const std::size_t n = p_.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    if (p_.frozen[i]) continue;
+    p_.v[i] += hv * p_.force[i];
+    p_.omega[i] += hw * p_.torque[i];
+    p_.x[i] += dt * p_.v[i];
+  }
+  ++step_;
+  compute_forces(true);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (p_.frozen[i]) continue;
+    p_.v[i] += hv * p_.force[i];
+    p_.omega[i] += hw * p_.torque[i];
+  }
+}
+
+double Simulation::kinetic_energy() const {
+  double e = 0.0;
+  for (std::size_t i = 0; i < p_.size(); ++i) {
+    if (p_.frozen[i]) continue;
+    e += 0.5 * units::kMass * norm2(p_.v[i]) + 0.5 * units::kInertia * norm2(p_.omega[i]);
+  }
+  return e;
+}
+
+double Simulation::potential_energy() const {
+  double e = 0.0;
+  for (std::size_t i = 0; i < p_.size(); ++i) {
+    if (!p_.frozen[i]) e -= units::kMass * dot(opt_.gravity, p_.x[i]);
+  }
+  return e;
+}
+
+double Simulation::elastic_energy() const {
+  const ContactParams& c = pair_.params();
+  const double kt = c.kt();
+  double e = 0.0;
+  for (std::size_t i = 0; i < list_.rows(); ++i) {
+    for (std::uint32_t k = list_.row_begin(i); k < list_.row_end(i); ++k) {
+      const std::uint32_t j = list_.neighbor(k);
+      const double r = norm(box_.delta(p_.x[i], p_.x[j]));
+      if (r >= units::kDiameter) continue;
+      const double overlap = units::kDiameter - r;
+      const double en = c.model == ContactModel::kHertz ? HertzLaw::normal_energy(c.kn, overlap)
+                                                        : HookeLaw::normal_energy(c.kn, overlap);
+      // The tangential spring is Hookean in u_t but scaled by f(delta).
+      const double f = c.model == ContactModel::kHertz ? HertzLaw::scale(overlap) : 1.0;
+      e += en + 0.5 * f * kt * norm2(list_.history(k).spring);
+    }
+  }
+  return e;
+}
+
+}  // namespace chute

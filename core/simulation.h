@@ -1,0 +1,73 @@
+// Time integration of a granular system: velocity Verlet for positions and
+// angular velocities (as LAMMPS fix nve/sphere), frozen spheres held still,
+// a uniform gravity on the flowing ones, contact forces from PairForces over
+// a Verlet list that is rebuilt when any sphere has moved half the skin.
+#pragma once
+
+#include <cstdint>
+
+#include "core/box.h"
+#include "core/contact_params.h"
+#include "core/neighbor_list.h"
+#include "core/pair_forces.h"
+#include "core/particles.h"
+
+namespace chute {
+
+struct SimulationOptions {
+  double dt = 1e-4;    // tau
+  double skin = 0.1;   // d
+  int threads = 1;
+  Vec3 gravity{};      // acceleration, g
+};
+
+class Simulation {
+ public:
+  // Computes the initial forces, so that the first step is a true
+  // velocity-Verlet step. Throws std::invalid_argument on a box narrower than
+  // twice the neighbour cutoff.
+  Simulation(Particles particles, const Box& box, const ContactParams& contact,
+             const SimulationOptions& options);
+
+  // One velocity-Verlet step: half kick, drift, forces, half kick.
+  void step();
+  void run(std::int64_t steps) {
+    for (std::int64_t s = 0; s < steps; ++s) step();
+  }
+
+  const Particles& particles() const { return p_; }
+  // Direct access for tests and scenarios; call refresh() after moving
+  // spheres so that the list and the forces follow.
+  Particles& mutable_particles() { return p_; }
+  void refresh();
+
+  const Box& box() const { return box_; }
+  const ContactParams& contact() const { return pair_.params(); }
+  const SimulationOptions& options() const { return opt_; }
+  const NeighborList& neighbors() const { return list_; }
+  std::int64_t step_count() const { return step_; }
+  double time() const { return static_cast<double>(step_) * opt_.dt; }
+  // Touching pairs at the last force evaluation.
+  const PairStats& contacts() const { return stats_; }
+  void set_threads(int threads) { opt_.threads = threads; }
+
+  // Energies of the flowing spheres (mg d): kinetic (translation+rotation),
+  // gravitational potential relative to the origin, and elastic energy
+  // stored in the normal and tangential springs of touching pairs.
+  double kinetic_energy() const;
+  double potential_energy() const;
+  double elastic_energy() const;
+
+ private:
+  void compute_forces(bool advance_springs);
+
+  Particles p_;
+  Box box_;
+  SimulationOptions opt_;
+  PairForces pair_;
+  NeighborList list_;
+  PairStats stats_;
+  std::int64_t step_ = 0;
+};
+
+}  // namespace chute
