@@ -1,0 +1,146 @@
+#include "server/job/spec_convert.h"
+
+#include <cstdint>
+#include <string>
+
+#include "core/validation_error.h"
+#include "server/job/spec_error.h"
+
+namespace chute::job {
+
+namespace {
+
+using chute::v1::JobSpec;
+
+void require_present(bool present, const char* field) {
+  if (!present) throw MissingFieldError(field);
+}
+
+// protobuf JSON accepts "NaN" and "Infinity" for doubles; no field of the
+// spec means anything by them.
+double finite(const char* field, double value) {
+  require_finite(field, value);
+  return value;
+}
+
+void check_required(const JobSpec& spec) {
+  require_present(spec.geometry().has_flowing_particles(), "geometry.flowing_particles");
+  require_present(spec.contact().has_kn_mg_per_d(), "contact.kn_mg_per_d");
+  require_present(spec.contact().damping_case() != JobSpec::Contact::DAMPING_NOT_SET,
+                  "contact.restitution or contact.gamma_n_per_tau");
+  require_present(spec.has_angle_deg(), "angle_deg");
+  require_present(spec.run().has_sample_tau(), "run.sample_tau");
+}
+
+void convert_geometry(const JobSpec::Geometry& g, ChuteGeometry& out) {
+  if (g.has_base_length_d()) out.base_length = finite("geometry.base_length_d", g.base_length_d());
+  if (g.has_base_width_d()) out.base_width = finite("geometry.base_width_d", g.base_width_d());
+  out.flowing_particles = g.flowing_particles();
+  if (g.has_seed()) out.seed = g.seed();
+}
+
+ContactModel convert_model(JobSpec::Contact::Model model) {
+  switch (model) {
+    case JobSpec::Contact::MODEL_UNSPECIFIED:
+    case JobSpec::Contact::HOOKE:
+      return ContactModel::kHooke;
+    case JobSpec::Contact::HERTZ:
+      return ContactModel::kHertz;
+    default:  // an unknown number given in JSON
+      throw ValidationError("contact.model", std::to_string(static_cast<int>(model)),
+                            "HOOKE or HERTZ");
+  }
+}
+
+void convert_contact(const JobSpec::Contact& c, ContactParams& out) {
+  out.model = convert_model(c.model());
+  out.kn = finite("contact.kn_mg_per_d", c.kn_mg_per_d());
+  // gamma_n_for_restitution needs a valid kn to mean anything.
+  require_positive("contact.kn_mg_per_d", out.kn);
+  if (c.has_restitution())
+    out.gamma_n = ContactParams::gamma_n_for_restitution(out.kn, c.restitution());
+  else
+    out.gamma_n = finite("contact.gamma_n_per_tau", c.gamma_n_per_tau());
+  if (c.has_kt_over_kn()) out.kt_over_kn = finite("contact.kt_over_kn", c.kt_over_kn());
+  if (c.has_gamma_t_per_tau()) out.gamma_t = finite("contact.gamma_t_per_tau", c.gamma_t_per_tau());
+  if (c.has_friction()) out.mu = finite("contact.friction", c.friction());
+}
+
+void convert_run(const JobSpec::Run& r, RunConfig& out) {
+  if (r.has_dt_tau()) out.dt = finite("run.dt_tau", r.dt_tau());
+  if (r.has_equilibrate_tau()) out.equilibrate_time = finite("run.equilibrate_tau", r.equilibrate_tau());
+  out.sample_time = finite("run.sample_tau", r.sample_tau());
+  if (r.has_threads()) out.threads = r.threads();
+  if (r.has_skin_d()) out.skin = finite("run.skin_d", r.skin_d());
+}
+
+void convert_output(const JobSpec::Output& o, RunConfig& out) {
+  if (o.has_timeseries_interval_tau())
+    out.timeseries_interval = finite("output.timeseries_interval_tau", o.timeseries_interval_tau());
+  if (o.has_profile_interval_tau())
+    out.profile_interval = finite("output.profile_interval_tau", o.profile_interval_tau());
+  if (o.has_slab_thickness_d())
+    out.slab_thickness = finite("output.slab_thickness_d", o.slab_thickness_d());
+}
+
+}  // namespace
+
+RunConfig to_run_config(const JobSpec& spec) {
+  check_required(spec);
+  RunConfig config;  // its defaults are the ones job_spec.proto documents
+  convert_geometry(spec.geometry(), config.geometry);
+  convert_contact(spec.contact(), config.contact);
+  config.angle_deg = spec.angle_deg();
+  require_in_range("angle_deg", config.angle_deg, 0.0, false, 90.0, true);
+  convert_run(spec.run(), config);
+  convert_output(spec.output(), config);
+  config.validate();
+  return config;
+}
+
+JobSpec filled_spec(const JobSpec& spec) {
+  const RunConfig c = to_run_config(spec);
+  JobSpec out = spec;
+
+  JobSpec::Geometry& g = *out.mutable_geometry();
+  g.set_base_length_d(c.geometry.base_length);
+  g.set_base_width_d(c.geometry.base_width);
+  g.set_flowing_particles(static_cast<std::int32_t>(c.geometry.flowing_particles));
+  g.set_seed(static_cast<std::uint32_t>(c.geometry.seed));
+
+  // The damping stays as the user gave it (restitution or gamma_n), so that
+  // the stored spec converts to the same gamma_n; `derived` has both.
+  JobSpec::Contact& k = *out.mutable_contact();
+  k.set_model(c.contact.model == ContactModel::kHertz ? JobSpec::Contact::HERTZ
+                                                      : JobSpec::Contact::HOOKE);
+  k.set_kn_mg_per_d(c.contact.kn);
+  k.set_kt_over_kn(c.contact.kt_over_kn);
+  k.set_gamma_t_per_tau(c.contact.gamma_t);
+  k.set_friction(c.contact.mu);
+
+  out.set_angle_deg(c.angle_deg);
+
+  // dt_tau keeps 0 = automatic; the step actually used is derived.dt_tau.
+  JobSpec::Run& r = *out.mutable_run();
+  r.set_dt_tau(c.dt);
+  r.set_equilibrate_tau(c.equilibrate_time);
+  r.set_sample_tau(c.sample_time);
+  r.set_threads(c.threads);
+  r.set_skin_d(c.skin);
+
+  JobSpec::Output& o = *out.mutable_output();
+  o.set_timeseries_interval_tau(c.timeseries_interval);
+  o.set_profile_interval_tau(c.profile_interval);
+  o.set_slab_thickness_d(c.slab_thickness);
+
+  JobSpec::Derived& d = *out.mutable_derived();
+  d.set_t_col_tau(c.contact.collision_time());
+  d.set_dt_tau(c.effective_dt());
+  d.set_gamma_n_per_tau(c.contact.gamma_n);
+  d.set_restitution(c.contact.restitution());
+  d.set_kt_mg_per_d(c.contact.kt());
+  d.set_chute_version(CHUTE_VERSION);
+  return out;
+}
+
+}  // namespace chute::job
