@@ -90,8 +90,7 @@ RunConfig to_run_config(const JobSpec& spec) {
   RunConfig config;  // its defaults are the ones job_spec.proto documents
   convert_geometry(spec.geometry(), config.geometry);
   convert_contact(spec.contact(), config.contact);
-  config.angle_deg = spec.angle_deg();
-  require_in_range("angle_deg", config.angle_deg, 0.0, false, 90.0, true);
+  config.angle_deg = spec.angle_deg();  // [0, 90) is checked by validate()
   convert_run(spec.run(), config);
   convert_output(spec.output(), config);
   config.validate();
