@@ -1,0 +1,14 @@
+# `chute`, the command-line program: one file per command plus the pieces
+# they share (terminal rendering, the results directory, signals).
+add_executable(chute
+  main.cc
+  error_line.cc
+  progress_bar.cc
+  results_dir.cc
+  run_command.cc
+  run_options.cc
+  stop_signal.cc
+)
+target_link_libraries(chute PRIVATE chute_job)
+target_compile_options(chute PRIVATE ${CHUTE_WARNINGS})
+target_compile_definitions(chute PRIVATE CHUTE_VERSION="${PROJECT_VERSION}")

@@ -1,0 +1,103 @@
+#include "client/progress_bar.h"
+
+#include <sys/ioctl.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace chute::cli {
+
+namespace {
+
+double fraction_done(const Progress& p) {
+  if (p.total_steps <= 0) return 0.0;
+  return std::clamp(static_cast<double>(p.step) / static_cast<double>(p.total_steps), 0.0, 1.0);
+}
+
+std::string format_rate(double per_second) {
+  char buf[32];
+  if (per_second >= 1e6)
+    std::snprintf(buf, sizeof buf, "%.1fM", per_second / 1e6);
+  else if (per_second >= 1e3)
+    std::snprintf(buf, sizeof buf, "%.1fk", per_second / 1e3);
+  else
+    std::snprintf(buf, sizeof buf, "%.0f", per_second);
+  return buf;
+}
+
+int terminal_columns(std::FILE* out) {
+  winsize ws{};
+  if (ioctl(fileno(out), TIOCGWINSZ, &ws) == 0 && ws.ws_col > 0) return ws.ws_col;
+  return 80;
+}
+
+}  // namespace
+
+std::string format_duration(double seconds) {
+  if (!std::isfinite(seconds) || seconds < 0.0) return "?";
+  const auto total = static_cast<long long>(std::llround(seconds));
+  char buf[32];
+  if (total >= 3600)
+    std::snprintf(buf, sizeof buf, "%lld:%02lld:%02lld", total / 3600, total / 60 % 60, total % 60);
+  else
+    std::snprintf(buf, sizeof buf, "%lld:%02lld", total / 60, total % 60);
+  return buf;
+}
+
+std::string bar_cells(double fraction, int width) {
+  const int full = static_cast<int>(std::floor(std::clamp(fraction, 0.0, 1.0) * width));
+  std::string cells = "[";
+  cells.append(static_cast<std::size_t>(full), '#');
+  cells.append(static_cast<std::size_t>(width - full), '.');
+  cells += ']';
+  return cells;
+}
+
+std::string describe_progress(const Progress& p) {
+  char buf[256];
+  std::snprintf(buf, sizeof buf, "%-11s %lld/%lld steps (%3.0f%%)  t = %.3g tau  %s steps/s  ETA %s",
+                phase_name(p.phase), static_cast<long long>(p.step),
+                static_cast<long long>(p.total_steps), 100.0 * fraction_done(p), p.time,
+                format_rate(p.steps_per_second).c_str(), format_duration(p.eta_seconds).c_str());
+  return buf;
+}
+
+ProgressBar::ProgressBar(std::FILE* out, double plain_interval_seconds)
+    : out_(out),
+      terminal_(isatty(fileno(out)) != 0),
+      plain_interval_(std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+          std::chrono::duration<double>(plain_interval_seconds))) {}
+
+void ProgressBar::update(const Progress& p) {
+  const std::string text = describe_progress(p);
+  if (terminal_) {
+    // A line longer than the terminal wraps, and \r then redraws only its
+    // last part: give the bar what room is left, and cut the text if needed.
+    const int columns = terminal_columns(out_);
+    const int bar_width = std::min(30, columns - static_cast<int>(text.size()) - 4);
+    std::string line = bar_width >= 5 ? bar_cells(fraction_done(p), bar_width) + " " + text : text;
+    if (static_cast<int>(line.size()) >= columns) line.resize(static_cast<std::size_t>(columns - 1));
+    std::fprintf(out_, "\r%s\x1b[K", line.c_str());
+    drawn_ = true;
+  } else {
+    // The summary line follows the last snapshot, so "done" would repeat it.
+    const auto now = std::chrono::steady_clock::now();
+    const bool due = !drawn_ || p.phase != last_phase_ || now - last_plain_ >= plain_interval_;
+    if (p.phase != Phase::kDone && due) {
+      std::fprintf(out_, "chute: %s\n", text.c_str());
+      last_plain_ = now;
+      drawn_ = true;
+    }
+  }
+  last_phase_ = p.phase;
+  std::fflush(out_);
+}
+
+void ProgressBar::finish() {
+  if (terminal_ && drawn_) std::fputc('\n', out_);
+  drawn_ = false;
+  std::fflush(out_);
+}
+
+}  // namespace chute::cli

@@ -1,0 +1,32 @@
+// The results directory of one run: DIR/spec.json and DIR/results.h5.
+#pragma once
+
+#include <filesystem>
+#include <stdexcept>
+#include <string_view>
+
+namespace chute::cli {
+
+inline constexpr const char* kSpecFileName = "spec.json";
+inline constexpr const char* kResultsFileName = "results.h5";
+
+// The directory cannot be used as asked (it is a file, or holds files and
+// --force was not given): a user error, unlike a failing disk.
+class ResultsDirError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// Makes `dir` ready for a run's files, creating it and its parents if
+// missing. An existing empty directory is used as it is. A non-empty one is
+// refused unless `force`, and even then only if it holds nothing but the
+// files chute writes (which are removed), so that a mistyped --out cannot
+// wipe unrelated data. Throws ResultsDirError, or
+// std::filesystem::filesystem_error on an I/O failure.
+void prepare_results_dir(const std::filesystem::path& dir, bool force);
+
+// Writes `text` to `path.tmp` and renames it onto `path`, so that a reader
+// sees the old file or the whole new one. Throws std::runtime_error.
+void write_file_atomically(const std::filesystem::path& path, std::string_view text);
+
+}  // namespace chute::cli

@@ -1,0 +1,120 @@
+#include "client/run_command.h"
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include "client/error_line.h"
+#include "client/exit_status.h"
+#include "client/progress_bar.h"
+#include "client/results_dir.h"
+#include "client/run_options.h"
+#include "client/stop_signal.h"
+#include "core/chute_run.h"
+#include "core/results_file.h"
+#include "server/job/job_spec_json.h"
+#include "server/job/spec_convert.h"
+
+namespace chute::cli {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+// "-" reads the spec from standard input.
+std::string read_spec_text(const std::string& path) {
+  std::ostringstream text;
+  if (path == "-") {
+    text << std::cin.rdbuf();
+    return text.str();
+  }
+  if (fs::is_directory(path)) throw std::runtime_error("cannot read: is a directory");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error("cannot read: " + std::string(std::strerror(errno)));
+  text << in.rdbuf();
+  return text.str();
+}
+
+struct ValidJob {
+  RunConfig config;
+  std::string spec_json;  // the filled spec, stored as spec.json and in results.h5
+};
+
+// Everything that can be wrong with the spec is found here, before the
+// results directory exists.
+ValidJob load_job(const RunOptions& opt) {
+  v1::JobSpec spec = job::parse_job_spec_json(read_spec_text(opt.spec_path));
+  if (opt.threads) spec.mutable_run()->set_threads(*opt.threads);
+  spec = job::filled_spec(spec);
+  // Run what was stored: the filled spec converts to the same config.
+  return ValidJob{job::to_run_config(spec), job::job_spec_to_json(spec)};
+}
+
+void print_summary(const RunResults& r, const fs::path& dir) {
+  const long long steps = r.steps_equilibrate + r.steps_sample;
+  std::fprintf(stderr, "chute: %s %lld steps (%lld equilibrate + %lld sample) in %.1f s wall, %.3g particle-steps/s; results in %s\n",
+               r.interrupted ? "interrupted after" : "done:", steps,
+               static_cast<long long>(r.steps_equilibrate), static_cast<long long>(r.steps_sample),
+               r.wall_seconds, r.particle_steps_per_second, dir.c_str());
+}
+
+}  // namespace
+
+int run_command(const std::vector<std::string>& args) {
+  RunOptions opt;
+  try {
+    opt = parse_run_options(args);
+  } catch (const UsageError& e) {
+    print_error(e.what());
+    return kExitUsage;
+  }
+  if (opt.help) {
+    std::fputs(kRunUsage, stdout);
+    return kExitOk;
+  }
+
+  ValidJob job;
+  try {
+    job = load_job(opt);
+  } catch (const std::exception& e) {
+    print_error(opt.spec_path + ": " + e.what());
+    return kExitUsage;
+  }
+
+  const fs::path dir = opt.out_dir;
+  try {
+    prepare_results_dir(dir, opt.force);
+    write_file_atomically(dir / kSpecFileName, job.spec_json);
+  } catch (const ResultsDirError& e) {
+    print_error(e.what());
+    return kExitUsage;
+  } catch (const std::exception& e) {
+    print_error(e.what());
+    return kExitFailure;
+  }
+
+  const std::atomic<bool>& stop = install_stop_handlers();
+  ProgressBar bar(stderr);
+  RunResults results;
+  try {
+    results = run_chute(job.config, [&bar](const Progress& p) { bar.update(p); }, stop);
+  } catch (const std::exception& e) {
+    bar.finish();
+    print_error(std::string("run failed: ") + e.what());
+    return kExitFailure;
+  }
+  bar.finish();
+
+  try {
+    write_results_file((dir / kResultsFileName).string(), results, job.spec_json);
+  } catch (const std::exception& e) {
+    print_error(e.what());
+    return kExitFailure;
+  }
+  print_summary(results, dir);
+  return results.interrupted ? kExitInterrupted : kExitOk;
+}
+
+}  // namespace chute::cli

@@ -1,0 +1,74 @@
+#include "client/run_options.h"
+
+#include <charconv>
+
+namespace chute::cli {
+
+const char* const kRunUsage =
+    "usage: chute run SPEC.json --out DIR [--threads N] [--force]\n"
+    "\n"
+    "Runs the chute job described by SPEC.json and writes DIR/spec.json (the\n"
+    "spec with every default and derived value filled in) and DIR/results.h5.\n"
+    "The spec is validated before DIR is created.\n"
+    "\n"
+    "  --out DIR     results directory; created if missing, must be empty\n"
+    "  --threads N   worker threads, overriding run.threads (N >= 1)\n"
+    "  --force       reuse a DIR that holds an earlier run's results,\n"
+    "                replacing them (refused if DIR holds anything else)\n"
+    "  -h, --help    this text\n"
+    "\n"
+    "Ctrl-C (SIGINT) or SIGTERM stops the run after the current step; the\n"
+    "results so far are written with interrupted = 1 and the exit status is 130.\n";
+
+namespace {
+
+int parse_threads(const std::string& text) {
+  int value = 0;
+  const char* end = text.data() + text.size();
+  const auto [ptr, ec] = std::from_chars(text.data(), end, value);
+  if (ec != std::errc() || ptr != end || value < 1)
+    throw UsageError("--threads " + text + ": expected an integer >= 1");
+  return value;
+}
+
+}  // namespace
+
+RunOptions parse_run_options(const std::vector<std::string>& args) {
+  RunOptions opt;
+  bool have_out = false;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    const std::string& arg = args[i];
+    // Both "--out DIR" and "--out=DIR".
+    auto value_of = [&](const std::string& flag) -> std::optional<std::string> {
+      if (arg == flag) {
+        if (i + 1 >= args.size()) throw UsageError(flag + " needs a value");
+        return args[++i];
+      }
+      if (arg.starts_with(flag + "=")) return arg.substr(flag.size() + 1);
+      return std::nullopt;
+    };
+    if (arg == "-h" || arg == "--help") {
+      opt.help = true;
+    } else if (arg == "--force") {
+      opt.force = true;
+    } else if (auto out = value_of("--out")) {
+      if (out->empty()) throw UsageError("--out needs a directory");
+      opt.out_dir = *out;
+      have_out = true;
+    } else if (auto threads = value_of("--threads")) {
+      opt.threads = parse_threads(*threads);
+    } else if (arg.starts_with("-") && arg != "-") {
+      throw UsageError("unknown option " + arg + " (see chute run --help)");
+    } else if (opt.spec_path.empty()) {
+      opt.spec_path = arg;
+    } else {
+      throw UsageError("unexpected argument " + arg + " (one SPEC.json only)");
+    }
+  }
+  if (opt.help) return opt;
+  if (opt.spec_path.empty()) throw UsageError("missing SPEC.json (usage: chute run SPEC.json --out DIR)");
+  if (!have_out) throw UsageError("missing --out DIR (usage: chute run SPEC.json --out DIR)");
+  return opt;
+}
+
+}  // namespace chute::cli

@@ -1,0 +1,29 @@
+// The command line of `chute run`.
+#pragma once
+
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace chute::cli {
+
+struct RunOptions {
+  std::string spec_path;
+  std::string out_dir;
+  std::optional<int> threads;  // overrides run.threads
+  bool force = false;          // replace an earlier run's results in out_dir
+  bool help = false;
+};
+
+class UsageError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// Parses the arguments after "run". Throws UsageError.
+RunOptions parse_run_options(const std::vector<std::string>& args);
+
+extern const char* const kRunUsage;
+
+}  // namespace chute::cli
