@@ -51,11 +51,12 @@ std::string describe_parse_error(const std::string& message) {
   std::smatch m;
   if (std::regex_match(message, m, unknown_field))
     return "unknown field " + dotted(m[1], m[2]) + " (field names are as in job_spec.proto)";
+  // Before bad_value, whose pattern matches this message too.
+  if (std::regex_match(message, m, oneof_twice))
+    return dotted(m[1], m[3]) + ": only one field of '" + std::string(m[2]) + "' may be given";
   if (std::regex_match(message, m, bad_value))
     return std::string(m[1]) + ": invalid value " + std::string(m[2]) + ", expected " +
            expected_value(m[3]);
-  if (std::regex_match(message, m, oneof_twice))
-    return dotted(m[1], m[3]) + ": only one field of '" + std::string(m[2]) + "' may be given";
   if (message.find("Root element must be a message") != std::string::npos)
     return "the job spec must be a JSON object";
 
