@@ -1,0 +1,22 @@
+// A fresh directory per test, removed with everything in it afterwards.
+#pragma once
+
+#include <filesystem>
+
+namespace chute::test_support {
+
+class TempDir {
+ public:
+  TempDir();
+  ~TempDir();
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+
+  const std::filesystem::path& path() const { return path_; }
+  std::filesystem::path operator/(const std::filesystem::path& name) const { return path_ / name; }
+
+ private:
+  std::filesystem::path path_;
+};
+
+}  // namespace chute::test_support

@@ -1,0 +1,150 @@
+// `chute run` end to end, through the real binary: a tiny run writes a
+// readable results directory; SIGINT stops a long run cleanly with partial
+// results; the output directory is protected.
+#include <signal.h>
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <thread>
+
+#include "core/results_file.h"
+#include "server/job/job_spec_json.h"
+#include "tests/subprocess.h"
+#include "tests/temp_dir.h"
+#include "tests/tiny_spec.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using chute::test_support::ChildProcess;
+using chute::test_support::lines_of;
+using chute::test_support::run_process;
+using chute::test_support::TempDir;
+using chute::test_support::tiny_spec;
+
+std::string read_text(const fs::path& path) {
+  std::ifstream in(path);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+fs::path write_spec(const TempDir& dir, const chute::v1::JobSpec& spec) {
+  const fs::path path = dir / "job.json";
+  std::ofstream(path) << chute::job::job_spec_to_json(spec);
+  return path;
+}
+
+// The first of these with h5py: a pyenv or venv python3 on PATH may lack
+// Debian's python3-h5py.
+std::optional<std::string> python_with_h5py() {
+  for (const char* python : {"python3", "/usr/bin/python3"}) {
+    const std::string probe = std::string(python) + " -c 'import h5py' > /dev/null 2>&1";
+    if (std::system(probe.c_str()) == 0) return python;
+  }
+  return std::nullopt;
+}
+
+TEST(ChuteRunCli, TinyRunWritesSpecAndResults) {
+  const TempDir dir;
+  const fs::path out = dir / "results" / "tiny";  // parents are created
+  const auto result =
+      run_process({CHUTE_BIN, "run", write_spec(dir, tiny_spec()).string(), "--out", out.string()});
+  ASSERT_EQ(result.exit_status, 0) << result.err;
+  EXPECT_TRUE(result.out.empty()) << result.out;  // stderr only
+  ASSERT_TRUE(fs::exists(out / "spec.json"));
+  ASSERT_TRUE(fs::exists(out / "results.h5"));
+  EXPECT_FALSE(fs::exists(out / "results.h5.tmp"));
+
+  const auto spec = chute::job::parse_job_spec_json(read_text(out / "spec.json"));
+  EXPECT_GT(spec.derived().t_col_tau(), 0.0);
+  EXPECT_EQ(spec.geometry().seed(), 1u);  // a default, written in
+
+  const chute::RunResults r = chute::read_results_file((out / "results.h5").string());
+  EXPECT_FALSE(r.interrupted);
+  EXPECT_GT(r.steps_equilibrate, 0);
+  EXPECT_GT(r.steps_sample, 0);
+  EXPECT_FALSE(r.profiles.phi.empty());
+  EXPECT_EQ(chute::read_results_spec_json((out / "results.h5").string()), read_text(out / "spec.json"));
+
+  const auto python = python_with_h5py();
+  if (!python) GTEST_SKIP() << "no python3 with h5py; the C++ reader passed";
+  const std::string command = *python +
+                              " -c 'import sys, h5py; f = h5py.File(sys.argv[1], \"r\"); "
+                              "phi = f[\"/profiles/phi\"][:]; assert len(phi) > 0 and phi.max() > 0.1, phi; "
+                              "assert f.attrs[\"interrupted\"] == 0' '" +
+                              (out / "results.h5").string() + "'";
+  EXPECT_EQ(std::system(command.c_str()), 0) << command;
+}
+
+TEST(ChuteRunCli, SigintStopsCleanlyWithPartialResults) {
+  const TempDir dir;
+  auto spec = tiny_spec();
+  spec.mutable_geometry()->set_base_length_d(10.0);
+  spec.mutable_geometry()->set_base_width_d(10.0);
+  spec.mutable_geometry()->set_flowing_particles(1000);
+  spec.mutable_run()->set_sample_tau(1000.0);  // hours: it must be stopped
+  const fs::path out = dir / "out";
+  ChildProcess child({CHUTE_BIN, "run", write_spec(dir, spec).string(), "--out", out.string()});
+
+  // spec.json is written just before the run starts.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (!fs::exists(out / "spec.json") && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  ASSERT_TRUE(fs::exists(out / "spec.json"));
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  child.send_signal(SIGINT);
+
+  const auto result = child.wait(60.0);
+  ASSERT_FALSE(result.timed_out) << "SIGINT did not stop the run";
+  EXPECT_EQ(result.exit_status, 130) << result.err;
+  ASSERT_TRUE(fs::exists(out / "results.h5")) << result.err;
+  const chute::RunResults r = chute::read_results_file((out / "results.h5").string());
+  EXPECT_TRUE(r.interrupted);
+  EXPECT_GT(r.steps_equilibrate + r.steps_sample, 0);
+  EXPECT_NE(result.err.find("interrupted"), std::string::npos) << result.err;
+}
+
+TEST(ChuteRunCli, NonEmptyOutDirIsRefusedAndLeftAlone) {
+  const TempDir dir;
+  const fs::path out = dir / "out";
+  fs::create_directories(out);
+  std::ofstream(out / "notes.txt") << "mine";
+  const fs::path spec = write_spec(dir, tiny_spec());
+  for (bool force : {false, true}) {
+    std::vector<std::string> argv = {CHUTE_BIN, "run", spec.string(), "--out", out.string()};
+    if (force) argv.push_back("--force");  // only replaces chute's own files
+    const auto result = run_process(argv);
+    EXPECT_EQ(result.exit_status, 2) << result.err;
+    EXPECT_EQ(lines_of(result.err).size(), 1u) << result.err;
+    EXPECT_EQ(read_text(out / "notes.txt"), "mine");
+    EXPECT_FALSE(fs::exists(out / "spec.json"));
+  }
+}
+
+TEST(ChuteRunCli, ForceReplacesAnEarlierRun) {
+  const TempDir dir;
+  const fs::path out = dir / "out";
+  auto spec = tiny_spec();
+  const std::vector<std::string> argv = {CHUTE_BIN, "run", write_spec(dir, spec).string(), "--out",
+                                         out.string()};
+  ASSERT_EQ(run_process(argv).exit_status, 0);
+  EXPECT_EQ(run_process(argv).exit_status, 2);  // exists, no --force
+
+  auto forced = argv;
+  forced.push_back("--force");
+  forced.push_back("--threads");
+  forced.push_back("2");
+  const auto result = run_process(forced);
+  ASSERT_EQ(result.exit_status, 0) << result.err;
+  EXPECT_EQ(chute::job::parse_job_spec_json(read_text(out / "spec.json")).run().threads(), 2);
+}
+
+}  // namespace
