@@ -18,6 +18,15 @@ struct Box {
     d.y -= ly * std::nearbyint(d.y / ly);
     return d;
   }
+  // Wrap for a position at most one box length outside [0, lx) x [0, ly).
+  Vec3 wrap_once(Vec3 p) const {
+    if (p.x >= lx) p.x -= lx; else if (p.x < 0.0) p.x += lx;
+    if (p.y >= ly) p.y -= ly; else if (p.y < 0.0) p.y += ly;
+    // x + lx can round to exactly lx for a tiny negative x.
+    if (p.x >= lx) p.x = 0.0;
+    if (p.y >= ly) p.y = 0.0;
+    return p;
+  }
   // Position mapped into [0, lx) x [0, ly).
   Vec3 wrap(Vec3 p) const {
     p.x -= lx * std::floor(p.x / lx);

@@ -44,22 +44,26 @@ struct ContactOutput {
 
 // Updates the tangential spring in place (rotated into the current tangent
 // plane, then advanced by v_t dt, then capped by Coulomb) and returns the
-// forces. Matches LAMMPS pair gran/hooke/history for f = 1, except that the
+// forces. With advance = false the spring is taken as already current for
+// this configuration (forces recomputed without a step in between). Matches LAMMPS pair gran/hooke/history for f = 1, except that the
 // spring is rotated (magnitude kept) rather than projected.
 template <class Law>
 inline ContactOutput evaluate_contact(const ContactParams& p, double kt, double dt,
-                                      const ContactInput& c, Vec3& spring) {
+                                      const ContactInput& c, Vec3& spring,
+                                      bool advance = true) {
   const Vec3& n = c.n;
   const double vn = dot(c.v_rel, n);
   const Vec3 vt = c.v_rel - vn * n - cross(units::kRadius * c.omega_sum, n);
 
   // Keep the spring in the tangent plane as the contact rolls: remove the
   // normal part and restore the length, i.e. rotate it with n.
-  const double s2_old = norm2(spring);
-  spring -= dot(spring, n) * n;
-  const double s2_new = norm2(spring);
-  if (s2_new > 0.0) spring *= std::sqrt(s2_old / s2_new);
-  spring += vt * dt;
+  if (advance) {
+    const double s2_old = norm2(spring);
+    spring -= dot(spring, n) * n;
+    const double s2_new = norm2(spring);
+    if (s2_new > 0.0) spring *= std::sqrt(s2_old / s2_new);
+    spring += vt * dt;
+  }
 
   const double f = Law::scale(c.overlap);
   const double fn = f * (p.kn * c.overlap - p.gamma_n * c.m_eff * vn);

@@ -40,7 +40,7 @@ PairStats pair_rows(const ContactParams& params, double kt, double dt, std::int6
       // A frozen partner has infinite mass: m_eff is the flowing sphere's.
       c.m_eff = with_base ? units::kMass : 0.5 * units::kMass;
       Vec3 spring = h.spring;
-      const ContactOutput out = evaluate_contact<Law>(params, kt, dt, c, spring);
+      const ContactOutput out = evaluate_contact<Law>(params, kt, dt, c, spring, update_history);
       if (update_history) {
         h.spring = spring;
         if (h.birth_step < 0) h.birth_step = step;

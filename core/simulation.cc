@@ -18,7 +18,7 @@ void Simulation::refresh() {
 
 void Simulation::compute_forces(bool advance_springs) {
   const std::size_t n = p_.size();
-  if (list_.needs_rebuild(p_, box_)) {
+  if (opt_.rebuild_every_step || list_.needs_rebuild(p_, box_)) {
     for (std::size_t i = 0; i < n; ++i) p_.x[i] = box_.wrap(p_.x[i]);
     list_.build(p_, box_);
   }
@@ -39,7 +39,9 @@ void Simulation::step() {
     if (p_.frozen[i]) continue;
     p_.v[i] += hv * p_.force[i];
     p_.omega[i] += hw * p_.torque[i];
-    p_.x[i] += dt * p_.v[i];
+    // Wrapped every step (a sphere moves far less than a box length per
+    // step), so positions do not depend on when the list was rebuilt.
+    p_.x[i] = box_.wrap_once(p_.x[i] + dt * p_.v[i]);
   }
   ++step_;
   compute_forces(true);

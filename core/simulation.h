@@ -19,6 +19,9 @@ struct SimulationOptions {
   double skin = 0.1;   // d
   int threads = 1;
   Vec3 gravity{};      // acceleration, g
+  // Rebuild the neighbour list at every step whether needed or not: for
+  // tests that check that history survives rebuilds, and for debugging.
+  bool rebuild_every_step = false;
 };
 
 class Simulation {
@@ -37,7 +40,9 @@ class Simulation {
 
   const Particles& particles() const { return p_; }
   // Direct access for tests and scenarios; call refresh() after moving
-  // spheres so that the list and the forces follow.
+  // spheres so that the list and the forces follow. Forces are then
+  // evaluated with the current (full-step) velocities, so refresh() is not a
+  // no-op for a damped system: an exact restart must restore forces instead.
   Particles& mutable_particles() { return p_; }
   void refresh();
 

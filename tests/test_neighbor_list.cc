@@ -1,0 +1,140 @@
+// The Verlet list against a brute-force search, and contact history that
+// survives rebuilds.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <set>
+#include <utility>
+#include <vector>
+
+#include "core/chute_builder.h"
+#include "core/neighbor_list.h"
+#include "core/rng.h"
+#include "core/simulation.h"
+#include "core/units.h"
+#include "settled_pile.h"
+
+namespace chute {
+namespace {
+
+using PairSet = std::set<std::pair<std::uint32_t, std::uint32_t>>;
+
+PairSet brute_force(const Particles& p, const Box& box, double cutoff) {
+  PairSet out;
+  for (std::uint32_t i = 0; i < p.size(); ++i)
+    for (std::uint32_t j = i + 1; j < p.size(); ++j) {
+      if (p.frozen[i] && p.frozen[j]) continue;
+      if (norm(box.delta(p.x[i], p.x[j])) < cutoff) out.insert({i, j});
+    }
+  return out;
+}
+
+PairSet listed(const NeighborList& list) {
+  PairSet out;
+  for (std::uint32_t i = 0; i < list.rows(); ++i)
+    for (std::uint32_t k = list.row_begin(i); k < list.row_end(i); ++k) out.insert({i, list.neighbor(k)});
+  return out;
+}
+
+Particles random_particles(Rng& rng, const Box& box, int n, double height) {
+  Particles p;
+  for (int i = 0; i < n; ++i)
+    p.add({rng.uniform(0, box.lx), rng.uniform(0, box.ly), rng.uniform(0, height)}, {},
+          rng.uniform() < 0.2);
+  return p;
+}
+
+TEST(NeighborList, EqualsBruteForceOnRandomPeriodicConfigurations) {
+  Rng rng(42);
+  // Boxes from barely over two cutoffs (cells wrap onto each other) upward.
+  for (const Box box : {Box{2.3, 2.5}, Box{3.3, 3.3}, Box{7.0, 5.0}, Box{12.0, 12.0}}) {
+    for (int trial = 0; trial < 3; ++trial) {
+      Particles p = random_particles(rng, box, 400, 8.0);
+      NeighborList list(0.1);
+      list.build(p, box);
+      EXPECT_EQ(listed(list), brute_force(p, box, list.cutoff())) << box.lx << " x " << box.ly;
+
+      // Small moves: no rebuild needed, and every contact is still listed.
+      for (std::size_t i = 0; i < p.size(); ++i)
+        if (!p.frozen[i]) p.x[i] += Vec3{rng.uniform(-0.028, 0.028), rng.uniform(-0.028, 0.028), rng.uniform(-0.028, 0.028)};
+      EXPECT_FALSE(list.needs_rebuild(p, box));
+      const PairSet all = listed(list);
+      for (const auto& pr : brute_force(p, box, units::kDiameter)) EXPECT_TRUE(all.count(pr));
+
+      // A larger move of one sphere asks for a rebuild, after which the list
+      // is exact again (positions wrapped back into the box first).
+      std::size_t mover = 0;
+      while (p.frozen[mover]) ++mover;
+      p.x[mover] += Vec3{0.2, 0.0, 0.0};
+      EXPECT_TRUE(list.needs_rebuild(p, box));
+      for (auto& x : p.x) x = box.wrap(x);
+      list.build(p, box);
+      EXPECT_EQ(listed(list), brute_force(p, box, list.cutoff()));
+    }
+  }
+}
+
+TEST(NeighborList, ASphereFarAboveThePileIsStillFound) {
+  Box box{6.0, 6.0};
+  Rng rng(5);
+  Particles p = random_particles(rng, box, 200, 4.0);
+  p.add({1.0, 1.0, 1e6}, {}, false);
+  p.add({1.0, 1.5, 1e6 + 0.3}, {}, false);
+  NeighborList list(0.1);
+  list.build(p, box);
+  EXPECT_EQ(listed(list), brute_force(p, box, list.cutoff()));
+}
+
+// A flowing chute run twice: once with the list rebuilt only when needed,
+// once rebuilt at every step. Sliding contacts cross many rebuilds in the
+// first; their springs must carry over so that both give the same forces.
+TEST(NeighborList, ContactHistorySurvivesRebuilds) {
+  // From rest, so that contacts last from the start; tilted, so they slide.
+  const ChuteState s = testing::settled_pile(5.0, 5.0, 150);
+  ContactParams c;
+  c.gamma_n = ContactParams::gamma_n_for_restitution(c.kn, 0.88);
+  SimulationOptions opt;
+  opt.gravity = chute_gravity(25.0);
+  Simulation lazy(s.particles, s.box, c, opt);
+  opt.rebuild_every_step = true;
+  Simulation eager(s.particles, s.box, c, opt);
+  // The flow is chaotic, so any difference would grow; the lists differ only
+  // in which non-touching pairs they hold, and those contribute nothing.
+  constexpr int kSteps = 20'000;  // 2 tau
+  std::vector<int> lazy_rebuilds;  // steps at which the lazy list was rebuilt
+  for (int k = 0; k < kSteps; ++k) {
+    const std::int64_t builds = lazy.neighbors().build_count();
+    lazy.step();
+    eager.step();
+    if (lazy.neighbors().build_count() != builds) lazy_rebuilds.push_back(k + 1);
+  }
+  EXPECT_GT(lazy_rebuilds.size(), 5u);
+  EXPECT_LT(lazy.neighbors().build_count(), kSteps / 10);
+  EXPECT_GT(eager.neighbors().build_count(), kSteps);
+  // Contacts alive now that were born before at least two lazy rebuilds,
+  // with a stretched spring (they slide or roll).
+  ASSERT_GE(lazy_rebuilds.size(), 2u);
+  const int second_last = lazy_rebuilds[lazy_rebuilds.size() - 2];
+  std::int64_t carried = 0;
+  const NeighborList& nl = lazy.neighbors();
+  for (std::uint32_t i = 0; i < nl.rows(); ++i)
+    for (std::uint32_t k = nl.row_begin(i); k < nl.row_end(i); ++k)
+      if (nl.history(k).birth_step >= 0 && nl.history(k).birth_step < second_last &&
+          norm2(nl.history(k).spring) > 0)
+        ++carried;
+  EXPECT_GT(carried, 10);
+
+  const Particles& a = lazy.particles();
+  const Particles& b = eager.particles();
+  double max_rel = 0.0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    const double scale = std::max(1.0, norm(a.force[i]));
+    max_rel = std::max(max_rel, norm(a.force[i] - b.force[i]) / scale);
+    max_rel = std::max(max_rel, norm(a.torque[i] - b.torque[i]) / scale);
+  }
+  EXPECT_LT(max_rel, 1e-12);
+  EXPECT_EQ(a.x, b.x);
+}
+
+}  // namespace
+}  // namespace chute
