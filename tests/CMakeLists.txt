@@ -15,3 +15,21 @@ chute_test(test_collisions test_collisions.cc)
 chute_test(test_integration test_integration.cc)
 chute_test(test_neighbor_list test_neighbor_list.cc)
 chute_test(test_chute_builder test_chute_builder.cc)
+
+# The user-facing half: spec conversion, results files, the `chute` CLI.
+add_library(chute_test_support STATIC temp_dir.cc subprocess.cc)
+target_include_directories(chute_test_support PUBLIC ${PROJECT_SOURCE_DIR})
+target_compile_options(chute_test_support PRIVATE ${CHUTE_WARNINGS})
+
+chute_test(test_results_file test_results_file.cc)
+target_link_libraries(test_results_file PRIVATE chute_test_support)
+
+chute_test(test_spec_convert test_spec_convert.cc)
+target_link_libraries(test_spec_convert PRIVATE chute_job)
+
+foreach(cli_test test_bad_specs test_chute_run_cli)
+  chute_test(${cli_test} ${cli_test}.cc)
+  target_link_libraries(${cli_test} PRIVATE chute_job chute_test_support)
+  target_compile_definitions(${cli_test} PRIVATE CHUTE_BIN="$<TARGET_FILE:chute>")
+  add_dependencies(${cli_test} chute)
+endforeach()
