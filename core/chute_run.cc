@@ -80,6 +80,8 @@ RunResults run_chute(const RunConfig& config, const ProgressCallback& progress,
   opt.threads = config.threads;
   opt.gravity = chute_gravity(config.angle_deg);
   Simulation sim(std::move(scenario.particles), scenario.box, config.contact, opt);
+  // Rates and ETA count stepping only, not building the scenario.
+  const auto stepping_start = Clock::now();
 
   const std::int64_t n_eq = steps_for(config.equilibrate_time, res.dt);
   const std::int64_t n_sample = std::max<std::int64_t>(1, steps_for(config.sample_time, res.dt));
@@ -103,7 +105,7 @@ RunResults run_chute(const RunConfig& config, const ProgressCallback& progress,
   Progress pr;
   pr.total_steps = total;
   auto report = [&](Phase phase) {
-    const double elapsed = std::chrono::duration<double>(Clock::now() - wall_start).count();
+    const double elapsed = std::chrono::duration<double>(Clock::now() - stepping_start).count();
     pr.phase = phase;
     pr.step = sim.step_count();
     pr.time = sim.time();
@@ -117,9 +119,10 @@ RunResults run_chute(const RunConfig& config, const ProgressCallback& progress,
   };
 
   record();
-  auto next_report = Clock::now();
   const auto report_every = std::chrono::duration_cast<Clock::duration>(
       std::chrono::duration<double>(progress_interval_seconds));
+  // The first report waits one interval, when the rate means something.
+  auto next_report = Clock::now() + report_every;
   while (sim.step_count() < total) {
     if (stop.load(std::memory_order_relaxed)) {
       res.interrupted = true;

@@ -1,13 +1,19 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# chute_test(name source...) builds one GoogleTest binary and registers its
-# tests with ctest.
+# chute_test(name [PROCESSORS n] source...) builds one GoogleTest binary and
+# registers its tests with ctest. PROCESSORS tells ctest -j how many cores a
+# test keeps busy (threaded tests), so that it does not oversubscribe them.
 function(chute_test name)
-  add_executable(${name} ${ARGN})
+  cmake_parse_arguments(ARG "" "PROCESSORS" "" ${ARGN})
+  if(NOT ARG_PROCESSORS)
+    set(ARG_PROCESSORS 1)
+  endif()
+  add_executable(${name} ${ARG_UNPARSED_ARGUMENTS})
   target_link_libraries(${name} PRIVATE chute_core GTest::gtest GTest::gtest_main)
   target_compile_options(${name} PRIVATE ${CHUTE_WARNINGS})
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+    PROPERTIES TIMEOUT 600 PROCESSORS ${ARG_PROCESSORS})
 endfunction()
 
 chute_test(test_contact_params test_contact_params.cc)
@@ -15,6 +21,7 @@ chute_test(test_collisions test_collisions.cc)
 chute_test(test_integration test_integration.cc)
 chute_test(test_neighbor_list test_neighbor_list.cc)
 chute_test(test_chute_builder test_chute_builder.cc)
+chute_test(test_threads PROCESSORS 2 test_threads.cc)
 
 # The user-facing half: spec conversion, results files, the `chute` CLI.
 add_library(chute_test_support STATIC temp_dir.cc subprocess.cc)

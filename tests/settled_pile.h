@@ -6,6 +6,7 @@
 #include <cstdint>
 
 #include "core/chute_builder.h"
+#include "core/rng.h"
 #include "core/simulation.h"
 
 namespace chute::testing {
@@ -30,6 +31,19 @@ inline ChuteState settled_pile(double length, double width, std::int64_t flowing
     s.particles.omega[i] = {};
   }
   return s;
+}
+
+// The pile's flowing spheres without the base, with random velocities in
+// [-speed, speed]^3: a dense, hot packet.
+inline Particles hot_packet(const ChuteState& pile, double speed, std::uint64_t seed) {
+  Particles p;
+  Rng rng(seed);
+  for (std::size_t i = 0; i < pile.particles.size(); ++i) {
+    if (pile.particles.frozen[i]) continue;
+    p.add(pile.particles.x[i],
+          {rng.uniform(-speed, speed), rng.uniform(-speed, speed), rng.uniform(-speed, speed)}, false);
+  }
+  return p;
 }
 
 }  // namespace chute::testing

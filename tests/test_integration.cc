@@ -52,17 +52,6 @@ struct EnergyRun {
   double collisions;  // contact-steps / steps per collision
 };
 
-Particles hot_packet(const ChuteState& pile, double speed, std::uint64_t seed) {
-  Particles p;
-  Rng rng(seed);
-  for (std::size_t i = 0; i < pile.particles.size(); ++i) {
-    if (pile.particles.frozen[i]) continue;
-    p.add(pile.particles.x[i],
-          {rng.uniform(-speed, speed), rng.uniform(-speed, speed), rng.uniform(-speed, speed)}, false);
-  }
-  return p;
-}
-
 EnergyRun energy_drift(const Particles& start, double dt_factor, std::int64_t steps) {
   ContactParams c;
   c.kn = 2e5;
@@ -85,7 +74,7 @@ EnergyRun energy_drift(const Particles& start, double dt_factor, std::int64_t st
 }
 
 TEST(Energy, ElasticFrictionlessPacketConservesEnergy) {
-  const Particles start = hot_packet(testing::settled_pile(6.0, 6.0, 250), 0.5, 3);
+  const Particles start = testing::hot_packet(testing::settled_pile(6.0, 6.0, 250), 0.5, 3);
   const EnergyRun coarse = energy_drift(start, 1.0, 100'000);
   const EnergyRun fine = energy_drift(start, 0.5, 200'000);
   std::printf("energy drift over 1e5 default steps: %.3e; over the same time at dt/2: %.3e "
@@ -97,11 +86,11 @@ TEST(Energy, ElasticFrictionlessPacketConservesEnergy) {
 }
 
 TEST(Momentum, ConservedToRoundingWithoutGravityAndBase) {
-  // A dense, frictional, dissipative packet with internal forces only, on
-  // one thread and on two (per-thread force buffers).
+  // A dense, frictional, dissipative packet with internal forces only (two
+  // threads: test_threads.cc).
   const ChuteState pile = testing::settled_pile(6.0, 6.0, 250);
-  for (int threads : {1, 2}) {
-    Particles p = hot_packet(pile, 0.5, 11);
+  for (int threads : {1}) {
+    Particles p = testing::hot_packet(pile, 0.5, 11);
     ContactParams c;
     c.gamma_n = ContactParams::gamma_n_for_restitution(c.kn, 0.88);
     c.gamma_t = 10.0;
