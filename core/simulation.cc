@@ -1,9 +1,18 @@
 #include "core/simulation.h"
 
+#include <chrono>
+
 #include "core/contact_law.h"
 #include "core/units.h"
 
 namespace chute {
+
+namespace {
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+}  // namespace
 
 Simulation::Simulation(Particles particles, const Box& box, const ContactParams& contact,
                        const SimulationOptions& options)
@@ -18,16 +27,20 @@ void Simulation::refresh() {
 
 void Simulation::compute_forces(bool advance_springs) {
   const std::size_t n = p_.size();
+  auto t0 = Clock::now();
   if (opt_.rebuild_every_step || list_.needs_rebuild(p_, box_)) {
     for (std::size_t i = 0; i < n; ++i) p_.x[i] = box_.wrap(p_.x[i]);
     list_.build(p_, box_);
   }
+  timings_.neighbor += seconds_since(t0);
+  t0 = Clock::now();
   const Vec3 weight = units::kMass * opt_.gravity;
   for (std::size_t i = 0; i < n; ++i) {
     p_.force[i] = p_.frozen[i] ? Vec3{} : weight;
     p_.torque[i] = Vec3{};
   }
   stats_ = pair_.compute(opt_.dt, step_, box_, p_, list_, opt_.threads, advance_springs);
+  timings_.pair += seconds_since(t0);
 }
 
 void Simulation::step() {
@@ -35,6 +48,7 @@ void Simulation::step() {
   const double hv = 0.5 * dt * units::kInvMass;
   const double hw = 0.5 * dt * units::kInvInertia;
   const std::size_t n = p_.size();
+  auto t0 = Clock::now();
   for (std::size_t i = 0; i < n; ++i) {
     if (p_.frozen[i]) continue;
     p_.v[i] += hv * p_.force[i];
@@ -44,12 +58,15 @@ void Simulation::step() {
     p_.x[i] = box_.wrap_once(p_.x[i] + dt * p_.v[i]);
   }
   ++step_;
+  timings_.integrate += seconds_since(t0);
   compute_forces(true);
+  t0 = Clock::now();
   for (std::size_t i = 0; i < n; ++i) {
     if (p_.frozen[i]) continue;
     p_.v[i] += hv * p_.force[i];
     p_.omega[i] += hw * p_.torque[i];
   }
+  timings_.integrate += seconds_since(t0);
 }
 
 double Simulation::kinetic_energy() const {

@@ -14,6 +14,13 @@
 
 namespace chute {
 
+// Wall time spent in each part of step(), seconds, summed since construction.
+struct StepTimings {
+  double integrate = 0.0;  // both half kicks and the drift
+  double neighbor = 0.0;   // displacement check, wrap and list rebuilds
+  double pair = 0.0;       // contact forces
+};
+
 struct SimulationOptions {
   double dt = 1e-4;    // tau
   double skin = 0.1;   // d
@@ -55,6 +62,7 @@ class Simulation {
   // Touching pairs at the last force evaluation.
   const PairStats& contacts() const { return stats_; }
   void set_threads(int threads) { opt_.threads = threads; }
+  const StepTimings& timings() const { return timings_; }
 
   // Energies of the flowing spheres (mg d): kinetic (translation+rotation),
   // gravitational potential relative to the origin, and elastic energy
@@ -72,6 +80,7 @@ class Simulation {
   PairForces pair_;
   NeighborList list_;
   PairStats stats_;
+  StepTimings timings_;
   std::int64_t step_ = 0;
 };
 
