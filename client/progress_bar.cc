@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 namespace chute::cli {
 
@@ -63,6 +64,23 @@ std::string describe_progress(const Progress& p) {
   return buf;
 }
 
+std::string terminal_line(const Progress& p, int columns) {
+  char head[32], tail[160];
+  std::snprintf(head, sizeof head, "%-11s ", phase_name(p.phase));
+  std::snprintf(tail, sizeof tail, " %3.0f%% %lld/%lld t=%.3g tau %s steps/s ETA %s",
+                100.0 * fraction_done(p), static_cast<long long>(p.step),
+                static_cast<long long>(p.total_steps), p.time,
+                format_rate(p.steps_per_second).c_str(), format_duration(p.eta_seconds).c_str());
+  // A line as wide as the terminal wraps, and \r then redraws only its last
+  // part: the bar gets the room that is left, and goes if there is too little.
+  const int room = columns - 1 - static_cast<int>(std::strlen(head) + std::strlen(tail));
+  std::string line = head;
+  if (room >= 12) line += bar_cells(fraction_done(p), std::min(40, room - 2));
+  line += tail;
+  if (static_cast<int>(line.size()) >= columns) line.resize(static_cast<std::size_t>(std::max(columns - 1, 0)));
+  return line;
+}
+
 ProgressBar::ProgressBar(std::FILE* out, double plain_interval_seconds)
     : out_(out),
       terminal_(isatty(fileno(out)) != 0),
@@ -70,22 +88,15 @@ ProgressBar::ProgressBar(std::FILE* out, double plain_interval_seconds)
           std::chrono::duration<double>(plain_interval_seconds))) {}
 
 void ProgressBar::update(const Progress& p) {
-  const std::string text = describe_progress(p);
   if (terminal_) {
-    // A line longer than the terminal wraps, and \r then redraws only its
-    // last part: give the bar what room is left, and cut the text if needed.
-    const int columns = terminal_columns(out_);
-    const int bar_width = std::min(30, columns - static_cast<int>(text.size()) - 4);
-    std::string line = bar_width >= 5 ? bar_cells(fraction_done(p), bar_width) + " " + text : text;
-    if (static_cast<int>(line.size()) >= columns) line.resize(static_cast<std::size_t>(columns - 1));
-    std::fprintf(out_, "\r%s\x1b[K", line.c_str());
+    std::fprintf(out_, "\r%s\x1b[K", terminal_line(p, terminal_columns(out_)).c_str());
     drawn_ = true;
   } else {
     // The summary line follows the last snapshot, so "done" would repeat it.
     const auto now = std::chrono::steady_clock::now();
     const bool due = !drawn_ || p.phase != last_phase_ || now - last_plain_ >= plain_interval_;
     if (p.phase != Phase::kDone && due) {
-      std::fprintf(out_, "chute: %s\n", text.c_str());
+      std::fprintf(out_, "chute: %s\n", describe_progress(p).c_str());
       last_plain_ = now;
       drawn_ = true;
     }

@@ -33,6 +33,8 @@ class ProgressBar {
 // "equilibrate 1200/5000 steps (24%)  t = 0.12 tau  8.1k steps/s  ETA 0:04",
 // the text both forms share.
 std::string describe_progress(const Progress& progress);
+// The redrawn form: phase, a bar as wide as `columns` allows, the numbers.
+std::string terminal_line(const Progress& progress, int columns);
 // "[#####.....]" with `width` cells between the brackets.
 std::string bar_cells(double fraction, int width);
 // Seconds as M:SS or H:MM:SS.
