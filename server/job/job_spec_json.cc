@@ -4,6 +4,7 @@
 #include <google/protobuf/util/json_util.h>
 
 #include <regex>
+#include <stdexcept>
 #include <string>
 
 #include "server/job/spec_error.h"
