@@ -4,7 +4,8 @@
 #include <chrono>
 #include <cmath>
 
-#include "core/profiles.h"
+#include "core/chute_observers.h"
+#include "core/steady_state.h"
 #include "core/simulation.h"
 #include "core/validation_error.h"
 
@@ -36,6 +37,14 @@ void RunConfig::validate() const {
   require_positive("output.timeseries_interval_tau", timeseries_interval);
   require_positive("output.profile_interval_tau", profile_interval);
   require_in_range("output.slab_thickness_d", slab_thickness, 0.0, true, 100.0, false);
+  require_positive("run.steady_window_tau", steady_window);
+  require_in_range("run.steady_tolerance", steady_tolerance, 0.0, true, 1.0, false);
+  require_in_range("output.bulk_lo_fraction", bulk_lo, 0.0, false, 1.0, true);
+  require_in_range("output.bulk_hi_fraction", bulk_hi, bulk_lo, true, 1.0, false);  // > bulk_lo
+  require_in_range("output.lifetime_bin_width", lifetime_bin_width, 0.0, true, 10.0, false);
+  require_in_range("output.lifetime_linear_max", lifetime_linear_max, 10.0 * lifetime_bin_width,
+                   false, 1e5, false);
+  require_in_range("output.tau_l_density_threshold", tau_l_threshold, 0.0, true, 1.0, true);
 }
 
 namespace {
@@ -85,63 +94,86 @@ RunResults run_chute(const RunConfig& config, const ProgressCallback& progress,
 
   const std::int64_t n_eq = steps_for(config.equilibrate_time, res.dt);
   const std::int64_t n_sample = std::max<std::int64_t>(1, steps_for(config.sample_time, res.dt));
-  const std::int64_t total = n_eq + n_sample;
   const std::int64_t ts_every = interval_steps(config.timeseries_interval, res.dt);
-  const std::int64_t prof_every = interval_steps(config.profile_interval, res.dt);
   const double n_flowing = static_cast<double>(config.geometry.flowing_particles);
+  const std::int64_t window_samples = std::max<std::int64_t>(
+      1, std::llround(config.steady_window / (static_cast<double>(ts_every) * res.dt)));
+  SteadyStateDetector steady(window_samples, config.steady_tolerance);
+  ChuteObservers observers(config, sim.box(), res.t_col, res.dt);
 
-  ProfileAccumulator profiles(sim.box(), config.slab_thickness);
   auto record = [&] {
+    const double ke = sim.kinetic_energy() / n_flowing;
     res.timeseries.t.push_back(sim.time());
-    res.timeseries.ke_per_particle.push_back(sim.kinetic_energy() / n_flowing);
+    res.timeseries.ke_per_particle.push_back(ke);
     res.timeseries.vx_mean.push_back(mean_vx(sim.particles()));
     // Each touching pair gives a contact to both spheres; a base contact
     // counts for the flowing sphere only.
     const PairStats& c = sim.contacts();
-    res.timeseries.n_c.push_back(
-        static_cast<double>(2 * c.flowing_contacts + c.base_contacts) / n_flowing);
+    res.timeseries.n_c.push_back(static_cast<double>(2 * c.flowing_contacts + c.base_contacts) /
+                                 n_flowing);
+    steady.add(sim.time(), ke);
   };
 
   Progress pr;
-  pr.total_steps = total;
+  std::int64_t sample_begin = -1;  // step at which sampling began
+  auto total_now = [&] { return (sample_begin >= 0 ? sample_begin : n_eq) + n_sample; };
   auto report = [&](Phase phase) {
     const double elapsed = std::chrono::duration<double>(Clock::now() - stepping_start).count();
     pr.phase = phase;
     pr.step = sim.step_count();
+    pr.total_steps = total_now();
     pr.time = sim.time();
     pr.steps_per_second = elapsed > 0.0 ? static_cast<double>(pr.step) / elapsed : 0.0;
     pr.eta_seconds = pr.steps_per_second > 0.0
-                         ? static_cast<double>(total - pr.step) / pr.steps_per_second
+                         ? static_cast<double>(pr.total_steps - pr.step) / pr.steps_per_second
                          : 0.0;
     pr.ke_per_particle = sim.kinetic_energy() / n_flowing;
     pr.vx_mean = mean_vx(sim.particles());
+    const PairStats& c = sim.contacts();
+    pr.n_c = static_cast<double>(2 * c.flowing_contacts + c.base_contacts) / n_flowing;
+    pr.steady = steady.steady();
+    if (sample_begin >= 0) observers.fill_live(pr);
     if (progress) progress(pr);
   };
 
-  record();
   const auto report_every = std::chrono::duration_cast<Clock::duration>(
       std::chrono::duration<double>(progress_interval_seconds));
   // The first report waits one interval, when the rate means something.
   auto next_report = Clock::now() + report_every;
-  while (sim.step_count() < total) {
+  double observer_seconds = 0.0;
+  record();
+  while (sample_begin < 0 || sim.step_count() < sample_begin + n_sample) {
     if (stop.load(std::memory_order_relaxed)) {
       res.interrupted = true;
       break;
     }
+    if (sample_begin < 0 &&
+        (sim.step_count() >= n_eq || (config.equilibrate_until_steady && steady.steady()))) {
+      sample_begin = sim.step_count();
+      observers.start(sim);
+    }
     sim.step();
     const std::int64_t s = sim.step_count();
-    const Phase phase = s <= n_eq ? Phase::kEquilibrate : Phase::kSample;
     if (s % ts_every == 0) record();
-    if (phase == Phase::kSample && (s - n_eq) % prof_every == 0) profiles.sample(sim.particles());
+    if (sample_begin >= 0) {
+      const auto t0 = Clock::now();
+      observers.after_step(sim);
+      observer_seconds += std::chrono::duration<double>(Clock::now() - t0).count();
+    }
     if (Clock::now() >= next_report) {
-      report(phase);
+      report(sample_begin >= 0 ? Phase::kSample : Phase::kEquilibrate);
       next_report = Clock::now() + report_every;
     }
   }
 
-  res.steps_equilibrate = std::min(sim.step_count(), n_eq);
+  res.steady_reached = steady.steady();
+  res.steady_time = steady.steady_time();
+  res.steps_equilibrate = sample_begin >= 0 ? sample_begin : sim.step_count();
   res.steps_sample = sim.step_count() - res.steps_equilibrate;
-  res.profiles = profiles.result();
+  if (sample_begin >= 0) observers.finish(sim, res);
+  res.observer_seconds = observer_seconds;
+  res.stepping_seconds = std::chrono::duration<double>(Clock::now() - stepping_start).count() -
+                         observer_seconds;
   res.wall_seconds = std::chrono::duration<double>(Clock::now() - wall_start).count();
   res.particle_steps_per_second =
       res.wall_seconds > 0.0 ? n_flowing * static_cast<double>(sim.step_count()) / res.wall_seconds

@@ -11,6 +11,8 @@
 
 #include "core/chute_builder.h"
 #include "core/contact_params.h"
+#include "core/lifetime_observer.h"
+#include "core/rheology.h"
 
 namespace chute {
 
@@ -19,13 +21,23 @@ struct RunConfig {
   ContactParams contact;
   double angle_deg = 23.0;
   double dt = 0.0;  // tau; 0 = automatic, ContactParams::default_dt()
-  double equilibrate_time = 0.0;  // tau
+  double equilibrate_time = 0.0;  // tau; with equilibrate_until_steady, the cap
   double sample_time = 1.0;       // tau
+  // Stop equilibrating once the kinetic energy is steady (window means
+  // within steady_tolerance of each other), or at equilibrate_time.
+  bool equilibrate_until_steady = false;
+  double steady_window = 5.0;      // tau per kinetic-energy window
+  double steady_tolerance = 0.01;  // relative
   double skin = 0.1;              // Verlet-list skin, d
   int threads = 1;
   double timeseries_interval = 0.1;  // tau between time-series samples
   double profile_interval = 0.05;    // tau between profile samples
   double slab_thickness = 1.0;       // d
+  // The bulk, as fractions of the pile height h: lifetimes and the fit.
+  double bulk_lo = 0.2, bulk_hi = 0.8;
+  double lifetime_bin_width = 0.05;   // linear bins of tau_c*
+  double lifetime_linear_max = 100.0; // beyond: logarithmic bins only
+  double tau_l_threshold = 1e-3;      // density below which the tail counts as ended
 
   // Throws ValidationError naming the job-spec field.
   void validate() const;
@@ -44,6 +56,12 @@ struct Progress {
   double eta_seconds = 0.0;
   double ke_per_particle = 0.0;  // mg d, flowing spheres, translational + rotational
   double vx_mean = 0.0;          // sqrt(g d)
+  double n_c = 0.0;              // contacts per flowing sphere, now
+  bool steady = false;           // the kinetic energy has been found steady
+  // Live statistics of the sampling so far (zero before sampling starts).
+  std::int64_t lifetimes = 0;    // completed bulk contacts
+  double mean_tau_star = 0.0, tau_l_star = 0.0;
+  double h = 0.0, omega_mid = 0.0, kappa = 0.0, beta = 0.0;
 };
 
 struct TimeSeries {
@@ -54,17 +72,62 @@ struct TimeSeries {
 };
 
 // Averages over the sampling phase, one entry per slab of the flowing pile.
+// Stresses are compressive-positive, in mg/d^2.
 struct DepthProfiles {
   double slab_thickness = 1.0;
   std::vector<double> z;    // slab centres, d
   std::vector<double> phi;  // volume fraction of flowing spheres (exact sphere-slab volume)
   std::vector<double> vx;   // mean flow velocity of spheres centred in the slab, sqrt(g d)
+  std::vector<double> shear_rate;            // d vx / dz, 1/tau
+  std::vector<double> inv_shear_time_star;   // (1 / shear rate) / t_col
+  std::vector<double> granular_temperature;  // <|v - <v>|^2> / 3, g d
+  std::vector<double> n_c;                   // contacts per flowing sphere centred in the slab
+  std::vector<double> tau_c_mean_star;       // mean lifetime of contacts born in the slab
+  std::vector<double> sigma_xz;  // rho_p g sin(theta) * integral_z^inf phi: weight above
+  std::vector<double> sigma_zz;  // rho_p g cos(theta) * integral_z^inf phi
+  // Measured kinetic + contact stress, 9 per slab (row-major s_ab):
+  // (1/V) [sum m v'_a v'_b + sum over contacts r_ij,a F_ij,b], the contact
+  // part shared among slabs by the length of the branch vector in each.
+  std::vector<double> stress_measured;
+  std::vector<double> omega;  // beta / (kappa * shear rate), from the rheology fit
   std::int64_t samples = 0;
+  // Index of z[0] among the accumulator's slabs (from z = -1 d upward); the
+  // lifetime slabs use the same grid.
+  std::size_t first_slab = 0;
+};
+
+// P(tau_c*) over the bulk, per-slab summaries, and the counts around them.
+struct LifetimeResults {
+  std::vector<double> linear_edges, linear_density;  // bulk
+  std::vector<double> log_edges, log_density;        // bulk
+  std::vector<double> slab_z;                        // centres of the birth-depth slabs
+  std::vector<double> slab_log_density;              // slabs x log bins, row-major
+  std::vector<double> slab_count, slab_mean_tau_star;
+  LifetimeSummary bulk;
+  double bulk_z_lo = 0.0, bulk_z_hi = 0.0;
+  std::int64_t censored = 0, censored_base = 0;
+  std::int64_t base_count = 0;
+  double base_mean_tau_star = 0.0;
+  double n_c = 0.0;  // contacts per flowing sphere, sampling average
+};
+
+struct RheologyResults {
+  RheologyFit fit;
+  double h = 0.0;               // pile height, d above z = 0
+  double omega_mid = 0.0;       // Omega(h/2)
+  double shear_rate_mid = 0.0;  // gdot(h/2) from the fitted law, 1/tau
+  double gdot_tau_l_mid = 0.0;  // gdot(h/2) * tau_l (tau_l in tau)
 };
 
 struct RunResults {
   TimeSeries timeseries;
   DepthProfiles profiles;
+  LifetimeResults contacts;
+  RheologyResults rheology;
+  bool steady_reached = false;
+  double steady_time = -1.0;  // tau; -1 if never
+  double observer_seconds = 0.0;   // wall time in the sampling observers
+  double stepping_seconds = 0.0;   // wall time in Simulation::step
   double t_col = 0.0;    // tau
   double dt = 0.0;       // tau
   double gamma_n = 0.0;  // 1/tau

@@ -15,6 +15,7 @@ namespace chute {
 struct ContactHistory {
   Vec3 spring;                   // tangential spring u_t, d
   std::int64_t birth_step = -1;  // step at which the overlap began; -1 when not touching
+  double birth_z = 0.0;          // height of the contact midpoint at birth, d
 };
 
 class NeighborList {

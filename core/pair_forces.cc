@@ -15,7 +15,8 @@ namespace {
 template <class Law>
 PairStats pair_rows(const ContactParams& params, double kt, double dt, std::int64_t step,
                     const Box& box, const Particles& p, NeighborList& list, std::size_t begin,
-                    std::size_t end, bool update_history, Vec3* f, Vec3* t) {
+                    std::size_t end, bool update_history, Vec3* f, Vec3* t,
+                    std::vector<ContactEvent>* events) {
   constexpr double d2 = units::kDiameter * units::kDiameter;
   PairStats stats;
   for (std::size_t i = begin; i < end; ++i) {
@@ -27,7 +28,10 @@ PairStats pair_rows(const ContactParams& params, double kt, double dt, std::int6
       const double r2 = norm2(rij);
       if (r2 >= d2) {
         // Not touching: a contact that existed has ended; its spring goes.
-        if (update_history) h = ContactHistory{};
+        if (update_history && h.birth_step >= 0) {
+          if (events) events->push_back({h.birth_step, step, h.birth_z, p.frozen[i] || p.frozen[j] != 0});
+          h = ContactHistory{};
+        }
         continue;
       }
       const bool with_base = p.frozen[i] || p.frozen[j];
@@ -43,7 +47,10 @@ PairStats pair_rows(const ContactParams& params, double kt, double dt, std::int6
       const ContactOutput out = evaluate_contact<Law>(params, kt, dt, c, spring, update_history);
       if (update_history) {
         h.spring = spring;
-        if (h.birth_step < 0) h.birth_step = step;
+        if (h.birth_step < 0) {
+          h.birth_step = step;
+          h.birth_z = p.x[j].z + 0.5 * rij.z;
+        }
       }
       f[i] += out.force_i;
       f[j] -= out.force_i;
@@ -62,37 +69,37 @@ PairStats pair_rows(const ContactParams& params, double kt, double dt, std::int6
 template <class Law>
 PairStats compute_with(const ContactParams& params, double kt, double dt, std::int64_t step,
                        const Box& box, Particles& p, NeighborList& list, int threads,
-                       bool update_history, std::vector<std::vector<Vec3>>& tf, std::vector<std::vector<Vec3>>& tt) {
+                       bool update_history, std::vector<std::vector<Vec3>>& tf,
+                       std::vector<std::vector<Vec3>>& tt, std::vector<ContactEvent>* events,
+                       std::vector<std::vector<ContactEvent>>& thread_events) {
   const std::size_t n = p.size();
+  if (events) events->clear();
   if (threads <= 1) {
     return pair_rows<Law>(params, kt, dt, step, box, p, list, 0, n, update_history,
-                          p.force.data(), p.torque.data());
+                          p.force.data(), p.torque.data(), events);
   }
   tf.resize(static_cast<std::size_t>(threads));
   tt.resize(static_cast<std::size_t>(threads));
+  thread_events.resize(static_cast<std::size_t>(threads));
   std::vector<PairStats> stats(static_cast<std::size_t>(threads));
+  int used_threads = threads;
 #pragma omp parallel num_threads(threads)
   {
     const int tid = omp_get_thread_num();
     const int nt = omp_get_num_threads();
     auto& f = tf[static_cast<std::size_t>(tid)];
     auto& t = tt[static_cast<std::size_t>(tid)];
+    if (tid == 0) used_threads = nt;
     f.assign(n, Vec3{});
     t.assign(n, Vec3{});
-    // Contiguous row blocks balanced by pair count, fixed for a thread count.
-    const std::size_t pairs = list.pair_count();
-    auto row_at = [&](int k) {
-      const std::size_t target = pairs * static_cast<std::size_t>(k) / static_cast<std::size_t>(nt);
-      std::size_t lo = 0, hi = n;
-      while (lo < hi) {
-        const std::size_t mid = (lo + hi) / 2;
-        if (list.row_begin(mid) < target) lo = mid + 1; else hi = mid;
-      }
-      return k == nt ? n : lo;
-    };
-    stats[static_cast<std::size_t>(tid)] = pair_rows<Law>(
-        params, kt, dt, step, box, p, list, row_at(tid), row_at(tid + 1), update_history, f.data(),
-        t.data());
+    auto& ev = thread_events[static_cast<std::size_t>(tid)];
+    ev.clear();
+    // Equal blocks of rows: the partition, hence the order of summation,
+    // must not depend on the list's contents (see the header).
+    auto row_at = [&](int k) { return n * static_cast<std::size_t>(k) / static_cast<std::size_t>(nt); };
+    stats[static_cast<std::size_t>(tid)] =
+        pair_rows<Law>(params, kt, dt, step, box, p, list, row_at(tid), row_at(tid + 1),
+                       update_history, f.data(), t.data(), events ? &ev : nullptr);
 #pragma omp barrier
     // Reduce: each thread owns a slice of particles and sums the buffers
     // in thread order.
@@ -104,6 +111,10 @@ PairStats compute_with(const ContactParams& params, double kt, double dt, std::i
       }
     }
   }
+  if (events)
+    for (int k = 0; k < used_threads; ++k)
+      events->insert(events->end(), thread_events[static_cast<std::size_t>(k)].begin(),
+                     thread_events[static_cast<std::size_t>(k)].end());
   PairStats total;
   for (const auto& s : stats) {
     total.flowing_contacts += s.flowing_contacts;
@@ -112,18 +123,54 @@ PairStats compute_with(const ContactParams& params, double kt, double dt, std::i
   return total;
 }
 
+template <class Law>
+void forces_of_contacts(const ContactParams& params, double kt, double dt, const Box& box,
+                        const Particles& p, const NeighborList& list,
+                        std::vector<PairForces::ContactForce>& out) {
+  constexpr double d2 = units::kDiameter * units::kDiameter;
+  out.clear();
+  for (std::uint32_t i = 0; i < list.rows(); ++i) {
+    for (std::uint32_t k = list.row_begin(i); k < list.row_end(i); ++k) {
+      const std::uint32_t j = list.neighbor(k);
+      const Vec3 rij = box.delta(p.x[i], p.x[j]);
+      const double r2 = norm2(rij);
+      if (r2 >= d2) continue;
+      const double r = std::sqrt(r2);
+      ContactInput c;
+      c.n = rij * (1.0 / r);
+      c.overlap = units::kDiameter - r;
+      c.v_rel = p.v[i] - p.v[j];
+      c.omega_sum = p.omega[i] + p.omega[j];
+      c.m_eff = (p.frozen[i] || p.frozen[j]) ? units::kMass : 0.5 * units::kMass;
+      Vec3 spring = list.history(k).spring;
+      out.push_back({i, j, rij, evaluate_contact<Law>(params, kt, dt, c, spring, false).force_i});
+    }
+  }
+}
+
 }  // namespace
+
+void PairForces::contact_forces(double dt, const Box& box, const Particles& p,
+                                const NeighborList& list, std::vector<ContactForce>& out) const {
+  if (params_.model == ContactModel::kHertz) {
+    forces_of_contacts<HertzLaw>(params_, kt_, dt, box, p, list, out);
+  } else {
+    forces_of_contacts<HookeLaw>(params_, kt_, dt, box, p, list, out);
+  }
+}
 
 PairStats PairForces::compute(double dt, std::int64_t step, const Box& box, Particles& p,
                               NeighborList& list, int threads, bool update_history) {
   switch (params_.model) {
     case ContactModel::kHertz:
       return compute_with<HertzLaw>(params_, kt_, dt, step, box, p, list, threads,
-                                    update_history, thread_force_, thread_torque_);
+                                    update_history, thread_force_, thread_torque_,
+                                    record_events_ ? &events_ : nullptr, thread_events_);
     case ContactModel::kHooke:
     default:
       return compute_with<HookeLaw>(params_, kt_, dt, step, box, p, list, threads,
-                                    update_history, thread_force_, thread_torque_);
+                                    update_history, thread_force_, thread_torque_,
+                                    record_events_ ? &events_ : nullptr, thread_events_);
   }
 }
 

@@ -1,14 +1,16 @@
 // Depth profiles accumulated online over slabs of the pile: the volume
 // fraction by the exact sphere-slab intersection volume (so a slab thinner
-// than d is still right), and the mean flow velocity of spheres whose centre
-// lies in the slab.
+// than d is still right), velocity moments of the spheres centred in the
+// slab, coordination, and the kinetic + contact stress.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <vector>
 
 #include "core/box.h"
 #include "core/chute_run.h"
+#include "core/pair_forces.h"
 #include "core/particles.h"
 
 namespace chute {
@@ -22,18 +24,43 @@ class ProfileAccumulator {
   // needed. Spheres below z_origin are ignored.
   ProfileAccumulator(const Box& box, double slab_thickness, double z_origin = -1.0);
 
-  void sample(const Particles& p);
-  DepthProfiles result() const;
+  // One sample of the state; `contacts` are the touching pairs with their
+  // forces (Simulation::contact_forces).
+  void sample(const Particles& p, const std::vector<PairForces::ContactForce>& contacts);
+  // Averages so far: z, phi, vx, granular_temperature, n_c, stress_measured
+  // and the derived shear rate and weight stresses (see finish_profiles).
+  DepthProfiles result(double angle_deg, double t_col) const;
+
+  double slab_thickness() const { return dz_; }
+  double z_origin() const { return z0_; }
+  std::int64_t samples() const { return samples_; }
+
+  // Accumulator state, for checkpoints.
+  struct Sums {
+    std::vector<double> volume, count, contacts;
+    std::vector<std::array<double, 3>> v, vv;
+    std::vector<std::array<double, 9>> virial;  // kinetic (m v v) + contact (r F)
+  };
+  const Sums& sums() const { return sums_; }
+  void restore(const Sums& sums, std::int64_t samples) { sums_ = sums; samples_ = samples; }
 
  private:
+  std::size_t slab_of(double z) const;
   void grow(std::size_t slabs);
+  void add_contact_virial(double z_i, double z_j, const Vec3& r_ij, const Vec3& f_i);
 
   Box box_;
   double dz_, z0_;
   std::int64_t samples_ = 0;
-  std::vector<double> volume_;  // summed over samples
-  std::vector<double> vx_sum_;
-  std::vector<double> count_;
+  Sums sums_;
 };
+
+// Shear rate and (1/shear rate)/t_col by central differences of vx, and
+// the stresses from the weight of the material above each slab centre.
+void finish_profiles(DepthProfiles& prof, double angle_deg, double t_col);
+
+// Pile height: where phi, coming down from the top, first reaches half its
+// bulk value (the mean over the middle of the pile). 0 for an empty profile.
+double pile_height(const DepthProfiles& prof);
 
 }  // namespace chute

@@ -1,142 +1,19 @@
 #include "core/results_file.h"
 
-#include <fcntl.h>
-#include <hdf5.h>
-#include <unistd.h>
-
 #include <cerrno>
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <stdexcept>
-#include <utility>
 #include <vector>
+
+#include "core/hdf5_file.h"
 
 namespace chute {
 
 namespace {
 
-// HDF5 prints its error stack to stderr unless told not to, and the core
-// never prints: for as long as one of these lives, errors are only recorded,
-// and fail() turns the record into the exception's message.
-class QuietHdf5Errors {
- public:
-  QuietHdf5Errors() {
-    H5Eget_auto2(H5E_DEFAULT, &func_, &data_);
-    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-  }
-  ~QuietHdf5Errors() { H5Eset_auto2(H5E_DEFAULT, func_, data_); }
-  QuietHdf5Errors(const QuietHdf5Errors&) = delete;
-  QuietHdf5Errors& operator=(const QuietHdf5Errors&) = delete;
-
- private:
-  H5E_auto2_t func_ = nullptr;
-  void* data_ = nullptr;
-};
-
-// The innermost entry of HDF5's error stack says what actually went wrong
-// ("unable to open file: name = ..., errno = 13, ..."); the outer ones only
-// repeat the call chain.
-std::string hdf5_error_detail() {
-  std::string detail;
-  auto first_with_text = [](unsigned, const H5E_error2_t* err, void* out) -> herr_t {
-    auto& text = *static_cast<std::string*>(out);
-    if (text.empty() && err->desc && *err->desc) text = err->desc;
-    return 0;
-  };
-  H5Ewalk2(H5E_DEFAULT, H5E_WALK_UPWARD, first_with_text, &detail);
-  return detail.empty() ? "unknown HDF5 error" : detail;
-}
-
-[[noreturn]] void fail(const std::string& what) {
-  throw std::runtime_error(what + ": " + hdf5_error_detail());
-}
-
-hid_t check(hid_t id, const std::string& what) {
-  if (id < 0) fail(what);
-  return id;
-}
-
-void check(herr_t status, const std::string& what) {
-  if (status < 0) fail(what);
-}
-
-// Owns one HDF5 identifier and closes it with the matching H5?close.
-class Handle {
- public:
-  using Closer = herr_t (*)(hid_t);
-  Handle(hid_t id, Closer closer) : id_(id), closer_(closer) {}
-  Handle(Handle&& other) noexcept : id_(std::exchange(other.id_, -1)), closer_(other.closer_) {}
-  Handle(const Handle&) = delete;
-  Handle& operator=(const Handle&) = delete;
-  Handle& operator=(Handle&&) = delete;
-  ~Handle() {
-    if (id_ >= 0) closer_(id_);
-  }
-  hid_t get() const { return id_; }
-  // For the file: closing is where HDF5 flushes, so its failure must be seen.
-  void close(const std::string& what) {
-    const herr_t status = closer_(id_);
-    id_ = -1;
-    check(status, what);
-  }
-
- private:
-  hid_t id_;
-  Closer closer_;
-};
-
-Handle string_type() {
-  Handle type(check(H5Tcopy(H5T_C_S1), "string type"), H5Tclose);
-  check(H5Tset_size(type.get(), H5T_VARIABLE), "string type");
-  check(H5Tset_cset(type.get(), H5T_CSET_UTF8), "string type");
-  return type;
-}
-
-void write_attribute(hid_t object, const char* name, hid_t file_type, hid_t memory_type,
-                     const void* value) {
-  const std::string what = std::string("attribute ") + name;
-  Handle space(check(H5Screate(H5S_SCALAR), what), H5Sclose);
-  Handle attr(check(H5Acreate2(object, name, file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT), what),
-              H5Aclose);
-  check(H5Awrite(attr.get(), memory_type, value), what);
-}
-
-void write_attribute(hid_t object, const char* name, double value) {
-  write_attribute(object, name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, &value);
-}
-void write_attribute(hid_t object, const char* name, std::int64_t value) {
-  write_attribute(object, name, H5T_STD_I64LE, H5T_NATIVE_INT64, &value);
-}
-void write_attribute(hid_t object, const char* name, int value) {
-  write_attribute(object, name, H5T_STD_I32LE, H5T_NATIVE_INT, &value);
-}
-void write_attribute(hid_t object, const char* name, const std::string& value) {
-  const Handle type = string_type();
-  const char* text = value.c_str();
-  write_attribute(object, name, type.get(), type.get(), &text);
-}
-
-void write_dataset(hid_t group, const char* name, const std::vector<double>& values,
-                   const char* units) {
-  const std::string what = std::string("dataset ") + name;
-  const hsize_t dims[1] = {values.size()};
-  Handle space(check(H5Screate_simple(1, dims, nullptr), what), H5Sclose);
-  Handle set(check(H5Dcreate2(group, name, H5T_IEEE_F64LE, space.get(), H5P_DEFAULT, H5P_DEFAULT,
-                              H5P_DEFAULT),
-                   what),
-             H5Dclose);
-  // HDF5 refuses a null buffer even for zero elements.
-  if (!values.empty())
-    check(H5Dwrite(set.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()), what);
-  write_attribute(set.get(), "units", std::string(units));
-}
-
-Handle create_group(hid_t file, const char* name) {
-  return Handle(check(H5Gcreate2(file, name, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
-                      std::string("group ") + name),
-                H5Gclose);
-}
+using namespace h5;
 
 void write_contents(const std::string& file_path, const RunResults& r, const std::string& spec_json) {
   Handle file(check(H5Fcreate(file_path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), "create"),
@@ -153,6 +30,10 @@ void write_contents(const std::string& file_path, const RunResults& r, const std
   write_attribute(root, "base_particles", r.base_particles);
   write_attribute(root, "wall_seconds", r.wall_seconds);
   write_attribute(root, "particle_steps_per_second", r.particle_steps_per_second);
+  write_attribute(root, "steady_reached", r.steady_reached ? 1 : 0);
+  write_attribute(root, "steady_time", r.steady_time);
+  write_attribute(root, "observer_seconds", r.observer_seconds);
+  write_attribute(root, "stepping_seconds", r.stepping_seconds);
   {
     const Handle ts = create_group(root, "timeseries");
     write_dataset(ts.get(), "t", r.timeseries.t, "tau");
@@ -167,56 +48,60 @@ void write_contents(const std::string& file_path, const RunResults& r, const std
     write_dataset(prof.get(), "z", r.profiles.z, "d");
     write_dataset(prof.get(), "phi", r.profiles.phi, "1");
     write_dataset(prof.get(), "vx", r.profiles.vx, "sqrt(g d)");
+    const DepthProfiles& p = r.profiles;
+    write_dataset(prof.get(), "shear_rate", p.shear_rate, "1/tau");
+    write_dataset(prof.get(), "inv_shear_time_star", p.inv_shear_time_star, "t_col");
+    write_dataset(prof.get(), "granular_temperature", p.granular_temperature, "g d");
+    write_dataset(prof.get(), "n_c", p.n_c, "contacts per flowing sphere");
+    write_dataset(prof.get(), "tau_c_mean_star", p.tau_c_mean_star, "t_col");
+    write_dataset(prof.get(), "sigma_xz", p.sigma_xz, "m g / d^2");
+    write_dataset(prof.get(), "sigma_zz", p.sigma_zz, "m g / d^2");
+    write_matrix(prof.get(), "stress_measured", p.stress_measured, p.z.size(), 9,
+                 "m g / d^2; row k = slab k, columns xx xy xz yx yy yz zx zy zz");
+    write_dataset(prof.get(), "omega", p.omega, "1");
+  }
+  {
+    const LifetimeResults& c = r.contacts;
+    const Handle g = create_group(root, "contacts");
+    write_dataset(g.get(), "tau_star_edges", c.linear_edges, "t_col");
+    write_dataset(g.get(), "tau_star_density", c.linear_density, "1/t_col");
+    write_dataset(g.get(), "tau_star_log_edges", c.log_edges, "t_col");
+    write_dataset(g.get(), "tau_star_log_density", c.log_density, "1/t_col");
+    write_dataset(g.get(), "slab_z", c.slab_z, "d");
+    write_matrix(g.get(), "slab_tau_star_log_density", c.slab_log_density, c.slab_z.size(),
+                 c.log_edges.empty() ? 0 : c.log_edges.size() - 1, "1/t_col; row = birth-depth slab");
+    write_dataset(g.get(), "slab_count", c.slab_count, "contacts");
+    write_dataset(g.get(), "slab_mean_tau_star", c.slab_mean_tau_star, "t_col");
+    write_attribute(g.get(), "mean_tau_star", c.bulk.mean_tau_star);
+    write_attribute(g.get(), "max_tau_star", c.bulk.max_tau_star);
+    write_attribute(g.get(), "tau_l_star", c.bulk.tau_l_star);
+    write_attribute(g.get(), "n_c", c.n_c);
+    write_attribute(g.get(), "count", c.bulk.count);
+    write_attribute(g.get(), "censored", c.censored);
+    write_attribute(g.get(), "censored_base", c.censored_base);
+    write_attribute(g.get(), "base_count", c.base_count);
+    write_attribute(g.get(), "base_mean_tau_star", c.base_mean_tau_star);
+    write_attribute(g.get(), "bulk_z_lo", c.bulk_z_lo);
+    write_attribute(g.get(), "bulk_z_hi", c.bulk_z_hi);
+  }
+  {
+    const RheologyResults& rh = r.rheology;
+    const Handle g = create_group(root, "rheology");
+    write_attribute(g.get(), "fit_ok", rh.fit.ok ? 1 : 0);
+    write_attribute(g.get(), "kappa", rh.fit.kappa);
+    write_attribute(g.get(), "kappa_err", rh.fit.kappa_err);
+    write_attribute(g.get(), "beta", rh.fit.beta);
+    write_attribute(g.get(), "beta_err", rh.fit.beta_err);
+    write_attribute(g.get(), "v0", rh.fit.v0);
+    write_attribute(g.get(), "residual_rms", rh.fit.residual_rms);
+    write_attribute(g.get(), "fit_z_lo", rh.fit.z_lo);
+    write_attribute(g.get(), "fit_z_hi", rh.fit.z_hi);
+    write_attribute(g.get(), "omega_mid", rh.omega_mid);
+    write_attribute(g.get(), "h", rh.h);
+    write_attribute(g.get(), "shear_rate_mid", rh.shear_rate_mid);
+    write_attribute(g.get(), "gdot_tau_l_mid", rh.gdot_tau_l_mid);
   }
   file.close("close");
-}
-
-// HDF5 closes without fsync; without it a crash soon after the rename could
-// leave a complete name over incomplete data.
-void sync_file(const std::string& file_path) {
-  const int fd = ::open(file_path.c_str(), O_RDONLY);
-  if (fd < 0 || ::fsync(fd) != 0) {
-    const int err = errno;
-    if (fd >= 0) ::close(fd);
-    throw std::runtime_error("fsync: " + std::string(std::strerror(err)));
-  }
-  ::close(fd);
-}
-
-template <typename T>
-T read_attribute(hid_t object, const char* name, hid_t memory_type) {
-  const std::string what = std::string("attribute ") + name;
-  Handle attr(check(H5Aopen(object, name, H5P_DEFAULT), what), H5Aclose);
-  T value{};
-  check(H5Aread(attr.get(), memory_type, &value), what);
-  return value;
-}
-
-std::string read_string_attribute(hid_t object, const char* name) {
-  const std::string what = std::string("attribute ") + name;
-  Handle attr(check(H5Aopen(object, name, H5P_DEFAULT), what), H5Aclose);
-  const Handle type = string_type();
-  char* text = nullptr;
-  check(H5Aread(attr.get(), type.get(), &text), what);
-  std::string value = text ? text : "";
-  H5free_memory(text);
-  return value;
-}
-
-std::vector<double> read_dataset(hid_t group, const char* name) {
-  const std::string what = std::string("dataset ") + name;
-  Handle set(check(H5Dopen2(group, name, H5P_DEFAULT), what), H5Dclose);
-  Handle space(check(H5Dget_space(set.get()), what), H5Sclose);
-  const hssize_t n = H5Sget_simple_extent_npoints(space.get());
-  if (n < 0) fail(what);
-  std::vector<double> values(static_cast<std::size_t>(n));
-  if (!values.empty())
-    check(H5Dread(set.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()), what);
-  return values;
-}
-
-Handle open_file(const std::string& path) {
-  return Handle(check(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), "open"), H5Fclose);
 }
 
 RunResults read_contents(const std::string& path) {
@@ -247,6 +132,31 @@ RunResults read_contents(const std::string& path) {
     r.profiles.z = read_dataset(prof.get(), "z");
     r.profiles.phi = read_dataset(prof.get(), "phi");
     r.profiles.vx = read_dataset(prof.get(), "vx");
+    // Files from before the physics observers have only z, phi, vx.
+    if (H5Lexists(prof.get(), "shear_rate", H5P_DEFAULT) > 0) {
+      r.profiles.shear_rate = read_dataset(prof.get(), "shear_rate");
+      r.profiles.sigma_xz = read_dataset(prof.get(), "sigma_xz");
+      r.profiles.sigma_zz = read_dataset(prof.get(), "sigma_zz");
+      r.profiles.stress_measured = read_dataset(prof.get(), "stress_measured");
+      r.profiles.n_c = read_dataset(prof.get(), "n_c");
+      r.profiles.omega = read_dataset(prof.get(), "omega");
+    }
+  }
+  if (H5Lexists(root, "contacts", H5P_DEFAULT) > 0) {
+    const Handle g = open_group(root, "contacts");
+    r.contacts.linear_edges = read_dataset(g.get(), "tau_star_edges");
+    r.contacts.linear_density = read_dataset(g.get(), "tau_star_density");
+    r.contacts.bulk.mean_tau_star = read_attribute<double>(g.get(), "mean_tau_star", H5T_NATIVE_DOUBLE);
+    r.contacts.bulk.tau_l_star = read_attribute<double>(g.get(), "tau_l_star", H5T_NATIVE_DOUBLE);
+    r.contacts.bulk.count = read_attribute<std::int64_t>(g.get(), "count", H5T_NATIVE_INT64);
+    r.contacts.n_c = read_attribute<double>(g.get(), "n_c", H5T_NATIVE_DOUBLE);
+  }
+  if (H5Lexists(root, "rheology", H5P_DEFAULT) > 0) {
+    const Handle g = open_group(root, "rheology");
+    r.rheology.fit.kappa = read_attribute<double>(g.get(), "kappa", H5T_NATIVE_DOUBLE);
+    r.rheology.fit.beta = read_attribute<double>(g.get(), "beta", H5T_NATIVE_DOUBLE);
+    r.rheology.omega_mid = read_attribute<double>(g.get(), "omega_mid", H5T_NATIVE_DOUBLE);
+    r.rheology.h = read_attribute<double>(g.get(), "h", H5T_NATIVE_DOUBLE);
   }
   return r;
 }

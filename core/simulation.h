@@ -63,6 +63,13 @@ class Simulation {
   const PairStats& contacts() const { return stats_; }
   void set_threads(int threads) { opt_.threads = threads; }
   const StepTimings& timings() const { return timings_; }
+  // Contacts that ended during the last step, when recording is on.
+  void set_record_contact_events(bool on) { pair_.set_record_events(on); }
+  const std::vector<ContactEvent>& ended_contacts() const { return pair_.ended_contacts(); }
+  // Forces of the touching pairs in the current state (for stress).
+  void contact_forces(std::vector<PairForces::ContactForce>& out) const {
+    pair_.contact_forces(opt_.dt, box_, p_, list_, out);
+  }
 
   // Energies of the flowing spheres (mg d): kinetic (translation+rotation),
   // gravitational potential relative to the origin, and elastic energy

@@ -72,6 +72,9 @@ void convert_run(const JobSpec::Run& r, RunConfig& out) {
   out.sample_time = finite("run.sample_tau", r.sample_tau());
   if (r.has_threads()) out.threads = r.threads();
   if (r.has_skin_d()) out.skin = finite("run.skin_d", r.skin_d());
+  if (r.has_equilibrate_until_steady()) out.equilibrate_until_steady = r.equilibrate_until_steady();
+  if (r.has_steady_window_tau()) out.steady_window = finite("run.steady_window_tau", r.steady_window_tau());
+  if (r.has_steady_tolerance()) out.steady_tolerance = finite("run.steady_tolerance", r.steady_tolerance());
 }
 
 void convert_output(const JobSpec::Output& o, RunConfig& out) {
@@ -81,6 +84,14 @@ void convert_output(const JobSpec::Output& o, RunConfig& out) {
     out.profile_interval = finite("output.profile_interval_tau", o.profile_interval_tau());
   if (o.has_slab_thickness_d())
     out.slab_thickness = finite("output.slab_thickness_d", o.slab_thickness_d());
+  if (o.has_bulk_lo_fraction()) out.bulk_lo = finite("output.bulk_lo_fraction", o.bulk_lo_fraction());
+  if (o.has_bulk_hi_fraction()) out.bulk_hi = finite("output.bulk_hi_fraction", o.bulk_hi_fraction());
+  if (o.has_lifetime_bin_width())
+    out.lifetime_bin_width = finite("output.lifetime_bin_width", o.lifetime_bin_width());
+  if (o.has_lifetime_linear_max())
+    out.lifetime_linear_max = finite("output.lifetime_linear_max", o.lifetime_linear_max());
+  if (o.has_tau_l_density_threshold())
+    out.tau_l_threshold = finite("output.tau_l_density_threshold", o.tau_l_density_threshold());
 }
 
 }  // namespace
@@ -126,11 +137,19 @@ JobSpec filled_spec(const JobSpec& spec) {
   r.set_sample_tau(c.sample_time);
   r.set_threads(c.threads);
   r.set_skin_d(c.skin);
+  r.set_equilibrate_until_steady(c.equilibrate_until_steady);
+  r.set_steady_window_tau(c.steady_window);
+  r.set_steady_tolerance(c.steady_tolerance);
 
   JobSpec::Output& o = *out.mutable_output();
   o.set_timeseries_interval_tau(c.timeseries_interval);
   o.set_profile_interval_tau(c.profile_interval);
   o.set_slab_thickness_d(c.slab_thickness);
+  o.set_bulk_lo_fraction(c.bulk_lo);
+  o.set_bulk_hi_fraction(c.bulk_hi);
+  o.set_lifetime_bin_width(c.lifetime_bin_width);
+  o.set_lifetime_linear_max(c.lifetime_linear_max);
+  o.set_tau_l_density_threshold(c.tau_l_threshold);
 
   JobSpec::Derived& d = *out.mutable_derived();
   d.set_t_col_tau(c.contact.collision_time());

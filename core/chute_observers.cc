@@ -1,0 +1,125 @@
+#include "core/chute_observers.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace chute {
+
+namespace {
+// Linear interpolation of y(x) at x0 on increasing x (clamped at the ends).
+double interpolate(const std::vector<double>& x, const std::vector<double>& y, double x0) {
+  if (x.empty()) return 0.0;
+  if (x0 <= x.front()) return y.front();
+  for (std::size_t k = 1; k < x.size(); ++k)
+    if (x0 <= x[k]) {
+      const double f = (x0 - x[k - 1]) / (x[k] - x[k - 1]);
+      return y[k - 1] + f * (y[k] - y[k - 1]);
+    }
+  return y.back();
+}
+}  // namespace
+
+ChuteObservers::ChuteObservers(const RunConfig& config, const Box& box, double t_col, double dt)
+    : config_(config),
+      t_col_(t_col),
+      dt_(dt),
+      profile_every_(std::max<std::int64_t>(1, std::llround(config.profile_interval / dt))),
+      profiles_(box, config.slab_thickness),
+      lifetimes_(t_col, dt, config.slab_thickness, profiles_.z_origin(), config.lifetime_linear_max,
+                 config.lifetime_bin_width) {}
+
+void ChuteObservers::start(Simulation& sim) {
+  start_step_ = sim.step_count();
+  // Contacts born in the next step are stamped start_step_ + 1.
+  lifetimes_.start(start_step_ + 1);
+  sim.set_record_contact_events(true);
+}
+
+void ChuteObservers::after_step(const Simulation& sim) {
+  lifetimes_.record(sim.ended_contacts());
+  if ((sim.step_count() - start_step_) % profile_every_ != 0) return;
+  sim.contact_forces(contact_scratch_);
+  profiles_.sample(sim.particles(), contact_scratch_);
+  const PairStats& c = sim.contacts();
+  n_c_sum_ += static_cast<double>(2 * c.flowing_contacts + c.base_contacts) /
+              static_cast<double>(config_.geometry.flowing_particles);
+  ++n_c_samples_;
+}
+
+ChuteObservers::Derived ChuteObservers::derive() const {
+  Derived d;
+  d.profiles = profiles_.result(config_.angle_deg, t_col_);
+  DepthProfiles& prof = d.profiles;
+  RheologyResults& rh = d.rheology;
+  rh.h = pile_height(prof);
+  d.z_lo = config_.bulk_lo * rh.h;
+  d.z_hi = config_.bulk_hi * rh.h;
+  d.bulk = lifetimes_.combined(d.z_lo, d.z_hi);
+
+  // Per-slab mean lifetimes onto the profile's slabs (same origin and width).
+  const auto& slabs = lifetimes_.slabs();
+  for (std::size_t k = 0; k < prof.z.size(); ++k) {
+    const std::size_t s = k + prof.first_slab;
+    if (s >= slabs.size()) break;
+    const double n = slabs[s].linear.total();
+    prof.tau_c_mean_star[k] = n > 0.0 ? slabs[s].sum_tau_star / n : 0.0;
+  }
+
+  rh.fit = fit_rheology(prof.z, prof.vx, prof.sigma_xz, d.z_lo, d.z_hi);
+  if (rh.fit.ok) {
+    for (std::size_t k = 0; k < prof.z.size(); ++k)
+      prof.omega[k] = prof.sigma_xz[k] > 0.0 ? omega_at(rh.fit, prof.sigma_xz[k]) : 0.0;
+    const double sigma_mid = interpolate(prof.z, prof.sigma_xz, 0.5 * rh.h);
+    rh.omega_mid = omega_at(rh.fit, sigma_mid);
+    rh.shear_rate_mid = shear_rate_from_stress(rh.fit.kappa, rh.fit.beta, sigma_mid);
+    const LifetimeSummary s = LifetimeObserver::summarize(d.bulk, config_.tau_l_threshold);
+    rh.gdot_tau_l_mid = rh.shear_rate_mid * s.tau_l_star * t_col_;
+  }
+  return d;
+}
+
+void ChuteObservers::fill_live(Progress& pr) const {
+  if (profiles_.samples() < 2) return;
+  const Derived d = derive();
+  const LifetimeSummary s = LifetimeObserver::summarize(d.bulk, config_.tau_l_threshold);
+  pr.lifetimes = s.count;
+  pr.mean_tau_star = s.mean_tau_star;
+  pr.tau_l_star = s.tau_l_star;
+  pr.h = d.rheology.h;
+  pr.omega_mid = d.rheology.omega_mid;
+  pr.kappa = d.rheology.fit.kappa;
+  pr.beta = d.rheology.fit.beta;
+}
+
+void ChuteObservers::finish(const Simulation& sim, RunResults& res) const {
+  const Derived d = derive();
+  res.profiles = d.profiles;
+  res.rheology = d.rheology;
+
+  LifetimeObserver open = lifetimes_;
+  open.finish(sim.neighbors(), sim.particles());
+  LifetimeResults& lr = res.contacts;
+  lr.linear_edges = d.bulk.linear.edges();
+  lr.linear_density = d.bulk.linear.density();
+  lr.log_edges = d.bulk.log.edges();
+  lr.log_density = d.bulk.log.density();
+  lr.bulk = LifetimeObserver::summarize(d.bulk, config_.tau_l_threshold);
+  lr.bulk_z_lo = d.z_lo;
+  lr.bulk_z_hi = d.z_hi;
+  lr.censored = open.censored();
+  lr.censored_base = open.censored_base();
+  lr.base_count = open.base_count();
+  lr.base_mean_tau_star = open.base_count() > 0 ? open.base_sum_tau_star() / static_cast<double>(open.base_count()) : 0.0;
+  lr.n_c = n_c_samples_ > 0 ? n_c_sum_ / static_cast<double>(n_c_samples_) : 0.0;
+  for (std::size_t k = 0; k < lifetimes_.slabs().size(); ++k) {
+    const auto& s = lifetimes_.slabs()[k];
+    lr.slab_z.push_back(lifetimes_.slab_centre(k));
+    const std::vector<double> dens = s.log.density();
+    lr.slab_log_density.insert(lr.slab_log_density.end(), dens.begin(), dens.end());
+    const double n = s.linear.total();
+    lr.slab_count.push_back(n);
+    lr.slab_mean_tau_star.push_back(n > 0.0 ? s.sum_tau_star / n : 0.0);
+  }
+}
+
+}  // namespace chute

@@ -1,0 +1,52 @@
+// The production observables of a chute run, accumulated online during
+// sampling: contact lifetimes (every ended contact, from the pair loop's
+// events), depth profiles and stress (sampled at an interval), and from them
+// the pile height, the rheology fit and Omega. Cheap enough to stay on in
+// every run; the benchmark measures them inside its loop.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "core/chute_run.h"
+#include "core/lifetime_observer.h"
+#include "core/profiles.h"
+#include "core/simulation.h"
+
+namespace chute {
+
+class ChuteObservers {
+ public:
+  ChuteObservers(const RunConfig& config, const Box& box, double t_col, double dt);
+
+  // Sampling begins after the simulation's current step.
+  void start(Simulation& sim);
+  // Call after every step of the sampling phase.
+  void after_step(const Simulation& sim);
+
+  // Live statistics of what has been sampled so far.
+  void fill_live(Progress& progress) const;
+  // Final results; counts contacts still open as censored.
+  void finish(const Simulation& sim, RunResults& results) const;
+
+ private:
+  struct Derived {
+    DepthProfiles profiles;
+    RheologyResults rheology;
+    LifetimeObserver::Slab bulk;
+    double z_lo = 0.0, z_hi = 0.0;
+  };
+  Derived derive() const;
+
+  RunConfig config_;
+  double t_col_, dt_;
+  std::int64_t profile_every_;
+  std::int64_t start_step_ = 0;
+  ProfileAccumulator profiles_;
+  LifetimeObserver lifetimes_;
+  std::vector<PairForces::ContactForce> contact_scratch_;
+  double n_c_sum_ = 0.0;
+  std::int64_t n_c_samples_ = 0;
+};
+
+}  // namespace chute

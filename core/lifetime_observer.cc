@@ -1,0 +1,86 @@
+#include "core/lifetime_observer.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace chute {
+
+LifetimeObserver::LifetimeObserver(double t_col, double dt, double slab_thickness, double z_origin,
+                                   double linear_max, double linear_width, int log_bins_per_decade)
+    : t_col_(t_col),
+      dt_(dt),
+      dz_(slab_thickness),
+      z0_(z_origin),
+      linear_max_(linear_max),
+      linear_width_(linear_width),
+      log_per_decade_(log_bins_per_decade) {}
+
+LifetimeObserver::Slab LifetimeObserver::empty_slab() const {
+  return Slab{Histogram::linear(0.0, linear_max_, static_cast<int>(std::lround(linear_max_ / linear_width_))),
+              Histogram::logarithmic(1e-2, 1e4, log_per_decade_), 0.0, 0.0};
+}
+
+LifetimeObserver::Slab& LifetimeObserver::slab_at(double z) {
+  const auto k = static_cast<std::size_t>(std::max(0.0, std::floor((z - z0_) / dz_)));
+  while (slabs_.size() <= k) slabs_.push_back(empty_slab());
+  return slabs_[k];
+}
+
+void LifetimeObserver::record(const std::vector<ContactEvent>& ended) {
+  for (const ContactEvent& e : ended) {
+    if (e.birth_step < start_step_) continue;
+    const double tau_star = static_cast<double>(e.death_step - e.birth_step) * dt_ / t_col_;
+    if (e.with_base) {
+      ++base_count_;
+      base_sum_ += tau_star;
+      continue;
+    }
+    Slab& s = slab_at(e.birth_z);
+    s.linear.add(tau_star);
+    s.log.add(tau_star);
+    s.sum_tau_star += tau_star;
+    s.max_tau_star = std::max(s.max_tau_star, tau_star);
+  }
+}
+
+void LifetimeObserver::finish(const NeighborList& list, const Particles& p) {
+  for (std::uint32_t i = 0; i < list.rows(); ++i)
+    for (std::uint32_t k = list.row_begin(i); k < list.row_end(i); ++k) {
+      const ContactHistory& h = list.history(k);
+      if (h.birth_step < start_step_) continue;  // also skips -1: not touching
+      if (p.frozen[i] || p.frozen[list.neighbor(k)]) {
+        ++censored_base_;
+      } else {
+        ++censored_;
+      }
+    }
+}
+
+LifetimeObserver::Slab LifetimeObserver::combined(double z_lo, double z_hi) const {
+  Slab out = empty_slab();
+  for (std::size_t k = 0; k < slabs_.size(); ++k) {
+    const double zc = slab_centre(k);
+    if (zc < z_lo || zc > z_hi) continue;
+    out.linear.merge(slabs_[k].linear);
+    out.log.merge(slabs_[k].log);
+    out.sum_tau_star += slabs_[k].sum_tau_star;
+    out.max_tau_star = std::max(out.max_tau_star, slabs_[k].max_tau_star);
+  }
+  return out;
+}
+
+LifetimeSummary LifetimeObserver::summarize(const Slab& s, double tau_l_threshold) {
+  LifetimeSummary out;
+  const double n = s.linear.total();
+  out.count = static_cast<std::int64_t>(std::llround(n));
+  out.mean_tau_star = n > 0.0 ? s.sum_tau_star / n : 0.0;
+  out.max_tau_star = s.max_tau_star;
+  // Fine linear bins where they reach; past their end the log bins say
+  // where the tail drops under the threshold.
+  out.tau_l_star = s.linear.overflow() > 0.0 ? std::max(s.linear.last_edge_above(tau_l_threshold),
+                                                        s.log.last_edge_above(tau_l_threshold))
+                                             : s.linear.last_edge_above(tau_l_threshold);
+  return out;
+}
+
+}  // namespace chute

@@ -1,0 +1,70 @@
+// Contact lifetimes (MODEL.md "What is measured"): every contact that is
+// born and ends inside the sampling window enters P(tau_c*), tau_c* =
+// tau_c / t_col, by the depth of its midpoint at birth; contacts still open
+// when sampling ends are counted as censored. Flowing-flowing contacts are
+// the distribution; contacts with the base are counted separately.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "core/histogram.h"
+#include "core/neighbor_list.h"
+#include "core/pair_forces.h"
+#include "core/particles.h"
+
+namespace chute {
+
+struct LifetimeSummary {
+  std::int64_t count = 0;     // completed flowing-flowing contacts
+  double mean_tau_star = 0.0;
+  double max_tau_star = 0.0;  // largest observed
+  double tau_l_star = 0.0;    // beyond it P stays below the threshold
+};
+
+class LifetimeObserver {
+ public:
+  // Bins: linear [0, linear_max) of width linear_width; logarithmic from
+  // 1e-2 to 1e4 at log_bins_per_decade. Slabs of slab_thickness from
+  // z_origin upward, as in the depth profiles.
+  LifetimeObserver(double t_col, double dt, double slab_thickness, double z_origin = -1.0,
+                   double linear_max = 100.0, double linear_width = 0.1,
+                   int log_bins_per_decade = 10);
+
+  // Sampling starts at this step: contacts born before it are ignored.
+  void start(std::int64_t step) { start_step_ = step; }
+  void record(const std::vector<ContactEvent>& ended);
+  // Counts the contacts still open (born inside the window) as censored.
+  void finish(const NeighborList& list, const Particles& p);
+
+  struct Slab {
+    Histogram linear, log;
+    double sum_tau_star = 0.0;
+    double max_tau_star = 0.0;
+  };
+  // Sum of the slabs whose centres lie in [z_lo, z_hi].
+  Slab combined(double z_lo, double z_hi) const;
+  static LifetimeSummary summarize(const Slab& s, double tau_l_threshold);
+
+  const std::vector<Slab>& slabs() const { return slabs_; }
+  double slab_centre(std::size_t k) const { return z0_ + (static_cast<double>(k) + 0.5) * dz_; }
+  std::int64_t base_count() const { return base_count_; }
+  double base_sum_tau_star() const { return base_sum_; }
+  std::int64_t censored() const { return censored_; }
+  std::int64_t censored_base() const { return censored_base_; }
+  double slab_thickness() const { return dz_; }
+
+ private:
+  Slab& slab_at(double z);
+  Slab empty_slab() const;
+
+  double t_col_, dt_, dz_, z0_;
+  double linear_max_, linear_width_;
+  int log_per_decade_;
+  std::int64_t start_step_ = 0;
+  std::vector<Slab> slabs_;
+  std::int64_t base_count_ = 0, censored_ = 0, censored_base_ = 0;
+  double base_sum_ = 0.0;
+};
+
+}  // namespace chute

@@ -1,0 +1,26 @@
+#include "core/steady_state.h"
+
+#include <cmath>
+
+namespace chute {
+
+bool SteadyStateDetector::add(double time, double kinetic_energy) {
+  sum_ += kinetic_energy;
+  if (++n_ < window_) return false;
+  const double mean = sum_ / static_cast<double>(n_);
+  n_ = 0;
+  sum_ = 0.0;
+  bool became = false;
+  if (prev_ > 0.0) {
+    last_change_ = std::abs(mean - prev_) / prev_;
+    if (!steady_ && last_change_ < tol_) {
+      steady_ = true;
+      steady_time_ = time;
+      became = true;
+    }
+  }
+  prev_ = mean;
+  return became;
+}
+
+}  // namespace chute
