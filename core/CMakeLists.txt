@@ -8,12 +8,23 @@ add_library(chute_core
   simulation.cc
   chute_builder.cc
   profiles.cc
+  histogram.cc
+  lifetime_observer.cc
+  rheology.cc
+  steady_state.cc
+  chute_observers.cc
   chute_run.cc
   results_file.cc
+  lammps_data.cc
+  lammps_dump.cc
 )
 target_include_directories(chute_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_options(chute_core PRIVATE ${CHUTE_WARNINGS})
-target_link_libraries(chute_core PUBLIC OpenMP::OpenMP_CXX PRIVATE ${HDF5_C_LIBRARIES})
+find_package(Eigen3 REQUIRED NO_MODULE)
+target_link_libraries(chute_core PUBLIC OpenMP::OpenMP_CXX PRIVATE ${HDF5_C_LIBRARIES} Eigen3::Eigen)
 target_include_directories(chute_core PRIVATE ${HDF5_C_INCLUDE_DIRS})
 target_compile_definitions(chute_core PRIVATE ${HDF5_C_DEFINITIONS}
   CHUTE_VERSION="${PROJECT_VERSION}")
+# LAMMPS data files may be gzip-compressed; zlib reads them (and plain ones).
+find_package(ZLIB REQUIRED)
+target_link_libraries(chute_core PRIVATE ZLIB::ZLIB)

@@ -22,6 +22,7 @@ chute_test(test_integration test_integration.cc)
 chute_test(test_neighbor_list test_neighbor_list.cc)
 chute_test(test_chute_builder test_chute_builder.cc)
 chute_test(test_threads PROCESSORS 2 test_threads.cc)
+chute_test(test_observers test_observers.cc)
 
 # The user-facing half: spec conversion, results files, the `chute` CLI.
 add_library(chute_test_support STATIC temp_dir.cc subprocess.cc)
@@ -40,3 +41,9 @@ foreach(cli_test test_bad_specs test_chute_run_cli)
   target_compile_definitions(${cli_test} PRIVATE CHUTE_BIN="$<TARGET_FILE:chute>")
   add_dependencies(${cli_test} chute)
 endforeach()
+
+# LAMMPS data files and dumps; reads the benchmark state in bench/.
+chute_test(test_lammps_io test_lammps_io.cc)
+target_link_libraries(test_lammps_io PRIVATE chute_test_support)
+target_compile_definitions(test_lammps_io PRIVATE
+  CHUTE_BENCH_DATA="${PROJECT_SOURCE_DIR}/bench/chute36k.data.gz")
