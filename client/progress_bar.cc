@@ -61,7 +61,13 @@ std::string describe_progress(const Progress& p) {
                 phase_name(p.phase), static_cast<long long>(p.step),
                 static_cast<long long>(p.total_steps), 100.0 * fraction_done(p), p.time,
                 format_rate(p.steps_per_second).c_str(), format_duration(p.eta_seconds).c_str());
-  return buf;
+  std::string line = buf;
+  if (p.lifetimes > 0) {
+    std::snprintf(buf, sizeof buf, "  n_c %.2f  <tau_c*> %.2f  tau_l* %.3g  Omega(h/2) %.3g", p.n_c,
+                  p.mean_tau_star, p.tau_l_star, p.omega_mid);
+    line += buf;
+  }
+  return line;
 }
 
 std::string terminal_line(const Progress& p, int columns) {

@@ -60,6 +60,23 @@ void print_summary(const RunResults& r, const fs::path& dir) {
                r.interrupted ? "interrupted after" : "done:", steps,
                static_cast<long long>(r.steps_equilibrate), static_cast<long long>(r.steps_sample),
                r.wall_seconds, r.particle_steps_per_second, dir.c_str());
+  if (r.steps_sample == 0) return;
+  const LifetimeResults& lt = r.contacts;
+  const RheologyResults& rh = r.rheology;
+  std::fprintf(stderr,
+               "chute: h = %.1f d, n_c = %.2f, <tau_c*> = %.2f, tau_l* = %.3g, tau*_max = %.3g "
+               "(%lld bulk contacts, %lld censored), steady %s\n",
+               rh.h, lt.n_c, lt.bulk.mean_tau_star, lt.bulk.tau_l_star, lt.bulk.max_tau_star,
+               static_cast<long long>(lt.bulk.count), static_cast<long long>(lt.censored),
+               r.steady_reached ? "reached" : "not detected");
+  if (rh.fit.ok)
+    std::fprintf(stderr,
+                 "chute: fit sigma = kappa gdot^2 + beta gdot over z in [%.1f, %.1f]: kappa = %.4g +- %.2g, "
+                 "beta = %.4g +- %.2g, Omega(h/2) = %.3g, gdot(h/2) tau_l = %.3g\n",
+                 rh.fit.z_lo, rh.fit.z_hi, rh.fit.kappa, rh.fit.kappa_err, rh.fit.beta,
+                 rh.fit.beta_err, rh.omega_mid, rh.gdot_tau_l_mid);
+  std::fprintf(stderr, "chute: observables took %.1f%% of the stepping time\n",
+               r.stepping_seconds > 0.0 ? 100.0 * r.observer_seconds / r.stepping_seconds : 0.0);
 }
 
 }  // namespace
