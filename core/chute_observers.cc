@@ -35,6 +35,26 @@ void ChuteObservers::start(Simulation& sim) {
   sim.set_record_contact_events(true);
 }
 
+ChuteObservers::State ChuteObservers::state() const {
+  State s;
+  s.start_step = start_step_;
+  s.profile_samples = profiles_.samples();
+  s.profile_sums = profiles_.sums();
+  s.lifetimes = lifetimes_.state();
+  s.n_c_sum = n_c_sum_;
+  s.n_c_samples = n_c_samples_;
+  return s;
+}
+
+void ChuteObservers::restore(const State& s, Simulation& sim) {
+  start_step_ = s.start_step;
+  profiles_.restore(s.profile_sums, s.profile_samples);
+  lifetimes_.restore(s.lifetimes);
+  n_c_sum_ = s.n_c_sum;
+  n_c_samples_ = s.n_c_samples;
+  sim.set_record_contact_events(true);
+}
+
 void ChuteObservers::after_step(const Simulation& sim) {
   lifetimes_.record(sim.ended_contacts());
   if ((sim.step_count() - start_step_) % profile_every_ != 0) return;

@@ -29,6 +29,19 @@ class ChuteObservers {
   // Final results; counts contacts still open as censored.
   void finish(const Simulation& sim, RunResults& results) const;
 
+  // Everything accumulated, for checkpoints.
+  struct State {
+    std::int64_t start_step = 0;
+    std::int64_t profile_samples = 0;
+    ProfileAccumulator::Sums profile_sums;
+    LifetimeObserver::State lifetimes;
+    double n_c_sum = 0.0;
+    std::int64_t n_c_samples = 0;
+  };
+  State state() const;
+  // Restores a saved state; recording of contact events is switched on.
+  void restore(const State& s, Simulation& sim);
+
  private:
   struct Derived {
     DepthProfiles profiles;

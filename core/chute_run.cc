@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <stdexcept>
 
+#include "core/checkpoint.h"
 #include "core/chute_observers.h"
 #include "core/steady_state.h"
 #include "core/simulation.h"
@@ -69,117 +71,223 @@ double mean_vx(const Particles& p) {
 
 }  // namespace
 
-RunResults run_chute(const RunConfig& config, const ProgressCallback& progress,
-                     const std::atomic<bool>& stop, double progress_interval_seconds) {
-  config.validate();
+namespace {
+
+// One run, fresh or resumed: the simulation, its observers and the run
+// loop's own state, which together are exactly what a checkpoint holds.
+class Runner {
+ public:
+  Runner(const RunConfig& config, const RunControl& control, ChuteState scenario)
+      : config_(config),
+        control_(control),
+        dt_(config.effective_dt()),
+        n_flowing_(static_cast<double>(config.geometry.flowing_particles)),
+        sim_(std::move(scenario.particles), scenario.box, config.contact, options()),
+        steady_(window_samples(), config.steady_tolerance),
+        observers_(config, scenario.box, config.contact.collision_time(), dt_) {
+    base_particles_ =
+        static_cast<std::int64_t>(sim_.particles().size()) - config.geometry.flowing_particles;
+    record();
+  }
+
+  Runner(const RunConfig& config, const RunControl& control, RunCheckpoint cp)
+      : config_(config),
+        control_(control),
+        dt_(config.effective_dt()),
+        n_flowing_(static_cast<double>(config.geometry.flowing_particles)),
+        sim_(std::move(cp.sim), cp.box, config.contact, options()),
+        steady_(window_samples(), config.steady_tolerance),
+        observers_(config, cp.box, config.contact.collision_time(), dt_),
+        base_particles_(cp.base_particles),
+        sample_begin_(cp.sample_begin),
+        timeseries_(std::move(cp.timeseries)) {
+    steady_.restore(cp.steady);
+    if (sample_begin_ >= 0) observers_.restore(cp.observers, sim_);
+  }
+
+  RunResults run(const ProgressCallback& progress);
+
+ private:
+  SimulationOptions options() const {
+    SimulationOptions opt;
+    opt.dt = dt_;
+    opt.skin = config_.skin;
+    opt.threads = config_.threads;
+    opt.gravity = chute_gravity(config_.angle_deg);
+    return opt;
+  }
+  std::int64_t ts_every() const { return interval_steps(config_.timeseries_interval, dt_); }
+  std::int64_t window_samples() const {
+    return std::max<std::int64_t>(
+        1, std::llround(config_.steady_window / (static_cast<double>(ts_every()) * dt_)));
+  }
+  void record();
+  void checkpoint() const;
+  void report(const ProgressCallback& progress, Phase phase, std::int64_t total);
+
+  RunConfig config_;
+  RunControl control_;
+  double dt_, n_flowing_;
+  Simulation sim_;
+  SteadyStateDetector steady_;
+  ChuteObservers observers_;
+  std::int64_t base_particles_ = 0;
+  std::int64_t sample_begin_ = -1;  // step at which sampling began
+  TimeSeries timeseries_;
   using Clock = std::chrono::steady_clock;
-  const auto wall_start = Clock::now();
+  Clock::time_point stepping_start_ = Clock::now();
+  std::int64_t first_step_ = 0;  // of this process, for the rate
+};
 
-  ChuteState scenario = build_chute(config.geometry);
-  RunResults res;
-  res.dt = config.effective_dt();
-  res.t_col = config.contact.collision_time();
-  res.gamma_n = config.contact.gamma_n;
-  res.base_particles = static_cast<std::int64_t>(scenario.particles.size()) -
-                       config.geometry.flowing_particles;
+void Runner::record() {
+  const double ke = sim_.kinetic_energy() / n_flowing_;
+  timeseries_.t.push_back(sim_.time());
+  timeseries_.ke_per_particle.push_back(ke);
+  timeseries_.vx_mean.push_back(mean_vx(sim_.particles()));
+  // Each touching pair gives a contact to both spheres; a base contact
+  // counts for the flowing sphere only.
+  const PairStats& c = sim_.contacts();
+  timeseries_.n_c.push_back(static_cast<double>(2 * c.flowing_contacts + c.base_contacts) /
+                            n_flowing_);
+  steady_.add(sim_.time(), ke);
+}
 
-  SimulationOptions opt;
-  opt.dt = res.dt;
-  opt.skin = config.skin;
-  opt.threads = config.threads;
-  opt.gravity = chute_gravity(config.angle_deg);
-  Simulation sim(std::move(scenario.particles), scenario.box, config.contact, opt);
-  // Rates and ETA count stepping only, not building the scenario.
-  const auto stepping_start = Clock::now();
+void Runner::checkpoint() const {
+  if (control_.checkpoint_path.empty()) return;
+  RunCheckpoint cp;
+  cp.spec_json = control_.spec_json;
+  cp.box = sim_.box();
+  cp.sim = sim_.state();
+  cp.base_particles = base_particles_;
+  cp.sample_begin = sample_begin_;
+  cp.timeseries = timeseries_;
+  cp.steady = steady_.state();
+  if (sample_begin_ >= 0) cp.observers = observers_.state();
+  write_checkpoint(control_.checkpoint_path, cp);
+}
 
-  const std::int64_t n_eq = steps_for(config.equilibrate_time, res.dt);
-  const std::int64_t n_sample = std::max<std::int64_t>(1, steps_for(config.sample_time, res.dt));
-  const std::int64_t ts_every = interval_steps(config.timeseries_interval, res.dt);
-  const double n_flowing = static_cast<double>(config.geometry.flowing_particles);
-  const std::int64_t window_samples = std::max<std::int64_t>(
-      1, std::llround(config.steady_window / (static_cast<double>(ts_every) * res.dt)));
-  SteadyStateDetector steady(window_samples, config.steady_tolerance);
-  ChuteObservers observers(config, sim.box(), res.t_col, res.dt);
-
-  auto record = [&] {
-    const double ke = sim.kinetic_energy() / n_flowing;
-    res.timeseries.t.push_back(sim.time());
-    res.timeseries.ke_per_particle.push_back(ke);
-    res.timeseries.vx_mean.push_back(mean_vx(sim.particles()));
-    // Each touching pair gives a contact to both spheres; a base contact
-    // counts for the flowing sphere only.
-    const PairStats& c = sim.contacts();
-    res.timeseries.n_c.push_back(static_cast<double>(2 * c.flowing_contacts + c.base_contacts) /
-                                 n_flowing);
-    steady.add(sim.time(), ke);
-  };
-
+void Runner::report(const ProgressCallback& progress, Phase phase, std::int64_t total) {
+  if (!progress) return;
+  const double elapsed = std::chrono::duration<double>(Clock::now() - stepping_start_).count();
   Progress pr;
-  std::int64_t sample_begin = -1;  // step at which sampling began
-  auto total_now = [&] { return (sample_begin >= 0 ? sample_begin : n_eq) + n_sample; };
-  auto report = [&](Phase phase) {
-    const double elapsed = std::chrono::duration<double>(Clock::now() - stepping_start).count();
-    pr.phase = phase;
-    pr.step = sim.step_count();
-    pr.total_steps = total_now();
-    pr.time = sim.time();
-    pr.steps_per_second = elapsed > 0.0 ? static_cast<double>(pr.step) / elapsed : 0.0;
-    pr.eta_seconds = pr.steps_per_second > 0.0
-                         ? static_cast<double>(pr.total_steps - pr.step) / pr.steps_per_second
-                         : 0.0;
-    pr.ke_per_particle = sim.kinetic_energy() / n_flowing;
-    pr.vx_mean = mean_vx(sim.particles());
-    const PairStats& c = sim.contacts();
-    pr.n_c = static_cast<double>(2 * c.flowing_contacts + c.base_contacts) / n_flowing;
-    pr.steady = steady.steady();
-    if (sample_begin >= 0) observers.fill_live(pr);
-    if (progress) progress(pr);
-  };
+  pr.phase = phase;
+  pr.step = sim_.step_count();
+  pr.total_steps = total;
+  pr.time = sim_.time();
+  pr.steps_per_second = elapsed > 0.0 ? static_cast<double>(pr.step - first_step_) / elapsed : 0.0;
+  pr.eta_seconds = pr.steps_per_second > 0.0
+                       ? static_cast<double>(pr.total_steps - pr.step) / pr.steps_per_second
+                       : 0.0;
+  pr.ke_per_particle = sim_.kinetic_energy() / n_flowing_;
+  pr.vx_mean = mean_vx(sim_.particles());
+  const PairStats& c = sim_.contacts();
+  pr.n_c = static_cast<double>(2 * c.flowing_contacts + c.base_contacts) / n_flowing_;
+  pr.steady = steady_.steady();
+  if (sample_begin_ >= 0) observers_.fill_live(pr);
+  progress(pr);
+}
 
+RunResults Runner::run(const ProgressCallback& progress) {
+  const auto wall_start = Clock::now();
+  stepping_start_ = wall_start;
+  first_step_ = sim_.step_count();
+  const std::int64_t n_eq = steps_for(config_.equilibrate_time, dt_);
+  const std::int64_t n_sample = std::max<std::int64_t>(1, steps_for(config_.sample_time, dt_));
+  const std::int64_t every_ts = ts_every();
+  const std::int64_t every_cp = config_.checkpoint_interval > 0.0
+                                    ? interval_steps(config_.checkpoint_interval, dt_)
+                                    : 0;
+  auto total_now = [&] { return (sample_begin_ >= 0 ? sample_begin_ : n_eq) + n_sample; };
+
+  RunResults res;
   const auto report_every = std::chrono::duration_cast<Clock::duration>(
-      std::chrono::duration<double>(progress_interval_seconds));
+      std::chrono::duration<double>(control_.progress_interval_seconds));
   // The first report waits one interval, when the rate means something.
   auto next_report = Clock::now() + report_every;
   double observer_seconds = 0.0;
-  record();
-  while (sample_begin < 0 || sim.step_count() < sample_begin + n_sample) {
-    if (stop.load(std::memory_order_relaxed)) {
+  while (sample_begin_ < 0 || sim_.step_count() < sample_begin_ + n_sample) {
+    const bool asked = control_.stop && control_.stop->load(std::memory_order_relaxed);
+    if (asked || (control_.stop_after_step >= 0 && sim_.step_count() >= control_.stop_after_step)) {
       res.interrupted = true;
+      checkpoint();
       break;
     }
-    if (sample_begin < 0 &&
-        (sim.step_count() >= n_eq || (config.equilibrate_until_steady && steady.steady()))) {
-      sample_begin = sim.step_count();
-      observers.start(sim);
+    if (sample_begin_ < 0 &&
+        (sim_.step_count() >= n_eq || (config_.equilibrate_until_steady && steady_.steady()))) {
+      sample_begin_ = sim_.step_count();
+      observers_.start(sim_);
     }
-    sim.step();
-    const std::int64_t s = sim.step_count();
-    if (s % ts_every == 0) record();
-    if (sample_begin >= 0) {
+    sim_.step();
+    const std::int64_t s = sim_.step_count();
+    if (s % every_ts == 0) record();
+    if (sample_begin_ >= 0) {
       const auto t0 = Clock::now();
-      observers.after_step(sim);
+      observers_.after_step(sim_);
       observer_seconds += std::chrono::duration<double>(Clock::now() - t0).count();
     }
+    if (every_cp > 0 && s % every_cp == 0) checkpoint();
     if (Clock::now() >= next_report) {
-      report(sample_begin >= 0 ? Phase::kSample : Phase::kEquilibrate);
+      report(progress, sample_begin_ >= 0 ? Phase::kSample : Phase::kEquilibrate, total_now());
       next_report = Clock::now() + report_every;
     }
   }
 
-  res.steady_reached = steady.steady();
-  res.steady_time = steady.steady_time();
-  res.steps_equilibrate = sample_begin >= 0 ? sample_begin : sim.step_count();
-  res.steps_sample = sim.step_count() - res.steps_equilibrate;
-  if (sample_begin >= 0) observers.finish(sim, res);
+  res.timeseries = timeseries_;
+  res.dt = dt_;
+  res.t_col = config_.contact.collision_time();
+  res.gamma_n = config_.contact.gamma_n;
+  res.base_particles = base_particles_;
+  res.steady_reached = steady_.steady();
+  res.steady_time = steady_.steady_time();
+  res.steps_equilibrate = sample_begin_ >= 0 ? sample_begin_ : sim_.step_count();
+  res.steps_sample = sim_.step_count() - res.steps_equilibrate;
+  if (sample_begin_ >= 0) observers_.finish(sim_, res);
   res.observer_seconds = observer_seconds;
-  res.stepping_seconds = std::chrono::duration<double>(Clock::now() - stepping_start).count() -
-                         observer_seconds;
+  res.stepping_seconds =
+      std::chrono::duration<double>(Clock::now() - stepping_start_).count() - observer_seconds;
   res.wall_seconds = std::chrono::duration<double>(Clock::now() - wall_start).count();
   res.particle_steps_per_second =
-      res.wall_seconds > 0.0 ? n_flowing * static_cast<double>(sim.step_count()) / res.wall_seconds
-                             : 0.0;
-  report(Phase::kDone);
+      res.wall_seconds > 0.0
+          ? n_flowing_ * static_cast<double>(sim_.step_count() - first_step_) / res.wall_seconds
+          : 0.0;
+  report(progress, Phase::kDone, total_now());
   return res;
+}
+
+}  // namespace
+
+RunResults run_chute(const RunConfig& config, const ProgressCallback& progress,
+                     const RunControl& control) {
+  config.validate();
+  const auto t0 = std::chrono::steady_clock::now();
+  Runner runner(config, control, build_chute(config.geometry));
+  RunResults res = runner.run(progress);
+  // Building the scenario counts in the wall time.
+  res.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return res;
+}
+
+RunResults resume_chute(const RunConfig& config, const ProgressCallback& progress,
+                        const RunControl& control) {
+  config.validate();
+  RunCheckpoint cp = read_checkpoint(control.checkpoint_path);
+  if (cp.spec_json != control.spec_json)
+    throw std::runtime_error("checkpoint " + control.checkpoint_path +
+                             " belongs to another job spec; refusing to resume");
+  if (static_cast<std::int64_t>(cp.sim.particles.size()) - cp.base_particles !=
+      config.geometry.flowing_particles)
+    throw std::runtime_error("checkpoint " + control.checkpoint_path +
+                             " holds a different number of flowing spheres");
+  Runner runner(config, control, std::move(cp));
+  return runner.run(progress);
+}
+
+RunResults run_chute(const RunConfig& config, const ProgressCallback& progress,
+                     const std::atomic<bool>& stop, double progress_interval_seconds) {
+  RunControl control;
+  control.stop = &stop;
+  control.progress_interval_seconds = progress_interval_seconds;
+  return run_chute(config, progress, control);
 }
 
 }  // namespace chute

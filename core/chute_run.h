@@ -7,6 +7,7 @@
 #include <atomic>
 #include <cstdint>
 #include <functional>
+#include <string>
 #include <vector>
 
 #include "core/chute_builder.h"
@@ -38,6 +39,9 @@ struct RunConfig {
   double lifetime_bin_width = 0.05;   // linear bins of tau_c*
   double lifetime_linear_max = 100.0; // beyond: logarithmic bins only
   double tau_l_threshold = 1e-3;      // density below which the tail counts as ended
+  // Simulated time between checkpoints (when the run has a checkpoint
+  // path); 0: only when the run is stopped.
+  double checkpoint_interval = 0.0;   // tau
 
   // Throws ValidationError naming the job-spec field.
   void validate() const;
@@ -141,10 +145,31 @@ struct RunResults {
 
 using ProgressCallback = std::function<void(const Progress&)>;
 
-// Runs the job. `progress` is called about every `progress_interval_seconds`
-// of wall time and once at the end; `stop` is polled every step and, once
-// set, ends the run after the current step with results so far
-// (interrupted = true). Throws ValidationError for a bad config.
+// How a run is driven, as opposed to what it computes.
+struct RunControl {
+  // Polled every step; once set, the run ends after the current step with
+  // the results so far (interrupted = true) and, with a checkpoint path,
+  // writes a checkpoint first.
+  const std::atomic<bool>* stop = nullptr;
+  double progress_interval_seconds = 0.5;  // wall time between progress calls
+  std::string checkpoint_path;             // empty: no checkpoints
+  std::string spec_json;                   // kept in checkpoints; a resume must match it
+  std::int64_t stop_after_step = -1;       // for tests: stop as if asked after this step
+};
+
+// Runs the job. `progress` is called about every progress interval and
+// once at the end. Throws ValidationError for a bad config and
+// std::runtime_error when a checkpoint cannot be written.
+RunResults run_chute(const RunConfig& config, const ProgressCallback& progress,
+                     const RunControl& control);
+// Continues the run saved in control.checkpoint_path. The results equal
+// those of an uninterrupted run bit for bit (wall times aside). Throws
+// std::runtime_error when the checkpoint is unreadable or belongs to
+// another job (its spec_json differs from control.spec_json).
+RunResults resume_chute(const RunConfig& config, const ProgressCallback& progress,
+                        const RunControl& control);
+
+// The same without checkpoints.
 RunResults run_chute(const RunConfig& config, const ProgressCallback& progress,
                      const std::atomic<bool>& stop, double progress_interval_seconds = 0.5);
 

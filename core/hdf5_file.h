@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
 #include <stdexcept>
 
@@ -205,6 +206,24 @@ inline void write_matrix(hid_t group, const char* name, const std::vector<double
 
 inline Handle open_group(hid_t parent, const char* name) {
   return Handle(check(H5Gopen2(parent, name, H5P_DEFAULT), std::string("group ") + name), H5Gclose);
+}
+
+// Writes a file whole or not at all: `write` fills `path + ".tmp"`, which
+// is fsynced and renamed onto `path`; on any failure the temporary file is
+// removed and std::runtime_error says "cannot write <what> <path>: cause".
+template <class Write>
+void write_atomically(const std::string& path, const char* what, Write write) {
+  const std::string tmp = path + ".tmp";
+  try {
+    const QuietHdf5Errors quiet;
+    write(tmp);
+    sync_file(tmp);
+    if (std::rename(tmp.c_str(), path.c_str()) != 0)
+      throw std::runtime_error("rename " + tmp + ": " + std::strerror(errno));
+  } catch (const std::exception& e) {
+    std::remove(tmp.c_str());
+    throw std::runtime_error(std::string("cannot write ") + what + " " + path + ": " + e.what());
+  }
 }
 
 }  // namespace chute::h5

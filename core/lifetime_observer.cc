@@ -56,6 +56,35 @@ void LifetimeObserver::finish(const NeighborList& list, const Particles& p) {
     }
 }
 
+LifetimeObserver::State LifetimeObserver::state() const {
+  State s;
+  s.start_step = start_step_;
+  s.base_count = base_count_;
+  s.base_sum = base_sum_;
+  for (const Slab& slab : slabs_) {
+    s.linear_raw.push_back(slab.linear.raw());
+    s.log_raw.push_back(slab.log.raw());
+    s.sum_tau_star.push_back(slab.sum_tau_star);
+    s.max_tau_star.push_back(slab.max_tau_star);
+  }
+  return s;
+}
+
+void LifetimeObserver::restore(const State& s) {
+  start_step_ = s.start_step;
+  base_count_ = s.base_count;
+  base_sum_ = s.base_sum;
+  slabs_.clear();
+  for (std::size_t k = 0; k < s.linear_raw.size(); ++k) {
+    Slab slab = empty_slab();
+    slab.linear.set_raw(s.linear_raw[k]);
+    slab.log.set_raw(s.log_raw[k]);
+    slab.sum_tau_star = s.sum_tau_star[k];
+    slab.max_tau_star = s.max_tau_star[k];
+    slabs_.push_back(std::move(slab));
+  }
+}
+
 LifetimeObserver::Slab LifetimeObserver::combined(double z_lo, double z_hi) const {
   Slab out = empty_slab();
   for (std::size_t k = 0; k < slabs_.size(); ++k) {

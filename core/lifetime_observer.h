@@ -54,6 +54,17 @@ class LifetimeObserver {
   std::int64_t censored_base() const { return censored_base_; }
   double slab_thickness() const { return dz_; }
 
+  // Accumulator state, for checkpoints (slab histograms are rebuilt with
+  // this observer's bins and filled from the raw counts).
+  struct State {
+    std::int64_t start_step = 0, base_count = 0;
+    double base_sum = 0.0;
+    std::vector<std::vector<double>> linear_raw, log_raw;
+    std::vector<double> sum_tau_star, max_tau_star;
+  };
+  State state() const;
+  void restore(const State& s);
+
  private:
   Slab& slab_at(double z);
   Slab empty_slab() const;

@@ -149,4 +149,14 @@ void NeighborList::build(const Particles& p, const Box& box) {
   ++builds_;
 }
 
+bool NeighborList::set_history(std::uint32_t i, std::uint32_t j, const ContactHistory& h) {
+  if (i >= rows()) return false;
+  const auto first = neighbor_.begin() + row_start_[i];
+  const auto last = neighbor_.begin() + row_start_[i + 1];
+  const auto it = std::lower_bound(first, last, j);
+  if (it == last || *it != j) return false;
+  history_[static_cast<std::size_t>(it - neighbor_.begin())] = h;
+  return true;
+}
+
 }  // namespace chute

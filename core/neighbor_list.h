@@ -43,6 +43,8 @@ class NeighborList {
   std::uint32_t neighbor(std::uint32_t k) const { return neighbor_[k]; }
   ContactHistory& history(std::uint32_t k) { return history_[k]; }
   const ContactHistory& history(std::uint32_t k) const { return history_[k]; }
+  // Sets the history of pair (i, j), i < j; false if the pair is not listed.
+  bool set_history(std::uint32_t i, std::uint32_t j, const ContactHistory& h);
   std::size_t pair_count() const { return neighbor_.size(); }
   std::int64_t build_count() const { return builds_; }
 

@@ -165,17 +165,8 @@ RunResults read_contents(const std::string& path) {
 
 void write_results_file(const std::string& path, const RunResults& results,
                         const std::string& spec_json) {
-  const std::string tmp = path + ".tmp";
-  try {
-    const QuietHdf5Errors quiet;
-    write_contents(tmp, results, spec_json);
-    sync_file(tmp);
-    if (std::rename(tmp.c_str(), path.c_str()) != 0)
-      throw std::runtime_error("rename " + tmp + ": " + std::strerror(errno));
-  } catch (const std::exception& e) {
-    std::remove(tmp.c_str());
-    throw std::runtime_error("cannot write results file " + path + ": " + e.what());
-  }
+  h5::write_atomically(path, "results file",
+                       [&](const std::string& tmp) { write_contents(tmp, results, spec_json); });
 }
 
 RunResults read_results_file(const std::string& path) {

@@ -20,6 +20,32 @@ Simulation::Simulation(Particles particles, const Box& box, const ContactParams&
   refresh();
 }
 
+Simulation::Simulation(State state, const Box& box, const ContactParams& contact,
+                       const SimulationOptions& options)
+    : p_(std::move(state.particles)),
+      box_(box),
+      opt_(options),
+      pair_(contact),
+      list_(options.skin),
+      stats_(state.contacts),
+      step_(state.step) {
+  list_.build(p_, box_);
+  for (const State::Contact& c : state.open_contacts)
+    if (!list_.set_history(c.i, c.j, c.history))
+      throw std::invalid_argument("Simulation: a saved contact is not within the neighbour cutoff");
+}
+
+Simulation::State Simulation::state() const {
+  State s;
+  s.particles = p_;
+  s.step = step_;
+  s.contacts = stats_;
+  for (std::uint32_t i = 0; i < list_.rows(); ++i)
+    for (std::uint32_t k = list_.row_begin(i); k < list_.row_end(i); ++k)
+      if (list_.history(k).birth_step >= 0) s.open_contacts.push_back({i, list_.neighbor(k), list_.history(k)});
+  return s;
+}
+
 void Simulation::refresh() {
   list_.invalidate();
   compute_forces(false);

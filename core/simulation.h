@@ -39,6 +39,25 @@ class Simulation {
   Simulation(Particles particles, const Box& box, const ContactParams& contact,
              const SimulationOptions& options);
 
+  // The exact state of a simulation between two steps: positions,
+  // velocities, spins, the forces and torques already computed for this
+  // state (recomputing them would use full-step velocities in the dashpots,
+  // where the step used half-step ones), and the open contacts.
+  struct State {
+    Particles particles;
+    std::int64_t step = 0;
+    PairStats contacts;
+    struct Contact {
+      std::uint32_t i, j;  // i < j
+      ContactHistory history;
+    };
+    std::vector<Contact> open_contacts;
+  };
+  State state() const;
+  // Continues from a saved state bit for bit (forces are not recomputed).
+  Simulation(State state, const Box& box, const ContactParams& contact,
+             const SimulationOptions& options);
+
   // One velocity-Verlet step: half kick, drift, forces, half kick.
   void step();
   void run(std::int64_t steps) {
