@@ -29,6 +29,9 @@ add_library(chute_test_support STATIC temp_dir.cc subprocess.cc)
 target_include_directories(chute_test_support PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_options(chute_test_support PRIVATE ${CHUTE_WARNINGS})
 
+chute_test(test_checkpoint PROCESSORS 2 test_checkpoint.cc)
+target_link_libraries(test_checkpoint PRIVATE chute_test_support)
+
 chute_test(test_results_file test_results_file.cc)
 target_link_libraries(test_results_file PRIVATE chute_test_support)
 
