@@ -22,6 +22,7 @@ add_subdirectory(core)
 add_subdirectory(proto)
 add_subdirectory(server)
 add_subdirectory(client)
+add_subdirectory(bench)
 
 include(CTest)
 if(BUILD_TESTING)

@@ -1,0 +1,397 @@
+// chute_bench: the cost of stepping a dense chute flow, per thread count
+// and per system size, from a LAMMPS data file of a flowing state (by
+// default bench/chute36k.data.gz, the paper's 35,900 spheres on a 20 x 20
+// base). The model and run parameters are those of
+// bench/in.lammps_chute_bench, so the figures compare with LAMMPS'
+// (bench/compare_lammps.sh). The production observables are not run yet;
+// see observe() below.
+#include <omp.h>
+
+#include <algorithm>
+#include <charconv>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <exception>
+#include <fstream>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "bench/bench_state.h"
+#include "core/chute_builder.h"
+#include "core/lammps_data.h"
+#include "core/simulation.h"
+#include "core/units.h"
+
+namespace chute::bench {
+namespace {
+
+const char* const kUsage =
+    "usage: chute_bench [--data PATH] [--steps N] [--warmup N] [--threads LIST]\n"
+    "                   [--replicate KxL | --crop SIDE] [--scaling] [--angle DEG]\n"
+    "\n"
+    "Times N steps (default 1000, after --warmup 50) of the chute state in PATH\n"
+    "(a LAMMPS atom_style sphere data file, .gz or plain; default\n"
+    "bench/chute36k.data.gz) for each thread count in LIST (e.g. 1,2; default\n"
+    "1 to the number of hardware threads), from a fresh load each time.\n"
+    "  --replicate KxL  tile the state K times in x and L times in y\n"
+    "  --crop SIDE      keep the spheres with x, y < SIDE (a square sub-base)\n"
+    "  --scaling        1 thread, sizes from ~4,000 to ~320,000 flowing spheres\n"
+    "                   (crops and replicas), cost per particle-step against N\n"
+    "  --angle DEG      chute inclination, default 23\n";
+
+struct Options {
+  std::string data = CHUTE_BENCH_DEFAULT_DATA;
+  std::int64_t steps = 1000, warmup = 50;
+  std::vector<int> threads;
+  int rep_x = 1, rep_y = 1;
+  double crop = 0.0;  // 0: none
+  bool scaling = false;
+  double angle = 23.0;
+};
+
+struct UsageError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+template <class T>
+T parse_number(const std::string& flag, const std::string& s) {
+  T v{};
+  const auto r = std::from_chars(s.data(), s.data() + s.size(), v);
+  if (r.ec != std::errc() || r.ptr != s.data() + s.size())
+    throw UsageError(flag + ": '" + s + "' is not a number");
+  return v;
+}
+
+Options parse_options(int argc, char** argv) {
+  Options o;
+  for (int a = 1; a < argc; ++a) {
+    const std::string flag = argv[a];
+    auto value = [&]() -> std::string {
+      if (a + 1 >= argc) throw UsageError(flag + " needs a value");
+      return argv[++a];
+    };
+    if (flag == "-h" || flag == "--help") {
+      std::fputs(kUsage, stdout);
+      std::exit(0);
+    } else if (flag == "--data") {
+      o.data = value();
+    } else if (flag == "--steps") {
+      o.steps = parse_number<std::int64_t>(flag, value());
+      if (o.steps < 1) throw UsageError("--steps must be >= 1");
+    } else if (flag == "--warmup") {
+      o.warmup = parse_number<std::int64_t>(flag, value());
+      if (o.warmup < 0) throw UsageError("--warmup must be >= 0");
+    } else if (flag == "--threads") {
+      const std::string list = value();
+      for (std::size_t pos = 0; pos <= list.size();) {
+        const std::size_t comma = std::min(list.find(',', pos), list.size());
+        const int t = parse_number<int>(flag, list.substr(pos, comma - pos));
+        if (t < 1 || t > 1024) throw UsageError("--threads: " + std::to_string(t) + " is outside [1, 1024]");
+        o.threads.push_back(t);
+        pos = comma + 1;
+      }
+    } else if (flag == "--replicate") {
+      const std::string kl = value();
+      const std::size_t x = kl.find('x');
+      if (x == std::string::npos) throw UsageError("--replicate wants KxL, e.g. 2x2");
+      o.rep_x = parse_number<int>(flag, kl.substr(0, x));
+      o.rep_y = parse_number<int>(flag, kl.substr(x + 1));
+      if (o.rep_x < 1 || o.rep_y < 1) throw UsageError("--replicate: K and L must be >= 1");
+    } else if (flag == "--crop") {
+      o.crop = parse_number<double>(flag, value());
+    } else if (flag == "--scaling") {
+      o.scaling = true;
+    } else if (flag == "--angle") {
+      o.angle = parse_number<double>(flag, value());
+    } else {
+      throw UsageError("unknown option '" + flag + "' (see --help)");
+    }
+  }
+  if (o.crop > 0.0 && (o.rep_x > 1 || o.rep_y > 1))
+    throw UsageError("--crop and --replicate exclude each other");
+  if (o.threads.empty()) {
+    const int hw = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    for (int t = 1; t <= hw; ++t) o.threads.push_back(t);
+  }
+  return o;
+}
+
+// The model of bench/in.lammps_chute_bench (pair gran/hooke/history with
+// dampflag 0: no tangential damping).
+ContactParams bench_contact() {
+  ContactParams c;
+  c.model = ContactModel::kHooke;
+  c.kn = 2e5;
+  c.gamma_n = 50.0;
+  c.kt_over_kn = 2.0 / 7.0;
+  c.gamma_t = 0.0;
+  c.mu = 0.5;
+  return c;
+}
+
+// Production observables go here when they exist in the benchmark (contact
+// lifetimes, depth profiles, stress: core/chute_observers.h). Called after
+// every step, so that their cost enters the timings; for now it does
+// nothing and the benchmark measures the stepping alone.
+void observe(const Simulation& sim) { static_cast<void>(sim); }
+
+// Resident memory from /proc/self/status, bytes ("VmRSS", "VmHWM").
+double proc_status_bytes(const char* key) {
+  std::ifstream in("/proc/self/status");
+  const std::string prefix = std::string(key) + ":";
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind(prefix, 0) == 0) return 1024.0 * std::stod(line.substr(prefix.size()));
+  return 0.0;
+}
+
+// Resets VmHWM to the current RSS (Linux: "5" > /proc/self/clear_refs), so
+// that each measurement sees its own peak; false where not allowed.
+bool reset_peak_rss() {
+  std::ofstream out("/proc/self/clear_refs");
+  out << "5";
+  out.flush();
+  return static_cast<bool>(out);
+}
+
+struct Load {
+  Box box;
+  Particles particles;
+  std::int64_t removed = 0;
+};
+
+Load load_state(const std::string& path, int rep_x, int rep_y, double crop_side) {
+  LammpsData d = read_lammps_data(path, 2);
+  Load out;
+  if (crop_side > 0.0) {
+    BenchState s = crop(d.box, d.particles, crop_side);
+    out = {s.box, std::move(s.particles), s.removed};
+  } else if (rep_x > 1 || rep_y > 1) {
+    BenchState s = replicate(d.box, d.particles, rep_x, rep_y);
+    out = {s.box, std::move(s.particles), 0};
+  } else {
+    out = {d.box, std::move(d.particles), 0};
+  }
+  return out;
+}
+
+double max_overlap(const Simulation& sim) {
+  const NeighborList& list = sim.neighbors();
+  const Particles& p = sim.particles();
+  double worst = 0.0;
+  for (std::size_t i = 0; i < list.rows(); ++i)
+    for (std::uint32_t k = list.row_begin(i); k < list.row_end(i); ++k)
+      worst = std::max(worst, units::kDiameter - norm(sim.box().delta(p.x[i], p.x[list.neighbor(k)])));
+  return worst;
+}
+
+double mean_vx(const Particles& p) {
+  double s = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (!p.frozen[i]) s += p.v[i].x;
+  return s / static_cast<double>(std::max<std::size_t>(1, p.flowing_count()));
+}
+
+struct Measurement {
+  int threads = 1;
+  std::size_t atoms = 0, flowing = 0;
+  std::int64_t steps = 0, removed = 0;
+  double lx = 0.0, ly = 0.0;
+  double wall = 0.0;
+  StepTimings t;  // over the timed steps
+  double contacts_per_sphere = 0.0, pairs_per_sphere = 0.0, steps_per_rebuild = 0.0;
+  double peak_bytes_per_sphere = 0.0, live_bytes_per_sphere = 0.0;
+  double ke_start = 0.0, ke_end = 0.0, vx_start = 0.0, vx_end = 0.0;
+  double overlap_start = 0.0, overlap_end = 0.0;
+
+  double ns_per_particle_step() const {
+    return 1e9 * wall / (static_cast<double>(flowing) * static_cast<double>(steps));
+  }
+};
+
+// One fresh load of the state, warm-up, then `steps` timed steps.
+Measurement measure(const Options& o, int threads, std::int64_t steps, int rep_x, int rep_y,
+                    double crop_side) {
+  reset_peak_rss();
+  const double rss_before = proc_status_bytes("VmRSS");
+  Load state = load_state(o.data, rep_x, rep_y, crop_side);
+  Measurement m;
+  m.threads = threads;
+  m.atoms = state.particles.size();
+  m.flowing = state.particles.flowing_count();
+  m.removed = state.removed;
+  m.lx = state.box.lx;
+  m.ly = state.box.ly;
+  m.steps = steps;
+  SimulationOptions so;
+  so.dt = 1e-4;
+  so.skin = 0.1;  // LAMMPS: neighbor 0.1 bin
+  so.threads = threads;
+  so.gravity = chute_gravity(o.angle);
+  Simulation sim(std::move(state.particles), state.box, bench_contact(), so);
+  const double flowing = static_cast<double>(m.flowing);
+  m.overlap_start = max_overlap(sim);
+  m.ke_start = sim.kinetic_energy() / flowing;
+  m.vx_start = mean_vx(sim.particles());
+  for (std::int64_t s = 0; s < o.warmup; ++s) {
+    sim.step();
+    observe(sim);
+  }
+  const StepTimings t0 = sim.timings();
+  const std::int64_t builds0 = sim.neighbors().build_count();
+  double contacts = 0.0;
+  const auto start = std::chrono::steady_clock::now();
+  for (std::int64_t s = 0; s < steps; ++s) {
+    sim.step();
+    observe(sim);
+    contacts += static_cast<double>(2 * sim.contacts().flowing_contacts + sim.contacts().base_contacts);
+  }
+  m.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const StepTimings& t1 = sim.timings();
+  m.t = {t1.integrate - t0.integrate, t1.neighbor - t0.neighbor, t1.pair - t0.pair};
+  const std::int64_t builds = sim.neighbors().build_count() - builds0;
+  m.steps_per_rebuild = builds > 0 ? static_cast<double>(steps) / static_cast<double>(builds) : 0.0;
+  m.contacts_per_sphere = contacts / (static_cast<double>(steps) * flowing);
+  m.pairs_per_sphere = static_cast<double>(sim.neighbors().pair_count()) / static_cast<double>(m.atoms);
+  m.peak_bytes_per_sphere = (proc_status_bytes("VmHWM") - rss_before) / static_cast<double>(m.atoms);
+  m.live_bytes_per_sphere = (proc_status_bytes("VmRSS") - rss_before) / static_cast<double>(m.atoms);
+  m.overlap_end = max_overlap(sim);
+  m.ke_end = sim.kinetic_energy() / flowing;
+  m.vx_end = mean_vx(sim.particles());
+  return m;
+}
+
+std::string format_g(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
+std::string cpu_model() {
+  std::ifstream in("/proc/cpuinfo");
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind("model name", 0) == 0) return line.substr(line.find(':') + 2);
+  return "unknown";
+}
+
+void print_header(const Options& o, const std::string& what) {
+  // Loaded once here, so that a bad file fails before any output.
+  const LammpsData d = read_lammps_data(o.data, 2);
+  const std::string variant =
+      o.scaling    ? "crops and replicas of it below"
+      : o.crop > 0 ? "cropped to " + format_g(o.crop) + " x " + format_g(o.crop) + " d"
+                   : std::to_string(o.rep_x) + "x" + std::to_string(o.rep_y) + " copies of it";
+  std::printf(
+      "# chute_bench (chute %s): %s\n"
+      "# state: %s: %zu spheres, %zu flowing, base %g x %g d (%s)\n"
+      "# model: Hookean with tangential history, kn 2e5 mg/d, kt = 2kn/7, gamma_n 50/tau, "
+      "gamma_t 0, mu 0.5;\n#   theta %g deg, dt 1e-4 tau, skin 0.1 d (as bench/in.lammps_chute_bench)\n"
+      "# NOTE: no production observables run (contact lifetimes, profiles, stress: observe()\n"
+      "#   is empty for now): these figures are the cost of stepping only.\n"
+      "# CPU: %s, %u hardware threads; warm-up %lld steps before each timed run\n",
+      CHUTE_VERSION, what.c_str(), o.data.c_str(), d.particles.size(),
+      d.particles.flowing_count(), d.box.lx, d.box.ly, variant.c_str(),
+      o.angle, cpu_model().c_str(), std::thread::hardware_concurrency(),
+      static_cast<long long>(o.warmup));
+}
+
+void print_memory_note(bool hwm_reset) {
+  std::printf(
+      "# B/sph: resident memory per sphere (all spheres, base included) above the RSS just\n"
+      "#   before loading: 'peak' from VmHWM (which includes the loader's transient arrays),\n"
+      "#   'live' from VmRSS after the timed steps.%s\n",
+      hwm_reset ? "" : " VmHWM could not be reset: peaks are cumulative.");
+}
+
+int run_threads(const Options& o) {
+  print_header(o, "thread scaling");
+  const bool hwm_reset = reset_peak_rss();
+  std::printf("# time split from Simulation::timings(): integrate, neighbour (check+rebuild), "
+              "pair, other (the rest of the wall time)\n");
+  std::printf("# contacts/sph = (2 flowing-flowing + flowing-base contacts) / flowing, "
+              "averaged over the timed steps; pairs/sph = Verlet-list pairs (within 1.1 d) / all spheres\n");
+  print_memory_note(hwm_reset);
+  std::printf("%7s %8s %6s %8s %8s %10s %9s %6s %6s %6s %6s %9s %9s %8s %7s %7s\n", "threads",
+              "flowing", "steps", "wall_s", "steps/s", "psteps/s", "ns/pstep", "integ%", "neigh%",
+              "pair%", "other%", "contacts", "pairs", "steps/rb", "peakB", "liveB");
+  std::vector<Measurement> rows;
+  for (int t : o.threads) {
+    const Measurement m = measure(o, t, o.steps, o.rep_x, o.rep_y, o.crop);
+    const double other = m.wall - m.t.integrate - m.t.neighbor - m.t.pair;
+    std::printf("%7d %8zu %6lld %8.3f %8.1f %10.4g %9.1f %6.1f %6.1f %6.1f %6.1f %9.3f %9.3f %8.1f %7.0f %7.0f\n",
+                m.threads, m.flowing, static_cast<long long>(m.steps), m.wall,
+                static_cast<double>(m.steps) / m.wall,
+                static_cast<double>(m.flowing) * static_cast<double>(m.steps) / m.wall,
+                m.ns_per_particle_step(), 100 * m.t.integrate / m.wall, 100 * m.t.neighbor / m.wall,
+                100 * m.t.pair / m.wall, 100 * other / m.wall, m.contacts_per_sphere, m.pairs_per_sphere,
+                m.steps_per_rebuild, m.peak_bytes_per_sphere, m.live_bytes_per_sphere);
+    std::fflush(stdout);
+    rows.push_back(m);
+  }
+  const Measurement& m = rows.front();
+  std::printf("# state check (%d thread run): KE per flowing sphere %.4g -> %.4g mg d, mean vx %.4g -> "
+              "%.4g sqrt(gd), largest overlap %.3g -> %.3g d\n",
+              m.threads, m.ke_start, m.ke_end, m.vx_start, m.vx_end, m.overlap_start, m.overlap_end);
+  if (m.removed > 0)
+    std::printf("# crop removed %lld flowing spheres that overlapped across the new seam\n",
+                static_cast<long long>(m.removed));
+  return 0;
+}
+
+int run_scaling(const Options& o) {
+  print_header(o, "cost per particle-step against system size, 1 thread");
+  const bool hwm_reset = reset_peak_rss();
+  std::printf("# sizes: square crops of the loaded base (not periodic-consistent at the cut:\n"
+              "#   flowing spheres overlapping across the new seam are removed, nothing is relaxed;\n"
+              "#   the crops loosen quickly, see the contacts column) and KxL replicas; steps scaled to ~%lld x 35,900 particle-steps per size\n"
+              "#   (at least 200 steps, about 3 list rebuilds)\n",
+              static_cast<long long>(o.steps));
+  print_memory_note(hwm_reset);
+  std::printf("%-14s %8s %8s %6s %8s %9s %10s %9s %9s %7s %7s %7s\n", "state", "base_d", "flowing",
+              "steps", "wall_s", "ns/pstep", "psteps/s", "contacts", "pairs", "peakB", "liveB",
+              "removed");
+  struct Size {
+    double crop;
+    int kx, ky;
+  };
+  const Size sizes[] = {{7, 1, 1},  {10, 1, 1}, {14, 1, 1}, {0, 1, 1},
+                        {0, 2, 1},  {0, 2, 2},  {0, 3, 2},  {0, 3, 3}};
+  for (const Size& s : sizes) {
+    // Roughly constant work per size: fewer steps for bigger systems.
+    const double n_est = 35900.0 * (s.crop > 0 ? s.crop * s.crop / 400.0 : s.kx * s.ky);
+    const auto steps = static_cast<std::int64_t>(std::clamp(
+        std::round(static_cast<double>(o.steps) * 35900.0 / n_est),
+        std::min(200.0, static_cast<double>(o.steps)), 10.0 * static_cast<double>(o.steps)));
+    const Measurement m = measure(o, 1, steps, s.kx, s.ky, s.crop);
+    const std::string label = s.crop > 0 ? "crop " + std::to_string(static_cast<int>(s.crop))
+                                         : "replicate " + std::to_string(s.kx) + "x" + std::to_string(s.ky);
+    std::printf("%-14s %3.0fx%-4.0f %8zu %6lld %8.3f %9.1f %10.4g %9.3f %9.3f %7.0f %7.0f %7lld\n",
+                label.c_str(), m.lx, m.ly, m.flowing, static_cast<long long>(m.steps), m.wall,
+                m.ns_per_particle_step(),
+                static_cast<double>(m.flowing) * static_cast<double>(m.steps) / m.wall,
+                m.contacts_per_sphere, m.pairs_per_sphere, m.peak_bytes_per_sphere,
+                m.live_bytes_per_sphere, static_cast<long long>(m.removed));
+    std::fflush(stdout);
+  }
+  return 0;
+}
+
+}  // namespace
+}  // namespace chute::bench
+
+int main(int argc, char** argv) {
+  using namespace chute::bench;
+  try {
+    const Options o = parse_options(argc, argv);
+    return o.scaling ? run_scaling(o) : run_threads(o);
+  } catch (const UsageError& e) {
+    std::fprintf(stderr, "chute_bench: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "chute_bench: error: %s\n", e.what());
+    return 1;
+  }
+}
