@@ -12,10 +12,13 @@ namespace fs = std::filesystem;
 
 namespace {
 
+constexpr const char* kChuteFiles[] = {kSpecFileName, kResultsFileName, kCheckpointFileName};
+
 bool written_by_chute(const fs::path& name) {
   const std::string n = name.string();
-  return n == kSpecFileName || n == kResultsFileName || n == std::string(kSpecFileName) + ".tmp" ||
-         n == std::string(kResultsFileName) + ".tmp";
+  for (const char* f : kChuteFiles)
+    if (n == f || n == std::string(f) + ".tmp") return true;
+  return false;
 }
 
 }  // namespace
@@ -37,7 +40,7 @@ void prepare_results_dir(const fs::path& dir, bool force) {
                             entry.path().filename().string() +
                             ", which chute did not write; --force only replaces a results directory");
   }
-  for (const char* name : {kSpecFileName, kResultsFileName}) {
+  for (const char* name : kChuteFiles) {
     fs::remove(dir / name);
     fs::remove(dir / (std::string(name) + ".tmp"));
   }

@@ -1,4 +1,5 @@
-// The results directory of one run: DIR/spec.json and DIR/results.h5.
+// The results directory of one run: DIR/spec.json, DIR/results.h5 and,
+// while the run is unfinished, DIR/checkpoint.h5.
 #pragma once
 
 #include <filesystem>
@@ -9,6 +10,9 @@ namespace chute::cli {
 
 inline constexpr const char* kSpecFileName = "spec.json";
 inline constexpr const char* kResultsFileName = "results.h5";
+// Present while a run can be resumed (`chute run --resume DIR`); removed once
+// the run has finished.
+inline constexpr const char* kCheckpointFileName = "checkpoint.h5";
 
 // The directory cannot be used as asked (it is a file, or holds files and
 // --force was not given): a user error, unlike a failing disk.

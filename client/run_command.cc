@@ -94,31 +94,52 @@ int run_command(const std::vector<std::string>& args) {
     return kExitOk;
   }
 
+  const bool resume = !opt.resume_dir.empty();
+  const fs::path dir = resume ? opt.resume_dir : opt.out_dir;
   ValidJob job;
-  try {
-    job = load_job(opt);
-  } catch (const std::exception& e) {
-    print_error(opt.spec_path + ": " + e.what());
-    return kExitUsage;
+  if (resume) {
+    // Resume what was stored, byte for byte: the checkpoint checks it.
+    const fs::path spec_path = dir / kSpecFileName;
+    try {
+      job.spec_json = read_spec_text(spec_path.string());
+      job.config = job::to_run_config(job::parse_job_spec_json(job.spec_json));
+    } catch (const std::exception& e) {
+      print_error(spec_path.string() + ": " + e.what());
+      return kExitUsage;
+    }
+    if (!fs::exists(dir / kCheckpointFileName)) {
+      print_error("--resume " + dir.string() + ": no " + kCheckpointFileName +
+                  " (the run finished, or never wrote one)");
+      return kExitUsage;
+    }
+  } else {
+    try {
+      job = load_job(opt);
+    } catch (const std::exception& e) {
+      print_error(opt.spec_path + ": " + e.what());
+      return kExitUsage;
+    }
+    try {
+      prepare_results_dir(dir, opt.force);
+      write_file_atomically(dir / kSpecFileName, job.spec_json);
+    } catch (const ResultsDirError& e) {
+      print_error(e.what());
+      return kExitUsage;
+    } catch (const std::exception& e) {
+      print_error(e.what());
+      return kExitFailure;
+    }
   }
 
-  const fs::path dir = opt.out_dir;
-  try {
-    prepare_results_dir(dir, opt.force);
-    write_file_atomically(dir / kSpecFileName, job.spec_json);
-  } catch (const ResultsDirError& e) {
-    print_error(e.what());
-    return kExitUsage;
-  } catch (const std::exception& e) {
-    print_error(e.what());
-    return kExitFailure;
-  }
-
-  const std::atomic<bool>& stop = install_stop_handlers();
+  RunControl control;
+  control.stop = &install_stop_handlers();
+  control.checkpoint_path = (dir / kCheckpointFileName).string();
+  control.spec_json = job.spec_json;
   ProgressBar bar(stderr);
   RunResults results;
   try {
-    results = run_chute(job.config, [&bar](const Progress& p) { bar.update(p); }, stop);
+    const auto show = [&bar](const Progress& p) { bar.update(p); };
+    results = resume ? resume_chute(job.config, show, control) : run_chute(job.config, show, control);
   } catch (const std::exception& e) {
     bar.finish();
     print_error(std::string("run failed: ") + e.what());
@@ -132,7 +153,14 @@ int run_command(const std::vector<std::string>& args) {
     print_error(e.what());
     return kExitFailure;
   }
+  // A finished run has nothing left to resume.
+  if (!results.interrupted) {
+    std::error_code ignored;
+    fs::remove(dir / kCheckpointFileName, ignored);
+  }
   print_summary(results, dir);
+  if (results.interrupted)
+    std::fprintf(stderr, "chute: continue with: chute run --resume %s\n", dir.c_str());
   return results.interrupted ? kExitInterrupted : kExitOk;
 }
 

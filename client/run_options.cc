@@ -6,6 +6,7 @@ namespace chute::cli {
 
 const char* const kRunUsage =
     "usage: chute run SPEC.json --out DIR [--threads N] [--force]\n"
+    "       chute run --resume DIR\n"
     "\n"
     "Runs the chute job described by SPEC.json and writes DIR/spec.json (the\n"
     "spec with every default and derived value filled in) and DIR/results.h5.\n"
@@ -15,10 +16,14 @@ const char* const kRunUsage =
     "  --threads N   worker threads, overriding run.threads (N >= 1)\n"
     "  --force       reuse a DIR that holds an earlier run's results,\n"
     "                replacing them (refused if DIR holds anything else)\n"
+    "  --resume DIR  continue the stopped run in DIR from DIR/checkpoint.h5,\n"
+    "                exactly as if it had never stopped\n"
     "  -h, --help    this text\n"
     "\n"
     "Ctrl-C (SIGINT) or SIGTERM stops the run after the current step; the\n"
-    "results so far are written with interrupted = 1 and the exit status is 130.\n";
+    "results so far are written with interrupted = 1, with DIR/checkpoint.h5 to\n"
+    "resume from, and the exit status is 130. run.checkpoint_interval_tau\n"
+    "also writes checkpoints while the run goes on.\n";
 
 namespace {
 
@@ -55,6 +60,9 @@ RunOptions parse_run_options(const std::vector<std::string>& args) {
       if (out->empty()) throw UsageError("--out needs a directory");
       opt.out_dir = *out;
       have_out = true;
+    } else if (auto resume = value_of("--resume")) {
+      if (resume->empty()) throw UsageError("--resume needs a directory");
+      opt.resume_dir = *resume;
     } else if (auto threads = value_of("--threads")) {
       opt.threads = parse_threads(*threads);
     } else if (arg.starts_with("-") && arg != "-") {
@@ -66,6 +74,13 @@ RunOptions parse_run_options(const std::vector<std::string>& args) {
     }
   }
   if (opt.help) return opt;
+  if (!opt.resume_dir.empty()) {
+    // The spec, the directory and the thread count are the stopped run's:
+    // another thread count would sum forces in another order.
+    if (!opt.spec_path.empty() || have_out || opt.threads || opt.force)
+      throw UsageError("--resume DIR takes no SPEC.json, --out, --threads or --force");
+    return opt;
+  }
   if (opt.spec_path.empty()) throw UsageError("missing SPEC.json (usage: chute run SPEC.json --out DIR)");
   if (!have_out) throw UsageError("missing --out DIR (usage: chute run SPEC.json --out DIR)");
   return opt;

@@ -13,6 +13,7 @@ struct RunOptions {
   std::string out_dir;
   std::optional<int> threads;  // overrides run.threads
   bool force = false;          // replace an earlier run's results in out_dir
+  std::string resume_dir;      // continue the run saved in this results directory
   bool help = false;
 };
 

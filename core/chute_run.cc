@@ -40,6 +40,7 @@ void RunConfig::validate() const {
   require_positive("output.profile_interval_tau", profile_interval);
   require_in_range("output.slab_thickness_d", slab_thickness, 0.0, true, 100.0, false);
   require_positive("run.steady_window_tau", steady_window);
+  require_non_negative("run.checkpoint_interval_tau", checkpoint_interval);
   require_in_range("run.steady_tolerance", steady_tolerance, 0.0, true, 1.0, false);
   require_in_range("output.bulk_lo_fraction", bulk_lo, 0.0, false, 1.0, true);
   require_in_range("output.bulk_hi_fraction", bulk_hi, bulk_lo, true, 1.0, false);  // > bulk_lo

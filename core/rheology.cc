@@ -121,7 +121,10 @@ RheologyFit fit_rheology(const std::vector<double>& z_all, const std::vector<dou
   fit.beta = p[2];
   fit.beta_err = std::sqrt(std::max(0.0, cov(2, 2)));
   fit.residual_rms = std::sqrt(cost / fit.points);
-  fit.ok = std::isfinite(fit.kappa) && std::isfinite(fit.beta);
+  // A kappa that ran off to zero (a purely linear law fits) or errors that
+  // are not finite mean the two terms cannot be told apart: no fit.
+  fit.ok = std::isfinite(fit.kappa) && fit.kappa > 1e-12 && std::isfinite(fit.beta) &&
+           std::isfinite(fit.kappa_err) && std::isfinite(fit.beta_err);
   return fit;
 }
 

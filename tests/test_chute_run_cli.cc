@@ -112,6 +112,53 @@ TEST(ChuteRunCli, SigintStopsCleanlyWithPartialResults) {
   EXPECT_NE(result.err.find("interrupted"), std::string::npos) << result.err;
 }
 
+// Ctrl-C at a random moment, then --resume: the results equal those of a
+// run that was never stopped.
+TEST(ChuteRunCli, InterruptedRunResumesToTheUninterruptedResults) {
+  const TempDir dir;
+  auto spec = tiny_spec();
+  spec.mutable_geometry()->set_base_length_d(6.0);
+  spec.mutable_geometry()->set_base_width_d(6.0);
+  spec.mutable_geometry()->set_flowing_particles(300);
+  spec.mutable_run()->set_equilibrate_tau(2.0);
+  spec.mutable_run()->set_sample_tau(20.0);  // about 3 s: long enough to be caught running
+  const fs::path job = write_spec(dir, spec);
+  const fs::path whole = dir / "whole", parts = dir / "parts";
+  ASSERT_EQ(run_process({CHUTE_BIN, "run", job.string(), "--out", whole.string()}).exit_status, 0);
+  EXPECT_FALSE(fs::exists(whole / "checkpoint.h5"));  // finished: nothing to resume
+
+  ChildProcess child({CHUTE_BIN, "run", job.string(), "--out", parts.string()});
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (!fs::exists(parts / "spec.json") && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  std::this_thread::sleep_for(std::chrono::milliseconds(800));
+  child.send_signal(SIGINT);
+  const auto stopped = child.wait(60.0);
+  ASSERT_EQ(stopped.exit_status, 130) << stopped.err;
+  ASSERT_TRUE(fs::exists(parts / "checkpoint.h5"));
+  EXPECT_NE(stopped.err.find("--resume"), std::string::npos) << stopped.err;
+
+  const auto resumed = run_process({CHUTE_BIN, "run", "--resume", parts.string()});
+  ASSERT_EQ(resumed.exit_status, 0) << resumed.err;
+  EXPECT_FALSE(fs::exists(parts / "checkpoint.h5"));
+  const chute::RunResults a = chute::read_results_file((whole / "results.h5").string());
+  const chute::RunResults b = chute::read_results_file((parts / "results.h5").string());
+  EXPECT_FALSE(b.interrupted);
+  EXPECT_EQ(a.steps_sample, b.steps_sample);
+  EXPECT_EQ(a.timeseries.ke_per_particle, b.timeseries.ke_per_particle);
+  EXPECT_EQ(a.profiles.phi, b.profiles.phi);
+  EXPECT_EQ(a.profiles.vx, b.profiles.vx);
+  EXPECT_EQ(a.profiles.stress_measured, b.profiles.stress_measured);
+  EXPECT_EQ(a.contacts.linear_density, b.contacts.linear_density);
+  EXPECT_EQ(a.contacts.bulk.mean_tau_star, b.contacts.bulk.mean_tau_star);
+  EXPECT_EQ(a.rheology.fit.kappa, b.rheology.fit.kappa);
+
+  // Nothing left to resume now; a second resume is refused cleanly.
+  const auto again = run_process({CHUTE_BIN, "run", "--resume", parts.string()});
+  EXPECT_EQ(again.exit_status, 2);
+  EXPECT_EQ(lines_of(again.err).size(), 1u) << again.err;
+}
+
 TEST(ChuteRunCli, NonEmptyOutDirIsRefusedAndLeftAlone) {
   const TempDir dir;
   const fs::path out = dir / "out";
