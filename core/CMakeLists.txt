@@ -15,6 +15,7 @@ add_library(chute_core
   chute_observers.cc
   chute_run.cc
   results_file.cc
+  checkpoint.cc
   lammps_data.cc
   lammps_dump.cc
 )
