@@ -18,8 +18,10 @@ namespace {
 using testing::collide;
 using testing::CollisionRecord;
 
-ContactParams hooke(double kn, double restitution, double mu = 0.0) {
+ContactParams hooke(double kn, double restitution, double mu = 0.0,
+                    ContactModel model = ContactModel::kHooke) {
   ContactParams p;
+  p.model = model;
   p.kn = kn;
   p.gamma_n = ContactParams::gamma_n_for_restitution(kn, restitution);
   p.mu = mu;
@@ -145,10 +147,14 @@ Oblique oblique(const ContactParams& p, double vn, double vt) {
   return o;
 }
 
+// The friction tests run against both contact laws (one test body each).
+constexpr ContactModel kBothLaws[] = {ContactModel::kHooke, ContactModel::kHertz};
+
 TEST(ObliqueCollision, TangentialForceAndImpulseNeverExceedCoulomb) {
+  for (ContactModel model : kBothLaws)
   for (double e_n : {1.0, 0.88}) {
     for (double ratio : {0.05, 0.3, 1.0, 3.0, 10.0}) {
-      const ContactParams p = hooke(2e5, e_n, 0.5);
+      const ContactParams p = hooke(2e5, e_n, 0.5, model);
       const Oblique o = oblique(p, 1.0, ratio);
       const CollisionRecord& r = o.rec;
       // Per step: the cap holds to rounding.
@@ -164,23 +170,26 @@ TEST(ObliqueCollision, TangentialForceAndImpulseNeverExceedCoulomb) {
 }
 
 TEST(ObliqueCollision, GrazingImpactSlidesSteepImpactSticks) {
-  const ContactParams p = hooke(2e5, 1.0, 0.5);
-  // Grazing: slides throughout, so |J_t| = mu J_n and the slip keeps its sign.
-  const Oblique graze = oblique(p, 1.0, 10.0);
-  EXPECT_NEAR(norm(graze.rec.sum_ft_dt), p.mu * graze.rec.sum_fn_dt, 0.02 * p.mu * graze.rec.sum_fn_dt);
-  EXPECT_GT(graze.slip_after * graze.slip_before, 0.0);
-  EXPECT_LT(std::abs(graze.slip_after), std::abs(graze.slip_before));
-  // Steep: the spring holds the contact; the tangential impulse stays well
-  // below the Coulomb bound and the slip velocity reverses (the tangential
-  // spring gives it back).
-  const Oblique steep = oblique(p, 1.0, 0.05);
-  EXPECT_LT(norm(steep.rec.sum_ft_dt), 0.5 * p.mu * steep.rec.sum_fn_dt);
-  EXPECT_LT(steep.slip_after * steep.slip_before, 0.0);
+  for (ContactModel model : kBothLaws) {
+    const ContactParams p = hooke(2e5, 1.0, 0.5, model);
+    // Grazing: slides throughout, so |J_t| = mu J_n and the slip keeps its sign.
+    const Oblique graze = oblique(p, 1.0, 10.0);
+    EXPECT_NEAR(norm(graze.rec.sum_ft_dt), p.mu * graze.rec.sum_fn_dt, 0.02 * p.mu * graze.rec.sum_fn_dt);
+    EXPECT_GT(graze.slip_after * graze.slip_before, 0.0);
+    EXPECT_LT(std::abs(graze.slip_after), std::abs(graze.slip_before));
+    // Steep: the spring holds the contact; the tangential impulse stays well
+    // below the Coulomb bound and the slip velocity reverses (the tangential
+    // spring gives it back).
+    const Oblique steep = oblique(p, 1.0, 0.05);
+    EXPECT_LT(norm(steep.rec.sum_ft_dt), 0.5 * p.mu * steep.rec.sum_fn_dt);
+    EXPECT_LT(steep.slip_after * steep.slip_before, 0.0);
+  }
 }
 
 TEST(ObliqueCollision, SpinAgreesWithTheTangentialImpulse) {
+  for (ContactModel model : kBothLaws)
   for (double ratio : {0.05, 1.0, 10.0}) {
-    const ContactParams p = hooke(2e5, 0.88, 0.5);
+    const ContactParams p = hooke(2e5, 0.88, 0.5, model);
     const Oblique o = oblique(p, 1.0, ratio);
     const CollisionRecord& r = o.rec;
     // The tangential force acts at the contact point -(d/2) n, so the spin

@@ -52,8 +52,10 @@ struct EnergyRun {
   double collisions;  // contact-steps / steps per collision
 };
 
-EnergyRun energy_drift(const Particles& start, double dt_factor, std::int64_t steps) {
+EnergyRun energy_drift(const Particles& start, ContactModel model, double dt_factor,
+                       std::int64_t steps) {
   ContactParams c;
+  c.model = model;
   c.kn = 2e5;
   c.gamma_n = 0.0;
   c.mu = 0.0;
@@ -75,14 +77,17 @@ EnergyRun energy_drift(const Particles& start, double dt_factor, std::int64_t st
 
 TEST(Energy, ElasticFrictionlessPacketConservesEnergy) {
   const Particles start = testing::hot_packet(testing::settled_pile(6.0, 6.0, 250), 0.5, 3);
-  const EnergyRun coarse = energy_drift(start, 1.0, 100'000);
-  const EnergyRun fine = energy_drift(start, 0.5, 200'000);
-  std::printf("energy drift over 1e5 default steps: %.3e; over the same time at dt/2: %.3e "
-              "(%.0f collisions)\n",
-              coarse.max_rel_drift, fine.max_rel_drift, coarse.collisions);
-  EXPECT_GT(coarse.collisions, 2500.0);  // ten per sphere at least
-  EXPECT_LT(coarse.max_rel_drift, 0.01);
-  EXPECT_LT(fine.max_rel_drift, coarse.max_rel_drift);
+  for (ContactModel model : {ContactModel::kHooke, ContactModel::kHertz}) {
+    const char* law = model == ContactModel::kHooke ? "Hooke" : "Hertz";
+    const EnergyRun coarse = energy_drift(start, model, 1.0, 100'000);
+    const EnergyRun fine = energy_drift(start, model, 0.5, 200'000);
+    std::printf("%s: energy drift over 1e5 default steps: %.3e; over the same time at dt/2: %.3e "
+                "(%.0f collisions)\n",
+                law, coarse.max_rel_drift, fine.max_rel_drift, coarse.collisions);
+    EXPECT_GT(coarse.collisions, 2500.0) << law;  // ten per sphere at least
+    EXPECT_LT(coarse.max_rel_drift, 0.01) << law;
+    EXPECT_LT(fine.max_rel_drift, coarse.max_rel_drift) << law;
+  }
 }
 
 TEST(Momentum, ConservedToRoundingWithoutGravityAndBase) {
