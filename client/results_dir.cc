@@ -12,7 +12,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr const char* kChuteFiles[] = {kSpecFileName, kResultsFileName, kCheckpointFileName};
+constexpr const char* kChuteFiles[] = {kSpecFileName, kResultsFileName, kCheckpointFileName,
+                                       kTrajectoryFileName, kFinalDataFileName};
 
 bool written_by_chute(const fs::path& name) {
   const std::string n = name.string();

@@ -13,6 +13,9 @@ inline constexpr const char* kResultsFileName = "results.h5";
 // Present while a run can be resumed (`chute run --resume DIR`); removed once
 // the run has finished.
 inline constexpr const char* kCheckpointFileName = "checkpoint.h5";
+// With output.dump_interval_tau and output.write_final_lammps_data.
+inline constexpr const char* kTrajectoryFileName = "trajectory.lammpstrj";
+inline constexpr const char* kFinalDataFileName = "final.data";
 
 // The directory cannot be used as asked (it is a file, or holds files and
 // --force was not given): a user error, unlike a failing disk.

@@ -49,6 +49,14 @@ struct ValidJob {
 ValidJob load_job(const RunOptions& opt) {
   v1::JobSpec spec = job::parse_job_spec_json(read_spec_text(opt.spec_path));
   if (opt.threads) spec.mutable_run()->set_threads(*opt.threads);
+  // A relative initial state is relative to the spec file; stored absolute,
+  // so that spec.json means the same from any directory.
+  auto& geometry = *spec.mutable_geometry();
+  if (geometry.has_initial_state_lammps_data()) {
+    fs::path data = geometry.initial_state_lammps_data();
+    if (data.is_relative() && opt.spec_path != "-") data = fs::path(opt.spec_path).parent_path() / data;
+    geometry.set_initial_state_lammps_data(fs::absolute(data).lexically_normal().string());
+  }
   spec = job::filled_spec(spec);
   // Run what was stored: the filled spec converts to the same config.
   return ValidJob{job::to_run_config(spec), job::job_spec_to_json(spec)};
@@ -135,6 +143,8 @@ int run_command(const std::vector<std::string>& args) {
   control.stop = &install_stop_handlers();
   control.checkpoint_path = (dir / kCheckpointFileName).string();
   control.spec_json = job.spec_json;
+  control.dump_path = (dir / kTrajectoryFileName).string();
+  control.final_data_path = (dir / kFinalDataFileName).string();
   ProgressBar bar(stderr);
   RunResults results;
   try {

@@ -3,9 +3,12 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <optional>
 #include <stdexcept>
 
 #include "core/checkpoint.h"
+#include "core/lammps_data.h"
+#include "core/lammps_dump.h"
 #include "core/chute_observers.h"
 #include "core/steady_state.h"
 #include "core/simulation.h"
@@ -24,6 +27,8 @@ const char* phase_name(Phase phase) {
 
 void RunConfig::validate() const {
   geometry.validate();
+  if (!initial_state_path.empty() && frozen_type < 1)
+    throw ValidationError("geometry.lammps_frozen_type", std::to_string(frozen_type), "[1, inf)");
   contact.validate();
   require_in_range("angle_deg", angle_deg, 0.0, false, 90.0, true);
   require_non_negative("run.dt_tau", dt);
@@ -41,6 +46,7 @@ void RunConfig::validate() const {
   require_in_range("output.slab_thickness_d", slab_thickness, 0.0, true, 100.0, false);
   require_positive("run.steady_window_tau", steady_window);
   require_non_negative("run.checkpoint_interval_tau", checkpoint_interval);
+  require_non_negative("output.dump_interval_tau", dump_interval);
   require_in_range("run.steady_tolerance", steady_tolerance, 0.0, true, 1.0, false);
   require_in_range("output.bulk_lo_fraction", bulk_lo, 0.0, false, 1.0, true);
   require_in_range("output.bulk_hi_fraction", bulk_hi, bulk_lo, true, 1.0, false);  // > bulk_lo
@@ -106,7 +112,7 @@ class Runner {
     if (sample_begin_ >= 0) observers_.restore(cp.observers, sim_);
   }
 
-  RunResults run(const ProgressCallback& progress);
+  RunResults run(const ProgressCallback& progress, bool resumed);
 
  private:
   SimulationOptions options() const {
@@ -188,8 +194,18 @@ void Runner::report(const ProgressCallback& progress, Phase phase, std::int64_t 
   progress(pr);
 }
 
-RunResults Runner::run(const ProgressCallback& progress) {
+RunResults Runner::run(const ProgressCallback& progress, bool resumed) {
   const auto wall_start = Clock::now();
+  // A resumed run appends to the trajectory it had written.
+  std::optional<LammpsDumpWriter> dump;
+  const std::int64_t every_dump =
+      config_.dump_interval > 0.0 && !control_.dump_path.empty()
+          ? interval_steps(config_.dump_interval, dt_)
+          : 0;
+  if (every_dump > 0) {
+    dump.emplace(control_.dump_path, resumed);
+    if (!resumed) dump->write(sim_.step_count(), sim_.box(), sim_.particles());
+  }
   stepping_start_ = wall_start;
   first_step_ = sim_.step_count();
   const std::int64_t n_eq = steps_for(config_.equilibrate_time, dt_);
@@ -227,12 +243,15 @@ RunResults Runner::run(const ProgressCallback& progress) {
       observer_seconds += std::chrono::duration<double>(Clock::now() - t0).count();
     }
     if (every_cp > 0 && s % every_cp == 0) checkpoint();
+    if (every_dump > 0 && s % every_dump == 0) dump->write(s, sim_.box(), sim_.particles());
     if (Clock::now() >= next_report) {
       report(progress, sample_begin_ >= 0 ? Phase::kSample : Phase::kEquilibrate, total_now());
       next_report = Clock::now() + report_every;
     }
   }
 
+  if (config_.write_final_data && !control_.final_data_path.empty())
+    write_lammps_data(control_.final_data_path, sim_.box(), sim_.particles());
   res.timeseries = timeseries_;
   res.dt = dt_;
   res.t_col = config_.contact.collision_time();
@@ -257,12 +276,29 @@ RunResults Runner::run(const ProgressCallback& progress) {
 
 }  // namespace
 
+namespace {
+
+// The initial state: built from the geometry, or read from a LAMMPS data
+// file that the geometry must describe.
+ChuteState initial_state(const RunConfig& config) {
+  if (config.initial_state_path.empty()) return build_chute(config.geometry);
+  LammpsData data = read_lammps_data(config.initial_state_path, config.frozen_type);
+  const ChuteGeometry& g = config.geometry;
+  if (data.box.lx != g.base_length || data.box.ly != g.base_width ||
+      static_cast<std::int64_t>(data.particles.flowing_count()) != g.flowing_particles)
+    throw std::runtime_error(config.initial_state_path +
+                             " no longer matches the job's geometry (base or sphere count)");
+  return ChuteState{data.box, std::move(data.particles)};
+}
+
+}  // namespace
+
 RunResults run_chute(const RunConfig& config, const ProgressCallback& progress,
                      const RunControl& control) {
   config.validate();
   const auto t0 = std::chrono::steady_clock::now();
-  Runner runner(config, control, build_chute(config.geometry));
-  RunResults res = runner.run(progress);
+  Runner runner(config, control, initial_state(config));
+  RunResults res = runner.run(progress, false);
   // Building the scenario counts in the wall time.
   res.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return res;
@@ -280,7 +316,7 @@ RunResults resume_chute(const RunConfig& config, const ProgressCallback& progres
     throw std::runtime_error("checkpoint " + control.checkpoint_path +
                              " holds a different number of flowing spheres");
   Runner runner(config, control, std::move(cp));
-  return runner.run(progress);
+  return runner.run(progress, true);
 }
 
 RunResults run_chute(const RunConfig& config, const ProgressCallback& progress,

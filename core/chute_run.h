@@ -19,6 +19,10 @@ namespace chute {
 
 struct RunConfig {
   ChuteGeometry geometry;
+  // Start from this LAMMPS data file instead of building the chute; the
+  // geometry must then describe it (box and flowing count).
+  std::string initial_state_path;
+  int frozen_type = 2;  // atom type of the base in that file
   ContactParams contact;
   double angle_deg = 23.0;
   double dt = 0.0;  // tau; 0 = automatic, ContactParams::default_dt()
@@ -42,6 +46,8 @@ struct RunConfig {
   // Simulated time between checkpoints (when the run has a checkpoint
   // path); 0: only when the run is stopped.
   double checkpoint_interval = 0.0;   // tau
+  double dump_interval = 0.0;         // tau between trajectory snapshots; 0: none
+  bool write_final_data = false;      // the final state as a LAMMPS data file
 
   // Throws ValidationError naming the job-spec field.
   void validate() const;
@@ -155,6 +161,10 @@ struct RunControl {
   std::string checkpoint_path;             // empty: no checkpoints
   std::string spec_json;                   // kept in checkpoints; a resume must match it
   std::int64_t stop_after_step = -1;       // for tests: stop as if asked after this step
+  // Where the trajectory (config.dump_interval > 0) and the final LAMMPS
+  // data file (config.write_final_data) go; empty: not written.
+  std::string dump_path;
+  std::string final_data_path;
 };
 
 // Runs the job. `progress` is called about every progress interval and

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -14,6 +15,8 @@
 #include <string>
 #include <thread>
 
+#include "core/chute_builder.h"
+#include "core/lammps_data.h"
 #include "core/results_file.h"
 #include "server/job/job_spec_json.h"
 #include "tests/subprocess.h"
@@ -157,6 +160,53 @@ TEST(ChuteRunCli, InterruptedRunResumesToTheUninterruptedResults) {
   const auto again = run_process({CHUTE_BIN, "run", "--resume", parts.string()});
   EXPECT_EQ(again.exit_status, 2);
   EXPECT_EQ(lines_of(again.err).size(), 1u) << again.err;
+}
+
+// A job that starts from a LAMMPS data file (relative to the spec), writes
+// a trajectory and its final state for LAMMPS and OVITO.
+TEST(ChuteRunCli, StartsFromLammpsDataAndWritesDumpsAndFinalData) {
+  const TempDir dir;
+  chute::ChuteGeometry g;
+  g.base_length = 6.0;
+  g.base_width = 5.0;
+  g.flowing_particles = 150;
+  const chute::ChuteState state = chute::build_chute(g);
+  chute::write_lammps_data((dir / "start.data").string(), state.box, state.particles);
+
+  auto spec = tiny_spec();
+  spec.mutable_geometry()->Clear();
+  spec.mutable_geometry()->set_initial_state_lammps_data("start.data");
+  spec.mutable_output()->set_dump_interval_tau(0.01);
+  spec.mutable_output()->set_write_final_lammps_data(true);
+  const fs::path out = dir / "out";
+  const auto result = run_process({CHUTE_BIN, "run", write_spec(dir, spec).string(), "--out", out.string()});
+  ASSERT_EQ(result.exit_status, 0) << result.err;
+
+  const auto stored = chute::job::parse_job_spec_json(read_text(out / "spec.json"));
+  EXPECT_EQ(stored.geometry().flowing_particles(), 150);
+  EXPECT_EQ(stored.geometry().base_width_d(), 5.0);
+  EXPECT_EQ(fs::path(stored.geometry().initial_state_lammps_data()), fs::canonical(dir / "start.data"));
+
+  // One snapshot at the start and one every round(0.01 tau / dt) steps.
+  const double dt = stored.derived().dt_tau();
+  const long long steps = 2 * std::llround(0.05 / dt), every = std::llround(0.01 / dt);
+  const std::string dump = read_text(out / "trajectory.lammpstrj");
+  std::size_t snapshots = 0;
+  for (std::size_t at = dump.find("ITEM: TIMESTEP"); at != std::string::npos; at = dump.find("ITEM: TIMESTEP", at + 1))
+    ++snapshots;
+  EXPECT_EQ(snapshots, static_cast<std::size_t>(1 + steps / every));
+  EXPECT_GE(snapshots, 10u);
+  const chute::LammpsData final_state = chute::read_lammps_data((out / "final.data").string());
+  EXPECT_EQ(final_state.particles.flowing_count(), 150u);
+  EXPECT_EQ(final_state.particles.size(), state.particles.size());
+
+  // A spec that contradicts its file is refused, naming the field.
+  spec.mutable_geometry()->set_flowing_particles(151);
+  const auto bad = run_process({CHUTE_BIN, "run", write_spec(dir, spec).string(), "--out", (dir / "bad").string()});
+  EXPECT_EQ(bad.exit_status, 2);
+  EXPECT_NE(bad.err.find("geometry.flowing_particles"), std::string::npos) << bad.err;
+  EXPECT_EQ(lines_of(bad.err).size(), 1u) << bad.err;
+  EXPECT_FALSE(fs::exists(dir / "bad"));
 }
 
 TEST(ChuteRunCli, NonEmptyOutDirIsRefusedAndLeftAlone) {

@@ -3,6 +3,7 @@
 #include <cstdint>
 #include <string>
 
+#include "core/lammps_data.h"
 #include "core/validation_error.h"
 #include "server/job/spec_error.h"
 
@@ -24,7 +25,9 @@ double finite(const char* field, double value) {
 }
 
 void check_required(const JobSpec& spec) {
-  require_present(spec.geometry().has_flowing_particles(), "geometry.flowing_particles");
+  // A LAMMPS initial state says how many spheres there are.
+  if (!spec.geometry().has_initial_state_lammps_data())
+    require_present(spec.geometry().has_flowing_particles(), "geometry.flowing_particles");
   require_present(spec.contact().has_kn_mg_per_d(), "contact.kn_mg_per_d");
   require_present(spec.contact().damping_case() != JobSpec::Contact::DAMPING_NOT_SET,
                   "contact.restitution or contact.gamma_n_per_tau");
@@ -32,11 +35,42 @@ void check_required(const JobSpec& spec) {
   require_present(spec.run().has_sample_tau(), "run.sample_tau");
 }
 
-void convert_geometry(const JobSpec::Geometry& g, ChuteGeometry& out) {
+void convert_geometry(const JobSpec::Geometry& g, RunConfig& config) {
+  ChuteGeometry& out = config.geometry;
   if (g.has_base_length_d()) out.base_length = finite("geometry.base_length_d", g.base_length_d());
   if (g.has_base_width_d()) out.base_width = finite("geometry.base_width_d", g.base_width_d());
   out.flowing_particles = g.flowing_particles();
   if (g.has_seed()) out.seed = g.seed();
+  if (!g.has_initial_state_lammps_data()) return;
+
+  // The file decides the geometry; what the spec says of it must agree.
+  config.initial_state_path = g.initial_state_lammps_data();
+  if (g.has_lammps_frozen_type()) {
+    if (g.lammps_frozen_type() < 1)
+      throw ValidationError("geometry.lammps_frozen_type", std::to_string(g.lammps_frozen_type()),
+                            "[1, number of atom types]");
+    config.frozen_type = g.lammps_frozen_type();
+  }
+  LammpsData data;
+  try {
+    data = read_lammps_data(config.initial_state_path, config.frozen_type);
+  } catch (const std::exception& e) {
+    throw ValidationError("geometry.initial_state_lammps_data", config.initial_state_path,
+                          std::string("a readable LAMMPS data file (") + e.what() + ")");
+  }
+  const auto flowing = static_cast<std::int64_t>(data.particles.flowing_count());
+  auto agree = [&](bool given, double spec_value, double file_value, const char* field) {
+    if (given && spec_value != file_value)
+      throw ValidationError(field, format_number(spec_value),
+                            format_number(file_value) + " (as in " + config.initial_state_path + ")");
+  };
+  agree(g.has_base_length_d(), out.base_length, data.box.lx, "geometry.base_length_d");
+  agree(g.has_base_width_d(), out.base_width, data.box.ly, "geometry.base_width_d");
+  agree(g.has_flowing_particles(), static_cast<double>(out.flowing_particles),
+        static_cast<double>(flowing), "geometry.flowing_particles");
+  out.base_length = data.box.lx;
+  out.base_width = data.box.ly;
+  out.flowing_particles = flowing;
 }
 
 ContactModel convert_model(JobSpec::Contact::Model model) {
@@ -92,6 +126,8 @@ void convert_output(const JobSpec::Output& o, RunConfig& out) {
     out.lifetime_bin_width = finite("output.lifetime_bin_width", o.lifetime_bin_width());
   if (o.has_lifetime_linear_max())
     out.lifetime_linear_max = finite("output.lifetime_linear_max", o.lifetime_linear_max());
+  if (o.has_dump_interval_tau()) out.dump_interval = finite("output.dump_interval_tau", o.dump_interval_tau());
+  if (o.has_write_final_lammps_data()) out.write_final_data = o.write_final_lammps_data();
   if (o.has_tau_l_density_threshold())
     out.tau_l_threshold = finite("output.tau_l_density_threshold", o.tau_l_density_threshold());
 }
@@ -101,7 +137,7 @@ void convert_output(const JobSpec::Output& o, RunConfig& out) {
 RunConfig to_run_config(const JobSpec& spec) {
   check_required(spec);
   RunConfig config;  // its defaults are the ones job_spec.proto documents
-  convert_geometry(spec.geometry(), config.geometry);
+  convert_geometry(spec.geometry(), config);
   convert_contact(spec.contact(), config.contact);
   config.angle_deg = spec.angle_deg();  // [0, 90) is checked by validate()
   convert_run(spec.run(), config);
@@ -119,6 +155,7 @@ JobSpec filled_spec(const JobSpec& spec) {
   g.set_base_width_d(c.geometry.base_width);
   g.set_flowing_particles(static_cast<std::int32_t>(c.geometry.flowing_particles));
   g.set_seed(static_cast<std::uint32_t>(c.geometry.seed));
+  if (!c.initial_state_path.empty()) g.set_lammps_frozen_type(c.frozen_type);
 
   // The damping stays as the user gave it (restitution or gamma_n), so that
   // the stored spec converts to the same gamma_n; `derived` has both.
@@ -153,6 +190,8 @@ JobSpec filled_spec(const JobSpec& spec) {
   o.set_lifetime_bin_width(c.lifetime_bin_width);
   o.set_lifetime_linear_max(c.lifetime_linear_max);
   o.set_tau_l_density_threshold(c.tau_l_threshold);
+  o.set_dump_interval_tau(c.dump_interval);
+  o.set_write_final_lammps_data(c.write_final_data);
 
   JobSpec::Derived& d = *out.mutable_derived();
   d.set_t_col_tau(c.contact.collision_time());
