@@ -121,6 +121,7 @@ void write_contents(const std::string& file_path, const RunCheckpoint& c) {
     write_attribute(g.get(), "steady_time", c.steady.steady_time);
     write_attribute(g.get(), "last_change", c.steady.last_change);
     write_attribute(g.get(), "steady", c.steady.steady ? 1 : 0);
+    write_attribute(g.get(), "passes", c.steady.passes);
   }
   {
     const ChuteObservers::State& o = c.observers;
@@ -208,6 +209,7 @@ RunCheckpoint read_contents(const std::string& path) {
     c.steady.steady_time = scalar(g.get(), "steady_time");
     c.steady.last_change = scalar(g.get(), "last_change");
     c.steady.steady = read_attribute<int>(g.get(), "steady", H5T_NATIVE_INT) != 0;
+    c.steady.passes = integer(g.get(), "passes");
   }
   {
     const Handle g = open_group(root, "observers");

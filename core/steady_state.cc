@@ -13,7 +13,8 @@ bool SteadyStateDetector::add(double time, double kinetic_energy) {
   bool became = false;
   if (prev_ > 0.0) {
     last_change_ = std::abs(mean - prev_) / prev_;
-    if (!steady_ && last_change_ < tol_) {
+    passes_ = last_change_ < tol_ ? passes_ + 1 : 0;
+    if (!steady_ && passes_ >= passes_needed_) {
       steady_ = true;
       steady_time_ = time;
       became = true;

@@ -111,9 +111,14 @@ TEST(SteadyState, ConstantEnergyIsSteadyARampIsNot) {
     ramp.add(0.1 * k, 1.0 + 0.05 * k);
   }
   EXPECT_TRUE(flat.steady());
-  EXPECT_NEAR(flat.steady_time(), 1.9, 1e-12);  // end of the second window
+  // Three passing comparisons: windows 1-2, 2-3, 3-4; steady at the end of the fourth.
+  EXPECT_NEAR(flat.steady_time(), 3.9, 1e-12);
   EXPECT_FALSE(ramp.steady());
   EXPECT_GT(ramp.last_change(), 0.01);
+  // One window pair that passes by chance amid change is not steady.
+  SteadyStateDetector lucky(1, 0.01);
+  for (double ke : {1.0, 1.5, 1.505, 2.0, 2.5}) lucky.add(0.0, ke);
+  EXPECT_FALSE(lucky.steady());
 }
 
 TEST(ContactLifetimes, DiluteGasCollisionsLastOneCollisionTime) {
