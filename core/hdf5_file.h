@@ -120,11 +120,11 @@ inline void write_attribute(hid_t object, const char* name, const std::string& v
   write_attribute(object, name, type.get(), type.get(), &text);
 }
 
-inline void write_dataset(hid_t group, const char* name, const std::vector<double>& values,
-                   const char* units) {
+// A float64 dataset of rank 1 or 2 (row-major values) with a `units` attribute.
+inline void write_array(hid_t group, const char* name, const std::vector<double>& values,
+                        int rank, const hsize_t* dims, const char* units) {
   const std::string what = std::string("dataset ") + name;
-  const hsize_t dims[1] = {values.size()};
-  Handle space(check(H5Screate_simple(1, dims, nullptr), what), H5Sclose);
+  Handle space(check(H5Screate_simple(rank, dims, nullptr), what), H5Sclose);
   Handle set(check(H5Dcreate2(group, name, H5T_IEEE_F64LE, space.get(), H5P_DEFAULT, H5P_DEFAULT,
                               H5P_DEFAULT),
                    what),
@@ -133,6 +133,19 @@ inline void write_dataset(hid_t group, const char* name, const std::vector<doubl
   if (!values.empty())
     check(H5Dwrite(set.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()), what);
   write_attribute(set.get(), "units", std::string(units));
+}
+
+inline void write_dataset(hid_t group, const char* name, const std::vector<double>& values,
+                          const char* units) {
+  const hsize_t dims[1] = {values.size()};
+  write_array(group, name, values, 1, dims, units);
+}
+
+// A 2-D float64 dataset (rows x cols, row-major values).
+inline void write_matrix(hid_t group, const char* name, const std::vector<double>& values,
+                         std::size_t rows, std::size_t cols, const char* units) {
+  const hsize_t dims[2] = {rows, cols};
+  write_array(group, name, values, 2, dims, units);
 }
 
 inline Handle create_group(hid_t file, const char* name) {
@@ -187,21 +200,6 @@ inline std::vector<double> read_dataset(hid_t group, const char* name) {
 
 inline Handle open_file(const std::string& path) {
   return Handle(check(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), "open"), H5Fclose);
-}
-
-// A 2-D float64 dataset (rows x cols, row-major values).
-inline void write_matrix(hid_t group, const char* name, const std::vector<double>& values,
-                         std::size_t rows, std::size_t cols, const char* units) {
-  const std::string what = std::string("dataset ") + name;
-  const hsize_t dims[2] = {rows, cols};
-  Handle space(check(H5Screate_simple(2, dims, nullptr), what), H5Sclose);
-  Handle set(check(H5Dcreate2(group, name, H5T_IEEE_F64LE, space.get(), H5P_DEFAULT, H5P_DEFAULT,
-                              H5P_DEFAULT),
-                   what),
-             H5Dclose);
-  if (!values.empty())
-    check(H5Dwrite(set.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()), what);
-  write_attribute(set.get(), "units", std::string(units));
 }
 
 inline Handle open_group(hid_t parent, const char* name) {

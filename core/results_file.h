@@ -1,12 +1,18 @@
 // results.h5: a run's results as one HDF5 file, written whole or not at all.
 //
-// Layout (every dataset 1-D float64 with a `units` string attribute):
-//   /                  attributes chute_version, spec_json, t_col (tau),
-//                      dt (tau), gamma_n (1/tau), steps_equilibrate,
-//                      steps_sample, interrupted (0/1), base_particles,
-//                      wall_seconds, particle_steps_per_second
-//   /timeseries/{t, ke_per_particle, vx_mean, n_c}
-//   /profiles/{z, phi, vx}   attributes slab_thickness (d), samples
+// Layout (README.md, "Results", documents every dataset and attribute):
+//   /             run attributes (version, spec_json, t_col, dt, gamma_n,
+//                 steps, interrupted, steady_reached, costs)
+//   /timeseries   t, ke_per_particle, vx_mean, n_c
+//   /profiles     z, phi, vx, shear_rate, inv_shear_time_star,
+//                 granular_temperature, n_c, tau_c_mean_star, sigma_xz,
+//                 sigma_zz, stress_measured (slabs x 9), omega
+//   /contacts     P(tau_c*) on linear and log bins, per-slab densities;
+//                 attributes mean_tau_star, max_tau_star, tau_l_star, n_c,
+//                 count, censored, ...
+//   /rheology     attributes kappa, kappa_err, beta, beta_err, omega_mid,
+//                 h, shear_rate_mid, gdot_tau_l_mid, ...
+// Every dataset is float64 with a `units` string attribute.
 #pragma once
 
 #include <string>
