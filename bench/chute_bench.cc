@@ -3,9 +3,12 @@
 // default bench/chute36k.data.gz, the paper's 35,900 spheres on a 20 x 20
 // base). The model and run parameters are those of
 // bench/in.lammps_chute_bench, so the figures compare with LAMMPS'
-// (bench/compare_lammps.sh). The production observables are not run yet;
-// see observe() below.
+// (bench/compare_lammps.sh). The production observables (contact
+// lifetimes, depth profiles, stress: chute::ChuteObservers, as in `chute
+// run`'s sampling phase) run inside the timed loop, after every step.
+#include <malloc.h>
 #include <omp.h>
+#include <sys/resource.h>
 
 #include <algorithm>
 #include <charconv>
@@ -22,6 +25,8 @@
 
 #include "bench/bench_state.h"
 #include "core/chute_builder.h"
+#include "core/chute_observers.h"
+#include "core/chute_run.h"
 #include "core/lammps_data.h"
 #include "core/simulation.h"
 #include "core/units.h"
@@ -133,11 +138,17 @@ ContactParams bench_contact() {
   return c;
 }
 
-// Production observables go here when they exist in the benchmark (contact
-// lifetimes, depth profiles, stress: core/chute_observers.h). Called after
-// every step, so that their cost enters the timings; for now it does
-// nothing and the benchmark measures the stepping alone.
-void observe(const Simulation& sim) { static_cast<void>(sim); }
+// The run configuration whose observers the benchmark runs: the
+// production defaults (profiles every 0.05 tau, 1 d slabs, lifetimes of
+// every contact) with the benchmark's model and angle.
+RunConfig bench_run_config(double angle_deg, std::size_t flowing, double dt) {
+  RunConfig cfg;
+  cfg.contact = bench_contact();
+  cfg.angle_deg = angle_deg;
+  cfg.dt = dt;
+  cfg.geometry.flowing_particles = static_cast<std::int64_t>(flowing);
+  return cfg;
+}
 
 // Resident memory from /proc/self/status, bytes ("VmRSS", "VmHWM").
 double proc_status_bytes(const char* key) {
@@ -155,6 +166,13 @@ bool reset_peak_rss() {
   out << "5";
   out.flush();
   return static_cast<bool>(out);
+}
+
+double cpu_seconds() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+         1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
 }
 
 struct Load {
@@ -201,7 +219,10 @@ struct Measurement {
   std::int64_t steps = 0, removed = 0;
   double lx = 0.0, ly = 0.0;
   double wall = 0.0;
+  double cpu = 0.0;  // process CPU time (all threads, user + system) over the timed steps
   StepTimings t;  // over the timed steps
+  double observe = 0.0;  // wall time in ChuteObservers::after_step
+  std::int64_t lifetimes = 0;  // completed bulk contacts the observers saw
   double contacts_per_sphere = 0.0, pairs_per_sphere = 0.0, steps_per_rebuild = 0.0;
   double peak_bytes_per_sphere = 0.0, live_bytes_per_sphere = 0.0;
   double ke_start = 0.0, ke_end = 0.0, vx_start = 0.0, vx_end = 0.0;
@@ -212,12 +233,17 @@ struct Measurement {
   }
 };
 
-// One fresh load of the state, warm-up, then `steps` timed steps.
+// One fresh load of the state, warm-up, then `steps` timed steps with the
+// observers on. Memory: the peak resident set from just after loading (so
+// that the loader's transient text buffers do not count), less the
+// resident set before loading (so that the particle arrays do).
 Measurement measure(const Options& o, int threads, std::int64_t steps, int rep_x, int rep_y,
                     double crop_side) {
-  reset_peak_rss();
+  malloc_trim(0);  // hand back what earlier measurements freed, for a clean baseline
   const double rss_before = proc_status_bytes("VmRSS");
   Load state = load_state(o.data, rep_x, rep_y, crop_side);
+  malloc_trim(0);
+  reset_peak_rss();
   Measurement m;
   m.threads = threads;
   m.atoms = state.particles.size();
@@ -231,25 +257,33 @@ Measurement measure(const Options& o, int threads, std::int64_t steps, int rep_x
   so.skin = 0.1;  // LAMMPS: neighbor 0.1 bin
   so.threads = threads;
   so.gravity = chute_gravity(o.angle);
-  Simulation sim(std::move(state.particles), state.box, bench_contact(), so);
+  const RunConfig cfg = bench_run_config(o.angle, m.flowing, so.dt);
+  ChuteObservers observers(cfg, state.box, cfg.contact.collision_time(), so.dt);
+  Simulation sim(std::move(state.particles), state.box, cfg.contact, so);
   const double flowing = static_cast<double>(m.flowing);
   m.overlap_start = max_overlap(sim);
   m.ke_start = sim.kinetic_energy() / flowing;
   m.vx_start = mean_vx(sim.particles());
-  for (std::int64_t s = 0; s < o.warmup; ++s) {
-    sim.step();
-    observe(sim);
-  }
+  sim.run(o.warmup);
+  observers.start(sim);
   const StepTimings t0 = sim.timings();
   const std::int64_t builds0 = sim.neighbors().build_count();
   double contacts = 0.0;
-  const auto start = std::chrono::steady_clock::now();
+  using Clock = std::chrono::steady_clock;
+  const double cpu0 = cpu_seconds();
+  const auto start = Clock::now();
   for (std::int64_t s = 0; s < steps; ++s) {
     sim.step();
-    observe(sim);
+    const auto t_obs = Clock::now();
+    observers.after_step(sim);
+    m.observe += std::chrono::duration<double>(Clock::now() - t_obs).count();
     contacts += static_cast<double>(2 * sim.contacts().flowing_contacts + sim.contacts().base_contacts);
   }
-  m.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  m.wall = std::chrono::duration<double>(Clock::now() - start).count();
+  Progress live;
+  observers.fill_live(live);
+  m.lifetimes = live.lifetimes;
+  m.cpu = cpu_seconds() - cpu0;
   const StepTimings& t1 = sim.timings();
   m.t = {t1.integrate - t0.integrate, t1.neighbor - t0.neighbor, t1.pair - t0.pair};
   const std::int64_t builds = sim.neighbors().build_count() - builds0;
@@ -289,8 +323,8 @@ void print_header(const Options& o, const std::string& what) {
       "# state: %s: %zu spheres, %zu flowing, base %g x %g d (%s)\n"
       "# model: Hookean with tangential history, kn 2e5 mg/d, kt = 2kn/7, gamma_n 50/tau, "
       "gamma_t 0, mu 0.5;\n#   theta %g deg, dt 1e-4 tau, skin 0.1 d (as bench/in.lammps_chute_bench)\n"
-      "# NOTE: no production observables run (contact lifetimes, profiles, stress: observe()\n"
-      "#   is empty for now): these figures are the cost of stepping only.\n"
+      "# observables: chute::ChuteObservers after every timed step (contact lifetimes of every\n"
+      "#   ended contact, depth profiles and stress every 0.05 tau), as in a run's sampling phase\n"
       "# CPU: %s, %u hardware threads; warm-up %lld steps before each timed run\n",
       CHUTE_VERSION, what.c_str(), o.data.c_str(), d.particles.size(),
       d.particles.flowing_count(), d.box.lx, d.box.ly, variant.c_str(),
@@ -309,32 +343,38 @@ void print_memory_note(bool hwm_reset) {
 int run_threads(const Options& o) {
   print_header(o, "thread scaling");
   const bool hwm_reset = reset_peak_rss();
-  std::printf("# time split from Simulation::timings(): integrate, neighbour (check+rebuild), "
-              "pair, other (the rest of the wall time)\n");
+  std::printf("# time split of the timed loop's wall time: integrate, neighbour (check+rebuild),\n"
+              "#   pair (Simulation::timings()), obs (ChuteObservers::after_step), other (the rest)\n");
   std::printf("# contacts/sph = (2 flowing-flowing + flowing-base contacts) / flowing, "
               "averaged over the timed steps; pairs/sph = Verlet-list pairs (within 1.1 d) / all spheres\n");
   print_memory_note(hwm_reset);
-  std::printf("%7s %8s %6s %8s %8s %10s %9s %6s %6s %6s %6s %9s %9s %8s %7s %7s\n", "threads",
-              "flowing", "steps", "wall_s", "steps/s", "psteps/s", "ns/pstep", "integ%", "neigh%",
-              "pair%", "other%", "contacts", "pairs", "steps/rb", "peakB", "liveB");
+  std::printf("# cpu/wall: process CPU time over wall time in the timed steps; below the thread\n"
+              "#   count when the cores were shared with other work (OpenMP threads spin while waiting)\n");
+  std::printf("%7s %8s %6s %8s %8s %10s %9s %6s %6s %6s %6s %6s %9s %9s %8s %7s %7s %8s\n",
+              "threads", "flowing", "steps", "wall_s", "steps/s", "psteps/s", "ns/pstep", "integ%",
+              "neigh%", "pair%", "obs%", "other%", "contacts", "pairs", "steps/rb", "peakB", "liveB",
+              "cpu/wall");
   std::vector<Measurement> rows;
   for (int t : o.threads) {
     const Measurement m = measure(o, t, o.steps, o.rep_x, o.rep_y, o.crop);
-    const double other = m.wall - m.t.integrate - m.t.neighbor - m.t.pair;
-    std::printf("%7d %8zu %6lld %8.3f %8.1f %10.4g %9.1f %6.1f %6.1f %6.1f %6.1f %9.3f %9.3f %8.1f %7.0f %7.0f\n",
+    const double other = m.wall - m.t.integrate - m.t.neighbor - m.t.pair - m.observe;
+    std::printf("%7d %8zu %6lld %8.3f %8.1f %10.4g %9.1f %6.1f %6.1f %6.1f %6.1f %6.1f %9.3f %9.3f %8.1f %7.0f %7.0f %8.2f\n",
                 m.threads, m.flowing, static_cast<long long>(m.steps), m.wall,
                 static_cast<double>(m.steps) / m.wall,
                 static_cast<double>(m.flowing) * static_cast<double>(m.steps) / m.wall,
                 m.ns_per_particle_step(), 100 * m.t.integrate / m.wall, 100 * m.t.neighbor / m.wall,
-                100 * m.t.pair / m.wall, 100 * other / m.wall, m.contacts_per_sphere, m.pairs_per_sphere,
-                m.steps_per_rebuild, m.peak_bytes_per_sphere, m.live_bytes_per_sphere);
+                100 * m.t.pair / m.wall, 100 * m.observe / m.wall, 100 * other / m.wall,
+                m.contacts_per_sphere, m.pairs_per_sphere,
+                m.steps_per_rebuild, m.peak_bytes_per_sphere, m.live_bytes_per_sphere, m.cpu / m.wall);
     std::fflush(stdout);
     rows.push_back(m);
   }
   const Measurement& m = rows.front();
   std::printf("# state check (%d thread run): KE per flowing sphere %.4g -> %.4g mg d, mean vx %.4g -> "
-              "%.4g sqrt(gd), largest overlap %.3g -> %.3g d\n",
-              m.threads, m.ke_start, m.ke_end, m.vx_start, m.vx_end, m.overlap_start, m.overlap_end);
+              "%.4g sqrt(gd), largest overlap %.3g -> %.3g d;\n#   the observers saw %lld completed bulk "
+              "contact lifetimes\n",
+              m.threads, m.ke_start, m.ke_end, m.vx_start, m.vx_end, m.overlap_start, m.overlap_end,
+              static_cast<long long>(m.lifetimes));
   if (m.removed > 0)
     std::printf("# crop removed %lld flowing spheres that overlapped across the new seam\n",
                 static_cast<long long>(m.removed));
@@ -350,9 +390,9 @@ int run_scaling(const Options& o) {
               "#   (at least 200 steps, about 3 list rebuilds)\n",
               static_cast<long long>(o.steps));
   print_memory_note(hwm_reset);
-  std::printf("%-14s %8s %8s %6s %8s %9s %10s %9s %9s %7s %7s %7s\n", "state", "base_d", "flowing",
-              "steps", "wall_s", "ns/pstep", "psteps/s", "contacts", "pairs", "peakB", "liveB",
-              "removed");
+  std::printf("%-14s %8s %8s %6s %8s %9s %10s %6s %9s %9s %7s %7s %7s %8s\n", "state",
+              "base_d", "flowing", "steps", "wall_s", "ns/pstep", "psteps/s", "obs%", "contacts",
+              "pairs", "peakB", "liveB", "removed", "cpu/wall");
   struct Size {
     double crop;
     int kx, ky;
@@ -368,12 +408,12 @@ int run_scaling(const Options& o) {
     const Measurement m = measure(o, 1, steps, s.kx, s.ky, s.crop);
     const std::string label = s.crop > 0 ? "crop " + std::to_string(static_cast<int>(s.crop))
                                          : "replicate " + std::to_string(s.kx) + "x" + std::to_string(s.ky);
-    std::printf("%-14s %3.0fx%-4.0f %8zu %6lld %8.3f %9.1f %10.4g %9.3f %9.3f %7.0f %7.0f %7lld\n",
+    std::printf("%-14s %3.0fx%-4.0f %8zu %6lld %8.3f %9.1f %10.4g %6.1f %9.3f %9.3f %7.0f %7.0f %7lld %8.2f\n",
                 label.c_str(), m.lx, m.ly, m.flowing, static_cast<long long>(m.steps), m.wall,
                 m.ns_per_particle_step(),
                 static_cast<double>(m.flowing) * static_cast<double>(m.steps) / m.wall,
-                m.contacts_per_sphere, m.pairs_per_sphere, m.peak_bytes_per_sphere,
-                m.live_bytes_per_sphere, static_cast<long long>(m.removed));
+                100 * m.observe / m.wall, m.contacts_per_sphere, m.pairs_per_sphere, m.peak_bytes_per_sphere,
+                m.live_bytes_per_sphere, static_cast<long long>(m.removed), m.cpu / m.wall);
     std::fflush(stdout);
   }
   return 0;

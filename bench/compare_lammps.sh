@@ -40,7 +40,7 @@ gzip -dc "$here/chute36k.data.gz" > "$work/chute36k.data"
 
 echo "# compare_lammps: $steps steps of bench/chute36k.data.gz, theta 23 deg, dt 1e-4"
 echo "# $(lscpu | grep 'Model name' | sed 's/  */ /g'), $(nproc) cores; load average before: $(cut -d' ' -f1-3 /proc/loadavg)"
-echo "# chute does not run its production observables here (they do not exist yet);"
+echo "# chute runs its production observables (contact lifetimes, depth profiles, stress) after every step;"
 echo "# LAMMPS runs bench/in.lammps_chute_bench, which computes nothing but thermo output every 1000 steps."
 echo
 
@@ -75,27 +75,28 @@ for log in "$work"/lmp*.log; do
 done
 echo
 
-chute_wall() { awk -v t="$1" '$1 == t && NF == 16 {print $4}' "$work/chute.txt"; }
-chute_pair() { awk -v t="$1" '$1 == t && NF == 16 {print $10}' "$work/chute.txt"; }
+chute_wall() { awk -v t="$1" '$1 == t && NF == 18 {print $4}' "$work/chute.txt"; }
+chute_pair() { awk -v t="$1" '$1 == t && NF == 18 {print $10}' "$work/chute.txt"; }
+chute_obs() { awk -v t="$1" '$1 == t && NF == 18 {print $11}' "$work/chute.txt"; }
 c1=$(chute_wall 1)
 c2=$(chute_wall 2)
 l1=$(loop_time "$work/lmp1.log")
 l2=$([[ -f "$work/lmp2.log" ]] && loop_time "$work/lmp2.log" || echo "")
 
 awk -v n="$atoms" -v s="$steps" -v c1="$c1" -v c2="$c2" -v l1="$l1" -v l2="$l2" \
-  -v cp1="$(chute_pair 1)" -v cp2="$(chute_pair 2)" \
+  -v cp1="$(chute_pair 1)" -v cp2="$(chute_pair 2)" -v co1="$(chute_obs 1)" -v co2="$(chute_obs 2)" \
   -v lp1="$(share "$work/lmp1.log" Pair)" -v lp2="$([[ -n "$l2" ]] && share "$work/lmp2.log" Pair)" '
 function rate(t) { return n * s / t }
-function row(name, t, p) {
-  if (t == "") { printf "%-22s %10s %14s %8s\n", name, "-", "-", "-"; return }
-  printf "%-22s %10.3f %14.4g %8s\n", name, t, rate(t), p
+function row(name, t, p, o) {
+  if (t == "") { printf "%-22s %10s %10s %14s %8s %8s\n", name, "-", "-", "-", "-", "-"; return }
+  printf "%-22s %10.3f %10.1f %14.4g %8s %8s\n", name, t, s / t, rate(t), p, o
 }
 BEGIN {
-  printf "%-22s %10s %14s %8s\n", "run (" n " atoms)", "wall_s", "atom-steps/s", "pair%"
-  row("chute, 1 thread", c1, cp1)
-  row("chute, 2 threads", c2, cp2)
-  row("LAMMPS, 1 MPI rank", l1, lp1)
-  row("LAMMPS, 2 MPI ranks", l2, lp2)
+  printf "%-22s %10s %10s %14s %8s %8s\n", "run (" n " atoms)", "wall_s", "steps/s", "atom-steps/s", "pair%", "obs%"
+  row("chute, 1 thread", c1, cp1, co1)
+  row("chute, 2 threads", c2, cp2, co2)
+  row("LAMMPS, 1 MPI rank", l1, lp1, "-")
+  row("LAMMPS, 2 MPI ranks", l2, lp2, "-")
   printf "\n"
   printf "chute / LAMMPS, per core (1 thread vs 1 rank):   %.2f\n", l1 / c1
   if (l2 != "") printf "chute / LAMMPS, all cores (2 threads vs 2 ranks): %.2f\n", l2 / c2
