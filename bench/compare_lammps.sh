@@ -71,7 +71,7 @@ share() { awk -v k="$2" '$1 == k && $2 == "|" {print $NF}' "$1"; }
 atoms=$(loop_atoms "$work/lmp1.log")
 echo "# LAMMPS $(head -1 "$work/lmp1.log" | sed 's/^LAMMPS //')"
 for log in "$work"/lmp*.log; do
-  grep -E '^Loop time of|^Ave neighs/atom|^Neighbor list builds' "$log" | sed 's/^/#   /'
+  grep -E '^Loop time of|CPU use with|^Ave neighs/atom|^Neighbor list builds' "$log" | sed 's/^/#   /'
 done
 echo
 
