@@ -335,8 +335,8 @@ void print_header(const Options& o, const std::string& what) {
 void print_memory_note(bool hwm_reset) {
   std::printf(
       "# B/sph: resident memory per sphere (all spheres, base included) above the RSS just\n"
-      "#   before loading: 'peak' from VmHWM (which includes the loader's transient arrays),\n"
-      "#   'live' from VmRSS after the timed steps.%s\n",
+      "#   before loading: 'peak' from VmHWM, reset just after loading (so the loader's transient\n"
+      "#   buffers do not count), 'live' from VmRSS after the timed steps.%s\n",
       hwm_reset ? "" : " VmHWM could not be reset: peaks are cumulative.");
 }
 
