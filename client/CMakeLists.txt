@@ -8,7 +8,20 @@ add_executable(chute
   run_command.cc
   run_options.cc
   stop_signal.cc
+  # the commands that talk to chuted
+  cancel_command.cc
+  fetch_command.cc
+  job_follow.cc
+  job_text.cc
+  ls_command.cc
+  remote.cc
+  status_command.cc
+  submit_command.cc
+  submit_jobs.cc
+  sweep_command.cc
+  watch_command.cc
+  watch_view.cc
 )
-target_link_libraries(chute PRIVATE chute_job)
+target_link_libraries(chute PRIVATE chute_job chute_grpc chute_digest)
 target_compile_options(chute PRIVATE ${CHUTE_WARNINGS})
 target_compile_definitions(chute PRIVATE CHUTE_VERSION="${PROJECT_VERSION}")

@@ -6,6 +6,7 @@
 
 #include "client/error_line.h"
 #include "client/exit_status.h"
+#include "client/remote_commands.h"
 #include "client/run_command.h"
 
 namespace {
@@ -43,6 +44,13 @@ int main(int argc, char** argv) {
       return kExitOk;
     }
     if (command == "run") return run_command(rest);
+    if (command == "submit") return submit_command(rest);
+    if (command == "sweep") return sweep_command(rest);
+    if (command == "status") return status_command(rest);
+    if (command == "ls") return ls_command(rest);
+    if (command == "cancel") return cancel_command(rest);
+    if (command == "watch") return watch_command(rest);
+    if (command == "fetch") return fetch_command(rest);
     print_error("unknown command '" + command + "' (see chute --help)");
     return kExitUsage;
   } catch (const std::exception& e) {

@@ -1,3 +1,35 @@
-# The daemon `chuted` is not built yet; job/ holds the worker code it will
-# share with `chute run`.
+# job/ holds the worker code shared by `chute run` and chuted.
 add_subdirectory(job)
+
+find_package(gRPC CONFIG REQUIRED)
+find_package(OpenSSL REQUIRED)
+find_package(PkgConfig REQUIRED)
+find_package(spdlog REQUIRED)
+pkg_check_modules(SQLITE3 REQUIRED IMPORTED_TARGET sqlite3)
+
+# SHA-256 of files, shared by chuted and `chute fetch`.
+add_library(chute_digest STATIC sha256.cc)
+target_include_directories(chute_digest PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(chute_digest PUBLIC OpenSSL::Crypto)
+target_compile_options(chute_digest PRIVATE ${CHUTE_WARNINGS})
+
+# The daemon's parts, a library so that tests can reach them.
+add_library(chute_server STATIC
+  chute_service.cc
+  chuted_server.cc
+  event_hub.cc
+  grpc_status.cc
+  job_runner.cc
+  job_store.cc
+  live_stats.cc
+  options.cc
+  scheduler.cc
+)
+target_include_directories(chute_server PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(chute_server PUBLIC chute_job chute_grpc chute_digest gRPC::grpc++_reflection
+  PkgConfig::SQLITE3 spdlog::spdlog Threads::Threads)
+target_compile_options(chute_server PRIVATE ${CHUTE_WARNINGS})
+
+add_executable(chuted main.cc)
+target_link_libraries(chuted PRIVATE chute_server)
+target_compile_options(chuted PRIVATE ${CHUTE_WARNINGS})

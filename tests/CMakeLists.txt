@@ -50,3 +50,16 @@ chute_test(test_lammps_io test_lammps_io.cc)
 target_link_libraries(test_lammps_io PRIVATE chute_test_support)
 target_compile_definitions(test_lammps_io PRIVATE
   CHUTE_BENCH_DATA="${PROJECT_SOURCE_DIR}/bench/chute36k.data.gz")
+
+# chuted end to end: each test starts the real daemon on a free loopback
+# port with a temporary data directory.
+find_package(gRPC CONFIG REQUIRED)
+add_library(chute_chuted_harness STATIC chuted_harness.cc)
+target_link_libraries(chute_chuted_harness PUBLIC chute_test_support chute_grpc)
+target_compile_definitions(chute_chuted_harness PRIVATE CHUTED_BIN="$<TARGET_FILE:chuted>")
+foreach(service_test test_chuted test_chuted_recovery test_chute_remote_cli)
+  chute_test(${service_test} PROCESSORS 2 ${service_test}.cc)
+  target_link_libraries(${service_test} PRIVATE chute_chuted_harness chute_job chute_digest)
+  target_compile_definitions(${service_test} PRIVATE CHUTE_BIN="$<TARGET_FILE:chute>")
+  add_dependencies(${service_test} chute chuted)
+endforeach()

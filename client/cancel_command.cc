@@ -1,0 +1,43 @@
+// chute cancel ID...: ends queued or running jobs as CANCELLED.
+#include <cstdio>
+
+#include "client/error_line.h"
+#include "client/exit_status.h"
+#include "client/remote.h"
+#include "client/remote_commands.h"
+#include "client/run_options.h"
+
+namespace chute::cli {
+
+int cancel_command(const std::vector<std::string>& args) {
+  RemoteOptions ro;
+  try {
+    ro = parse_remote_options(args);
+    if (!ro.help && ro.rest.empty()) throw UsageError("cancel: no job id given");
+  } catch (const UsageError& e) {
+    print_error(e.what());
+    return kExitUsage;
+  }
+  if (ro.help) {
+    std::fputs("usage: chute cancel ID... [REMOTE FLAGS]\n"
+               "A queued job ends at once; a running one after its current step.\n", stdout);
+    std::fputs(kRemoteFlagsUsage, stdout);
+    return kExitOk;
+  }
+  Remote remote(ro);
+  for (const auto& id : ro.rest) {
+    v1::CancelJobRequest req;
+    req.set_job_id(id);
+    v1::Job job;
+    auto ctx = remote.context();
+    const auto status = remote.stub().CancelJob(ctx.get(), req, &job);
+    if (!status.ok()) return remote.fail(status, "cancel " + id);
+    if (ro.json) std::printf("%s\n", to_json(job).c_str());
+    else
+      std::printf("%s %s%s\n", id.c_str(), state_text(job.state()).c_str(),
+                  job.state() == v1::Job::RUNNING ? " (stopping)" : "");
+  }
+  return kExitOk;
+}
+
+}  // namespace chute::cli

@@ -1,0 +1,64 @@
+#include "client/job_follow.h"
+
+#include <chrono>
+#include <thread>
+
+namespace chute::cli {
+
+FollowResult follow_job(Remote& remote, const std::string& job_id,
+                        const std::function<void(const v1::WatchJobResponse&)>& on_message,
+                        double give_up_seconds, double stream_deadline_seconds) {
+  using Clock = std::chrono::steady_clock;
+  FollowResult result;
+  std::int64_t after = 0;
+  auto last_contact = Clock::now();
+  double backoff = 0.2;
+  for (;;) {
+    auto ctx = remote.context(stream_deadline_seconds);
+    v1::WatchJobRequest req;
+    req.set_job_id(job_id);
+    req.set_after_seq(after);
+    auto reader = remote.stub().WatchJob(ctx.get(), req);
+    v1::WatchJobResponse msg;
+    bool got_any = false;
+    while (reader->Read(&msg)) {
+      got_any = true;
+      last_contact = Clock::now();
+      backoff = 0.2;
+      if (msg.has_snapshot()) {
+        result.state = msg.snapshot().state();
+        result.reason = msg.snapshot().reason();
+      } else if (msg.has_event()) {
+        if (msg.event().seq() <= after) continue;  // never twice
+        after = msg.event().seq();
+        if (msg.event().has_state()) {
+          result.state = msg.event().state().state();
+          result.reason = msg.event().state().reason();
+        }
+      }
+      on_message(msg);
+      if (msg.has_event() && msg.event().has_state() && is_terminal_state(msg.event().state().state()))
+        result.reached_end = true;
+    }
+    const grpc::Status status = reader->Finish();
+    if (result.reached_end) return result;
+    if (status.ok() && got_any && is_terminal_state(result.state)) {
+      // Already finished before after_seq: nothing more will come.
+      result.reached_end = true;
+      return result;
+    }
+    const auto code = status.error_code();
+    const bool retry = status.ok() || code == grpc::StatusCode::UNAVAILABLE ||
+                       code == grpc::StatusCode::DEADLINE_EXCEEDED || code == grpc::StatusCode::CANCELLED ||
+                       code == grpc::StatusCode::INTERNAL || code == grpc::StatusCode::UNKNOWN;
+    const double waited = std::chrono::duration<double>(Clock::now() - last_contact).count();
+    if (!retry || waited > give_up_seconds) {
+      result.error = status.ok() ? grpc::Status(grpc::StatusCode::UNAVAILABLE, "stream ended early") : status;
+      return result;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(static_cast<long long>(backoff * 1000)));
+    backoff = std::min(backoff * 2, 2.0);
+  }
+}
+
+}  // namespace chute::cli

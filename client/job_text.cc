@@ -1,0 +1,99 @@
+#include "client/job_text.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "client/progress_bar.h"
+
+namespace chute::cli {
+
+namespace {
+
+std::string fmt(const char* f, double x) {
+  char b[64];
+  std::snprintf(b, sizeof b, f, x);
+  return b;
+}
+
+std::string rate(double x) {
+  if (x >= 1e6) return fmt("%.1fM", x / 1e6);
+  if (x >= 1e3) return fmt("%.1fk", x / 1e3);
+  return fmt("%.0f", x);
+}
+
+}  // namespace
+
+std::string progress_text(const v1::JobProgress& p) {
+  const double frac = p.total_steps() > 0 ? static_cast<double>(p.step()) / static_cast<double>(p.total_steps()) : 0.0;
+  std::string s = p.phase() + " " + std::to_string(p.step()) + "/" + std::to_string(p.total_steps()) +
+                  " steps (" + fmt("%.0f", 100.0 * frac) + "%)  t = " + fmt("%.3g", p.time_tau()) + " tau  " +
+                  rate(p.steps_per_second()) + " steps/s  ETA " + format_duration(p.eta_seconds());
+  if (p.steady()) s += "  steady";
+  return s;
+}
+
+std::string omega_text(const v1::OmegaEstimate& o) {
+  if (o.h_d() <= 0.0) return "Omega(h/2): not yet";
+  std::string s = "Omega(h/2) = " + fmt("%.3g", o.omega_mid()) + " (kappa " + fmt("%.4g", o.kappa());
+  if (o.kappa_err() > 0) s += " +- " + fmt("%.2g", o.kappa_err());
+  s += ", beta " + fmt("%.4g", o.beta());
+  if (o.beta_err() > 0) s += " +- " + fmt("%.2g", o.beta_err());
+  s += ", h = " + fmt("%.1f", o.h_d()) + " d" + (o.final() ? ", final)" : ", live)");
+  return s;
+}
+
+std::string lifetimes_text(const v1::LifetimeHistogram& h) {
+  if (h.count() == 0) return "<tau_c*>: no completed contacts yet";
+  return "<tau_c*> = " + fmt("%.3g", h.mean_tau_star()) + "  tau_l* = " + fmt("%.3g", h.tau_l_star()) +
+         "  n_c = " + fmt("%.2f", h.n_c()) + "  (" + std::to_string(h.count()) + " contacts)";
+}
+
+std::string histogram_plot(const v1::LifetimeHistogram& h, int rows, int width) {
+  const int bins = h.density_size();
+  if (bins == 0 || h.edges_size() != bins + 1 || rows <= 0) return "";
+  const int per_row = (bins + rows - 1) / rows;
+  std::vector<double> value;
+  std::vector<std::pair<double, double>> range;
+  for (int i = 0; i < bins; i += per_row) {
+    const int end = std::min(bins, i + per_row);
+    double sum = 0;
+    for (int j = i; j < end; ++j) sum += h.density(j);
+    value.push_back(sum / (end - i));
+    range.emplace_back(h.edges(i), h.edges(end));
+  }
+  const double top = *std::max_element(value.begin(), value.end());
+  std::string out = "P(tau_c*):\n";
+  for (std::size_t r = 0; r < value.size(); ++r) {
+    const int n = top > 0 ? static_cast<int>(std::lround(width * value[r] / top)) : 0;
+    char label[64];
+    std::snprintf(label, sizeof label, "%7.2f-%-7.2f ", range[r].first, range[r].second);
+    out += label + std::string(static_cast<std::size_t>(n), '#') + fmt(" %.3g", value[r]) + "\n";
+  }
+  return out;
+}
+
+std::string job_line(const v1::Job& job) {
+  char b[256];
+  std::string progress = "-";
+  if (job.live().has_progress() && job.state() == v1::Job::RUNNING) {
+    const auto& p = job.live().progress();
+    progress = p.phase() + " " + fmt("%.0f%%", p.total_steps() ? 100.0 * static_cast<double>(p.step()) / static_cast<double>(p.total_steps()) : 0.0);
+  }
+  std::snprintf(b, sizeof b, "%-12s %-10s %-16s %s%s", job.id().c_str(), v1::Job::State_Name(job.state()).c_str(),
+                progress.c_str(), job.name().empty() ? "(unnamed)" : job.name().c_str(),
+                job.owner().empty() ? "" : ("  (owner " + job.owner() + ")").c_str());
+  return b;
+}
+
+std::string job_details(const v1::Job& job) {
+  std::string s = "job " + job.id() + "  " + (job.name().empty() ? "(unnamed)" : job.name()) + "\n";
+  s += "state: " + v1::Job::State_Name(job.state()) + (job.reason().empty() ? "" : " (" + job.reason() + ")") + "\n";
+  if (!job.owner().empty()) s += "owner: " + job.owner() + "\n";
+  if (job.live().has_progress()) s += "progress: " + progress_text(job.live().progress()) + "\n";
+  if (job.live().has_omega()) s += omega_text(job.live().omega()) + "\n";
+  if (job.live().has_histogram()) s += lifetimes_text(job.live().histogram()) + "\n";
+  return s;
+}
+
+}  // namespace chute::cli

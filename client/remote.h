@@ -1,0 +1,51 @@
+// What every command that talks to chuted shares: the --server, --json and
+// --timeout flags, the channel, per-call deadlines, and one-line errors.
+#pragma once
+
+#include <grpcpp/grpcpp.h>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "chute/v1/chute_service.grpc.pb.h"
+
+namespace chute::cli {
+
+inline constexpr const char* kDefaultServer = "127.0.0.1:50551";
+
+struct RemoteOptions {
+  std::string server;            // --server, else $CHUTE_SERVER, else kDefaultServer
+  bool json = false;             // --json: machine-readable output on stdout
+  double timeout_seconds = 10;   // --timeout: deadline of each unary call
+  bool help = false;
+  std::vector<std::string> rest;  // what the command itself parses
+};
+
+// Takes --server, --json, --timeout and --help out of `args`. Throws UsageError.
+RemoteOptions parse_remote_options(const std::vector<std::string>& args);
+extern const char* const kRemoteFlagsUsage;
+
+class Remote {
+ public:
+  explicit Remote(const RemoteOptions& options);
+  v1::ChuteService::Stub& stub() { return *stub_; }
+  // A context whose deadline is `seconds` from now (default: --timeout).
+  std::unique_ptr<grpc::ClientContext> context(double seconds = 0) const;
+  const RemoteOptions& options() const { return options_; }
+  // Prints the one-line error for a failed call; returns the exit status.
+  int fail(const grpc::Status& status, const std::string& what) const;
+
+ private:
+  RemoteOptions options_;
+  std::shared_ptr<grpc::Channel> channel_;
+  std::unique_ptr<v1::ChuteService::Stub> stub_;
+};
+
+// Protobuf JSON on one line, with the .proto field names.
+std::string to_json(const google::protobuf::Message& message);
+// "QUEUED", "RUNNING", ...
+std::string state_text(v1::Job::State state);
+bool is_terminal_state(v1::Job::State state);
+
+}  // namespace chute::cli

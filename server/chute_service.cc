@@ -1,0 +1,152 @@
+#include "server/chute_service.h"
+
+#include <spdlog/spdlog.h>
+
+#include <fstream>
+
+#include "server/grpc_status.h"
+#include "server/job/job_spec_json.h"
+#include "server/job/spec_convert.h"
+#include "server/job_runner.h"
+#include "server/service_errors.h"
+#include "server/sha256.h"
+
+namespace chute::server {
+
+namespace fs = std::filesystem;
+
+ChuteServiceImpl::ChuteServiceImpl(const Options& options, fs::path jobs_dir, JobStore& store, EventHub& hub,
+                                   Scheduler& scheduler)
+    : options_(options), jobs_dir_(std::move(jobs_dir)), store_(store), hub_(hub), scheduler_(scheduler) {}
+
+v1::Job ChuteServiceImpl::find(const std::string& id) {
+  if (id.empty()) throw BadRequestError("job_id is required");
+  auto job = store_.get(id);
+  if (!job) throw NotFoundError("no job " + id);
+  job->set_last_seq(hub_.last_seq(id));
+  return *job;
+}
+
+grpc::Status ChuteServiceImpl::SubmitJob(grpc::ServerContext*, const v1::SubmitJobRequest* req,
+                                         v1::SubmitJobResponse* resp) {
+  return guarded([&] {
+    if (draining_) throw DrainingError("chuted is shutting down; submit again later");
+    if (req->request_id().empty()) throw BadRequestError("request_id is required");
+    if (!req->has_spec()) throw BadRequestError("spec is required");
+    // Validate everything before anything is stored.
+    const v1::JobSpec filled = job::filled_spec(req->spec());
+    (void)job::to_run_config(filled);
+    const std::string spec_json = job::job_spec_to_json(filled);
+    auto inserted = store_.insert(req->request_id(), req->owner(), filled.name(), spec_json, options_.queue_limit);
+    const std::string& id = inserted.job.id();
+    if (inserted.created) {
+      fs::create_directories(jobs_dir_ / id);
+      {
+        std::ofstream out(jobs_dir_ / id / kJobSpecFile, std::ios::binary | std::ios::trunc);
+        out << spec_json;
+      }
+      hub_.append_state(id, v1::Job::QUEUED, "submitted");
+      spdlog::info("job {}: queued ({}, owner '{}')", id, filled.name(), req->owner());
+      scheduler_.wake();
+    }
+    inserted.job.set_last_seq(hub_.last_seq(id));
+    *resp->mutable_job() = std::move(inserted.job);
+    resp->set_created(inserted.created);
+    return grpc::Status::OK;
+  });
+}
+
+grpc::Status ChuteServiceImpl::GetJob(grpc::ServerContext*, const v1::GetJobRequest* req, v1::Job* resp) {
+  return guarded([&] {
+    *resp = find(req->job_id());
+    return grpc::Status::OK;
+  });
+}
+
+grpc::Status ChuteServiceImpl::ListJobs(grpc::ServerContext*, const v1::ListJobsRequest* req,
+                                        v1::ListJobsResponse* resp) {
+  return guarded([&] {
+    std::vector<v1::Job::State> states;
+    for (int s : req->states()) states.push_back(static_cast<v1::Job::State>(s));
+    auto page = store_.list(states, req->owner(), req->page_token(), req->page_size());
+    for (auto& j : page.jobs) *resp->add_jobs() = std::move(j);
+    resp->set_next_page_token(page.next_token);
+    return grpc::Status::OK;
+  });
+}
+
+grpc::Status ChuteServiceImpl::CancelJob(grpc::ServerContext*, const v1::CancelJobRequest* req, v1::Job* resp) {
+  return guarded([&] {
+    if (req->job_id().empty()) throw BadRequestError("job_id is required");
+    *resp = scheduler_.cancel(req->job_id());
+    resp->set_last_seq(hub_.last_seq(req->job_id()));
+    return grpc::Status::OK;
+  });
+}
+
+grpc::Status ChuteServiceImpl::WatchJob(grpc::ServerContext* ctx, const v1::WatchJobRequest* req,
+                                        grpc::ServerWriter<v1::WatchJobResponse>* writer) {
+  return guarded([&] {
+    const std::string& id = req->job_id();
+    v1::WatchJobResponse first;
+    *first.mutable_snapshot() = find(id);
+    if (!writer->Write(first)) return grpc::Status::OK;
+    std::int64_t after = std::max<std::int64_t>(req->after_seq(), 0);
+    for (;;) {
+      if (ctx->IsCancelled()) return grpc::Status::CANCELLED;
+      auto batch = hub_.read(id, after, std::chrono::milliseconds(250));
+      for (auto& e : batch.events) {
+        after = e.seq();
+        v1::WatchJobResponse r;
+        *r.mutable_event() = std::move(e);
+        if (!writer->Write(r)) return grpc::Status::OK;
+      }
+      if (batch.ended) return grpc::Status::OK;
+      if (draining_ && batch.events.empty())
+        return grpc::Status(grpc::StatusCode::UNAVAILABLE, "chuted is shutting down; watch again later");
+    }
+  });
+}
+
+grpc::Status ChuteServiceImpl::FetchResults(grpc::ServerContext*, const v1::FetchResultsRequest* req,
+                                            grpc::ServerWriter<v1::ResultChunk>* writer) {
+  return guarded([&] {
+    const v1::Job job = find(req->job_id());
+    if (job.state() != v1::Job::SUCCEEDED)
+      throw PreconditionError("job " + job.id() + " is " + state_name(job.state()) +
+                              "; results exist once it has SUCCEEDED");
+    const fs::path dir = jobs_dir_ / job.id();
+    for (const char* name : {kJobSpecFile, kJobResultsFile, kEventsFileName}) {
+      const fs::path path = dir / name;
+      const FileDigest digest = sha256_file(path);
+      std::ifstream in(path, std::ios::binary);
+      if (!in) throw std::runtime_error(path.string() + ": cannot read");
+      constexpr std::size_t kChunk = 64 * 1024;
+      std::string buffer(kChunk, '\0');
+      std::int64_t offset = 0;
+      bool first = true;
+      // The digest covers exactly `digest.size` bytes; an empty file still
+      // gets one chunk with its name.
+      while (first || offset < digest.size) {
+        const auto want = static_cast<std::streamsize>(
+            std::min<std::int64_t>(static_cast<std::int64_t>(kChunk), digest.size - offset));
+        in.read(buffer.data(), want);
+        if (in.gcount() != want) throw std::runtime_error(path.string() + ": changed while read");
+        v1::ResultChunk chunk;
+        chunk.set_file_name(name);
+        chunk.set_offset(offset);
+        chunk.set_data(buffer.data(), static_cast<std::size_t>(want));
+        if (first) {
+          chunk.set_file_size(digest.size);
+          chunk.set_sha256_hex(digest.sha256_hex);
+        }
+        first = false;
+        offset += want;
+        if (!writer->Write(chunk)) return grpc::Status::OK;
+      }
+    }
+    return grpc::Status::OK;
+  });
+}
+
+}  // namespace chute::server

@@ -1,0 +1,45 @@
+// chute.v1.ChuteService: a thin adapter from RPCs to the store, the event
+// hub and the scheduler. Every method converts errors in one place
+// (to_grpc_status).
+#pragma once
+
+#include <atomic>
+#include <filesystem>
+
+#include "chute/v1/chute_service.grpc.pb.h"
+#include "server/event_hub.h"
+#include "server/job_store.h"
+#include "server/options.h"
+#include "server/scheduler.h"
+
+namespace chute::server {
+
+class ChuteServiceImpl final : public v1::ChuteService::Service {
+ public:
+  ChuteServiceImpl(const Options& options, std::filesystem::path jobs_dir, JobStore& store, EventHub& hub,
+                   Scheduler& scheduler);
+
+  // From now on SubmitJob answers UNAVAILABLE and watch streams end.
+  void set_draining() { draining_ = true; }
+
+  grpc::Status SubmitJob(grpc::ServerContext*, const v1::SubmitJobRequest*, v1::SubmitJobResponse*) override;
+  grpc::Status GetJob(grpc::ServerContext*, const v1::GetJobRequest*, v1::Job*) override;
+  grpc::Status ListJobs(grpc::ServerContext*, const v1::ListJobsRequest*, v1::ListJobsResponse*) override;
+  grpc::Status CancelJob(grpc::ServerContext*, const v1::CancelJobRequest*, v1::Job*) override;
+  grpc::Status WatchJob(grpc::ServerContext*, const v1::WatchJobRequest*,
+                        grpc::ServerWriter<v1::WatchJobResponse>*) override;
+  grpc::Status FetchResults(grpc::ServerContext*, const v1::FetchResultsRequest*,
+                            grpc::ServerWriter<v1::ResultChunk>*) override;
+
+ private:
+  v1::Job find(const std::string& id);
+
+  const Options& options_;
+  std::filesystem::path jobs_dir_;
+  JobStore& store_;
+  EventHub& hub_;
+  Scheduler& scheduler_;
+  std::atomic<bool> draining_{false};
+};
+
+}  // namespace chute::server

@@ -1,0 +1,46 @@
+// The whole daemon behind one BuildAndStart: job store, event hub, workers,
+// the gRPC server with ChuteService, grpc.health.v1 and reflection.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include <grpcpp/server.h>
+
+#include "server/chute_service.h"
+#include "server/event_hub.h"
+#include "server/job_store.h"
+#include "server/options.h"
+#include "server/scheduler.h"
+
+namespace chute::server {
+
+class ChutedServer {
+ public:
+  // Opens DATA_DIR (creating it), requeues jobs a crash left RUNNING, starts
+  // the workers and listens. Writes the address it listens on to
+  // DATA_DIR/chuted.addr. Throws std::runtime_error when it cannot.
+  static std::unique_ptr<ChutedServer> BuildAndStart(const Options& options);
+  ~ChutedServer();
+
+  const std::string& address() const { return address_; }
+  // Health NOT_SERVING, no new jobs, running jobs checkpointed and requeued,
+  // then the server stops. Idempotent.
+  void drain();
+
+ private:
+  explicit ChutedServer(const Options& options);
+
+  Options options_;
+  std::unique_ptr<JobStore> store_;
+  std::unique_ptr<EventHub> hub_;
+  std::unique_ptr<Scheduler> scheduler_;
+  std::unique_ptr<ChuteServiceImpl> service_;
+  std::unique_ptr<grpc::Server> server_;
+  std::string address_;
+  bool drained_ = false;
+};
+
+inline constexpr const char* kAddressFileName = "chuted.addr";
+
+}  // namespace chute::server

@@ -1,0 +1,138 @@
+#include "server/event_hub.h"
+
+#include <google/protobuf/util/json_util.h>
+#include <spdlog/spdlog.h>
+
+#include <cstdio>
+#include <fstream>
+
+#include "server/job_store.h"
+
+namespace chute::server {
+
+struct EventHub::Log {
+  std::mutex mutex;
+  std::condition_variable changed;
+  std::vector<v1::JobEvent> events;  // events[i].seq() == i + 1
+  bool ended = false;
+  std::FILE* file = nullptr;
+  ~Log() {
+    if (file) std::fclose(file);
+  }
+};
+
+EventHub::EventHub(std::filesystem::path jobs_dir) : jobs_dir_(std::move(jobs_dir)) {}
+EventHub::~EventHub() = default;
+
+std::shared_ptr<EventHub::Log> EventHub::log(const std::string& job_id) {
+  std::lock_guard lock(mutex_);
+  auto& slot = logs_[job_id];
+  if (slot) return slot;
+  slot = std::make_shared<Log>();
+  // Reload what an earlier run of the daemon wrote. A torn last line (a
+  // crash mid-write) is dropped; numbering continues after the last whole
+  // event.
+  const auto path = jobs_dir_ / job_id / kEventsFileName;
+  std::ifstream in(path);
+  std::string line;
+  google::protobuf::util::JsonParseOptions opts;
+  opts.ignore_unknown_fields = true;
+  while (std::getline(in, line)) {
+    v1::JobEvent e;
+    if (!google::protobuf::util::JsonStringToMessage(line, &e, opts).ok() ||
+        e.seq() != static_cast<std::int64_t>(slot->events.size()) + 1)
+      break;
+    if (e.has_state() && is_terminal(e.state().state())) slot->ended = true;
+    slot->events.push_back(std::move(e));
+  }
+  in.close();
+  if (in.bad()) spdlog::warn("{}: unreadable", path.string());
+  std::error_code ec;
+  std::filesystem::create_directories(path.parent_path(), ec);
+  // Rewrite the whole events so the file holds exactly the events kept
+  // (a torn tail is gone), then append.
+  std::string text;
+  google::protobuf::util::JsonPrintOptions po;
+  po.preserve_proto_field_names = true;
+  for (const auto& e : slot->events) {
+    std::string json;
+    (void)google::protobuf::util::MessageToJsonString(e, &json, po);
+    text += json + "\n";
+  }
+  const auto tmp = path.string() + ".tmp";
+  if (std::FILE* f = std::fopen(tmp.c_str(), "wb")) {
+    std::fwrite(text.data(), 1, text.size(), f);
+    std::fclose(f);
+    std::filesystem::rename(tmp, path, ec);
+  }
+  slot->file = std::fopen(path.c_str(), "ab");
+  if (!slot->file) spdlog::error("{}: cannot open for appending", path.string());
+  return slot;
+}
+
+std::int64_t EventHub::append(const std::string& job_id, v1::JobEvent event) {
+  auto l = log(job_id);
+  std::lock_guard lock(l->mutex);
+  if (l->ended) return 0;
+  event.set_seq(static_cast<std::int64_t>(l->events.size()) + 1);
+  event.set_time_unix_ms(now_unix_ms());
+  if (event.has_state() && is_terminal(event.state().state())) l->ended = true;
+  if (l->file) {
+    std::string json;
+    google::protobuf::util::JsonPrintOptions po;
+    po.preserve_proto_field_names = true;
+    (void)google::protobuf::util::MessageToJsonString(event, &json, po);
+    json += '\n';
+    std::fwrite(json.data(), 1, json.size(), l->file);
+    std::fflush(l->file);
+  }
+  const std::int64_t seq = event.seq();
+  l->events.push_back(std::move(event));
+  l->changed.notify_all();
+  return seq;
+}
+
+std::int64_t EventHub::append_state(const std::string& job_id, v1::Job::State state,
+                                    const std::string& reason) {
+  v1::JobEvent e;
+  e.mutable_state()->set_state(state);
+  e.mutable_state()->set_reason(reason);
+  return append(job_id, std::move(e));
+}
+
+std::int64_t EventHub::append_log(const std::string& job_id, const std::string& level,
+                                  const std::string& text) {
+  v1::JobEvent e;
+  e.mutable_log()->set_level(level);
+  e.mutable_log()->set_text(text);
+  return append(job_id, std::move(e));
+}
+
+EventHub::Batch EventHub::read(const std::string& job_id, std::int64_t after_seq,
+                               std::chrono::milliseconds wait) {
+  auto l = log(job_id);
+  std::unique_lock lock(l->mutex);
+  if (after_seq < 0) after_seq = 0;
+  const auto have = [&] { return static_cast<std::int64_t>(l->events.size()) > after_seq; };
+  if (!have() && !l->ended) l->changed.wait_for(lock, wait);
+  Batch b;
+  for (auto i = static_cast<std::size_t>(after_seq); i < l->events.size(); ++i) b.events.push_back(l->events[i]);
+  b.ended = l->ended;
+  return b;
+}
+
+std::int64_t EventHub::last_seq(const std::string& job_id) {
+  auto l = log(job_id);
+  std::lock_guard lock(l->mutex);
+  return static_cast<std::int64_t>(l->events.size());
+}
+
+void EventHub::wake_all() {
+  std::lock_guard lock(mutex_);
+  for (auto& [id, l] : logs_) {
+    std::lock_guard inner(l->mutex);
+    l->changed.notify_all();
+  }
+}
+
+}  // namespace chute::server

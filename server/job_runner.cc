@@ -1,0 +1,155 @@
+#include "server/job_runner.h"
+
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <fstream>
+
+#include "core/results_file.h"
+#include "server/job/job_spec_json.h"
+#include "server/job/spec_convert.h"
+#include "server/live_stats.h"
+
+namespace chute::server {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// Turns the core's progress calls into events. Progress goes out at every
+// call (the core calls every --progress-interval); Omega and the histogram
+// every --histogram-interval while sampling; the store's live stats at most
+// once a second.
+class ProgressPublisher {
+ public:
+  ProgressPublisher(const std::string& id, const Options& o, EventHub& hub, JobStore& store)
+      : id_(id), options_(o), hub_(hub), store_(store) {}
+
+  void operator()(const Progress& p) {
+    const auto now = std::chrono::steady_clock::now();
+    v1::JobEvent e;
+    *e.mutable_progress() = to_proto(p);
+    *live_.mutable_progress() = e.progress();
+    hub_.append(id_, std::move(e));
+    if (p.phase == Phase::kSample && seconds_since(last_histogram_, now) >= options_.histogram_interval_seconds) {
+      last_histogram_ = now;
+      if (p.lifetimes > 0) {
+        v1::JobEvent h;
+        *h.mutable_histogram() = live_histogram(p);
+        *live_.mutable_histogram() = h.histogram();
+        hub_.append(id_, std::move(h));
+      }
+      if (p.h > 0.0) {
+        v1::JobEvent w;
+        *w.mutable_omega() = live_omega(p);
+        *live_.mutable_omega() = w.omega();
+        hub_.append(id_, std::move(w));
+      }
+    }
+    if (seconds_since(last_store_, now) >= 1.0) {
+      last_store_ = now;
+      store_.set_live(id_, live_);
+    }
+  }
+
+  void finish(const RunResults& r) {
+    v1::JobEvent h, w;
+    *h.mutable_histogram() = final_histogram(r);
+    *w.mutable_omega() = final_omega(r);
+    *live_.mutable_histogram() = h.histogram();
+    *live_.mutable_omega() = w.omega();
+    hub_.append(id_, std::move(h));
+    hub_.append(id_, std::move(w));
+    store_.set_live(id_, live_);
+  }
+
+ private:
+  using Clock = std::chrono::steady_clock;
+  static double seconds_since(std::optional<Clock::time_point> t, Clock::time_point now) {
+    return t ? std::chrono::duration<double>(now - *t).count() : 1e30;
+  }
+
+  std::string id_;
+  const Options& options_;
+  EventHub& hub_;
+  JobStore& store_;
+  v1::LiveStats live_;
+  std::optional<Clock::time_point> last_histogram_, last_store_;
+};
+
+void write_text(const fs::path& path, const std::string& text) {
+  const fs::path tmp = path.string() + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    out << text;
+    if (!out) throw std::runtime_error(tmp.string() + ": cannot write");
+  }
+  fs::rename(tmp, path);
+}
+
+}  // namespace
+
+JobOutcome run_job(const std::string& job_id, const fs::path& dir, const std::string& spec_json,
+                   const Options& options, const std::atomic<bool>& stop, EventHub& hub, JobStore& store) {
+  JobOutcome out;
+  try {
+    fs::create_directories(dir);
+    if (!fs::exists(dir / kJobSpecFile)) write_text(dir / kJobSpecFile, spec_json);
+    RunConfig config = job::to_run_config(job::parse_job_spec_json(spec_json));
+    // The daemon, not the spec, decides how many cores a job gets, and it
+    // checkpoints periodically even when the spec asks for none (so that a
+    // crash loses little). Neither changes the results.
+    config.threads = options.threads_per_job;
+    if (config.checkpoint_interval <= 0.0) config.checkpoint_interval = options.checkpoint_interval_tau;
+
+    RunControl control;
+    control.stop = &stop;
+    control.progress_interval_seconds = options.progress_interval_seconds;
+    control.checkpoint_path = (dir / kJobCheckpointFile).string();
+    control.spec_json = spec_json;
+    control.dump_path = (dir / "trajectory.lammpstrj").string();
+    control.final_data_path = (dir / "final.data").string();
+
+    ProgressPublisher publish(job_id, options, hub, store);
+    const ProgressCallback callback = [&publish](const Progress& p) { publish(p); };
+    RunResults results;
+    bool resumed = false;
+    if (fs::exists(control.checkpoint_path)) {
+      try {
+        hub.append_log(job_id, "info", "resuming from " + std::string(kJobCheckpointFile));
+        results = resume_chute(config, callback, control);
+        resumed = true;
+      } catch (const std::exception& e) {
+        // An unusable checkpoint costs the time it saved, not the job.
+        spdlog::warn("job {}: cannot resume ({}); starting over", job_id, e.what());
+        hub.append_log(job_id, "warn", std::string("cannot resume, starting over: ") + e.what());
+        fs::remove(control.checkpoint_path);
+      }
+    }
+    if (!resumed) {
+      hub.append_log(job_id, "info", "started on " + std::to_string(config.threads) + " thread(s)");
+      results = run_chute(config, callback, control);
+    }
+    if (results.interrupted) {
+      out.stopped = true;
+      out.reason = "stopped";
+      return out;
+    }
+    write_results_file((dir / kJobResultsFile).string(), results, spec_json);
+    std::error_code ignored;
+    fs::remove(control.checkpoint_path, ignored);
+    publish.finish(results);
+    char line[256];
+    std::snprintf(line, sizeof line, "done: %lld steps in %.1f s wall, %.3g particle-steps/s",
+                  static_cast<long long>(results.steps_equilibrate + results.steps_sample),
+                  results.wall_seconds, results.particle_steps_per_second);
+    hub.append_log(job_id, "info", line);
+    out.reason = "finished";
+  } catch (const std::exception& e) {
+    out.failed = true;
+    out.reason = e.what();
+  }
+  return out;
+}
+
+}  // namespace chute::server

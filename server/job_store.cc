@@ -1,0 +1,278 @@
+#include "server/job_store.h"
+
+#include <sqlite3.h>
+
+#include <chrono>
+#include <random>
+#include <stdexcept>
+
+#include "server/job/job_spec_json.h"
+#include "server/service_errors.h"
+
+namespace chute::server {
+
+std::int64_t now_unix_ms() {
+  using namespace std::chrono;
+  return duration_cast<milliseconds>(system_clock::now().time_since_epoch()).count();
+}
+
+bool is_terminal(v1::Job::State s) {
+  return s == v1::Job::SUCCEEDED || s == v1::Job::FAILED || s == v1::Job::CANCELLED;
+}
+
+std::string state_name(v1::Job::State s) { return v1::Job::State_Name(s); }
+
+namespace {
+
+// A prepared statement, finalized on scope exit.
+class Stmt {
+ public:
+  Stmt(sqlite3* db, const char* sql) : db_(db) {
+    if (sqlite3_prepare_v2(db, sql, -1, &s_, nullptr) != SQLITE_OK)
+      throw std::runtime_error(std::string("jobs.db: ") + sqlite3_errmsg(db));
+  }
+  ~Stmt() { sqlite3_finalize(s_); }
+  Stmt(const Stmt&) = delete;
+  Stmt& operator=(const Stmt&) = delete;
+  Stmt& bind(int i, const std::string& v) {
+    sqlite3_bind_text(s_, i, v.data(), static_cast<int>(v.size()), SQLITE_TRANSIENT);
+    return *this;
+  }
+  Stmt& bind(int i, std::int64_t v) {
+    sqlite3_bind_int64(s_, i, v);
+    return *this;
+  }
+  Stmt& bind_blob(int i, const std::string& v) {
+    sqlite3_bind_blob(s_, i, v.data(), static_cast<int>(v.size()), SQLITE_TRANSIENT);
+    return *this;
+  }
+  // true: a row is ready.
+  bool step() {
+    const int rc = sqlite3_step(s_);
+    if (rc == SQLITE_ROW) return true;
+    if (rc == SQLITE_DONE) return false;
+    throw std::runtime_error(std::string("jobs.db: ") + sqlite3_errmsg(db_));
+  }
+  sqlite3_stmt* get() { return s_; }
+  std::string text(int col) {
+    const auto* p = reinterpret_cast<const char*>(sqlite3_column_text(s_, col));
+    return p ? std::string(p, static_cast<std::size_t>(sqlite3_column_bytes(s_, col))) : std::string();
+  }
+  std::int64_t int64(int col) { return sqlite3_column_int64(s_, col); }
+
+ private:
+  sqlite3* db_;
+  sqlite3_stmt* s_ = nullptr;
+};
+
+std::string text_col(sqlite3_stmt* s, int col) {
+  const auto* p = reinterpret_cast<const char*>(sqlite3_column_blob(s, col));
+  return p ? std::string(p, static_cast<std::size_t>(sqlite3_column_bytes(s, col))) : std::string();
+}
+
+std::string new_job_id() {
+  static std::mutex m;
+  static std::mt19937_64 rng{std::random_device{}()};
+  std::lock_guard lock(m);
+  static const char* hex = "0123456789abcdef";
+  std::string id = "j";
+  std::uint64_t x = rng();
+  for (int i = 0; i < 10; ++i, x >>= 4) id += hex[x & 15];
+  return id;
+}
+
+constexpr const char* kColumns =
+    "id, request_id, owner, name, state, reason, create_ms, start_ms, end_ms, spec_json, live, rowid";
+
+}  // namespace
+
+JobStore::JobStore(const std::string& path) {
+  if (sqlite3_open_v2(path.c_str(), &db_, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_FULLMUTEX,
+                      nullptr) != SQLITE_OK) {
+    const std::string msg = db_ ? sqlite3_errmsg(db_) : "out of memory";
+    sqlite3_close(db_);
+    throw std::runtime_error(path + ": " + msg);
+  }
+  sqlite3_busy_timeout(db_, 5000);
+  exec("PRAGMA journal_mode=WAL");
+  exec("PRAGMA synchronous=NORMAL");
+  exec(
+      "CREATE TABLE IF NOT EXISTS jobs ("
+      " id TEXT PRIMARY KEY, request_id TEXT NOT NULL UNIQUE, owner TEXT NOT NULL,"
+      " name TEXT NOT NULL, spec_json TEXT NOT NULL, state INTEGER NOT NULL,"
+      " reason TEXT NOT NULL DEFAULT '', create_ms INTEGER NOT NULL,"
+      " start_ms INTEGER NOT NULL DEFAULT 0, end_ms INTEGER NOT NULL DEFAULT 0,"
+      " live BLOB)");
+  exec("CREATE INDEX IF NOT EXISTS jobs_state ON jobs(state)");
+}
+
+JobStore::~JobStore() { sqlite3_close(db_); }
+
+void JobStore::exec(const char* sql) {
+  char* err = nullptr;
+  if (sqlite3_exec(db_, sql, nullptr, nullptr, &err) != SQLITE_OK) {
+    const std::string msg = err ? err : "error";
+    sqlite3_free(err);
+    throw std::runtime_error(std::string("jobs.db: ") + msg);
+  }
+}
+
+v1::Job JobStore::row_to_job(void* stmt, bool with_spec) {
+  auto* s = static_cast<sqlite3_stmt*>(stmt);
+  v1::Job j;
+  j.set_id(text_col(s, 0));
+  j.set_request_id(text_col(s, 1));
+  j.set_owner(text_col(s, 2));
+  j.set_name(text_col(s, 3));
+  j.set_state(static_cast<v1::Job::State>(sqlite3_column_int(s, 4)));
+  j.set_reason(text_col(s, 5));
+  j.set_create_time_unix_ms(sqlite3_column_int64(s, 6));
+  j.set_start_time_unix_ms(sqlite3_column_int64(s, 7));
+  j.set_end_time_unix_ms(sqlite3_column_int64(s, 8));
+  if (with_spec) {
+    *j.mutable_spec() = job::parse_job_spec_json(text_col(s, 9));
+    j.mutable_live()->ParseFromString(text_col(s, 10));
+  }
+  return j;
+}
+
+JobStore::Inserted JobStore::insert(const std::string& request_id, const std::string& owner,
+                                    const std::string& name, const std::string& spec_json,
+                                    int queue_limit) {
+  std::lock_guard lock(mutex_);
+  {
+    Stmt q(db_, (std::string("SELECT ") + kColumns + " FROM jobs WHERE request_id = ?").c_str());
+    q.bind(1, request_id);
+    if (q.step()) return {row_to_job(q.get(), true), false};
+  }
+  {
+    Stmt c(db_, "SELECT COUNT(*) FROM jobs WHERE state = ?");
+    c.bind(1, std::int64_t{v1::Job::QUEUED});
+    c.step();
+    if (c.int64(0) >= queue_limit)
+      throw QueueFullError("the queue is full (" + std::to_string(queue_limit) + " jobs queued)");
+  }
+  const std::string id = new_job_id();
+  Stmt ins(db_,
+           "INSERT INTO jobs (id, request_id, owner, name, spec_json, state, reason, create_ms)"
+           " VALUES (?, ?, ?, ?, ?, ?, 'submitted', ?)");
+  ins.bind(1, id).bind(2, request_id).bind(3, owner).bind(4, name).bind(5, spec_json);
+  ins.bind(6, std::int64_t{v1::Job::QUEUED}).bind(7, now_unix_ms());
+  ins.step();
+  Stmt q(db_, (std::string("SELECT ") + kColumns + " FROM jobs WHERE id = ?").c_str());
+  q.bind(1, id);
+  q.step();
+  return {row_to_job(q.get(), true), true};
+}
+
+std::optional<v1::Job> JobStore::get(const std::string& id, bool with_spec) {
+  std::lock_guard lock(mutex_);
+  Stmt q(db_, (std::string("SELECT ") + kColumns + " FROM jobs WHERE id = ?").c_str());
+  q.bind(1, id);
+  if (!q.step()) return std::nullopt;
+  return row_to_job(q.get(), with_spec);
+}
+
+std::string JobStore::spec_json(const std::string& id) {
+  std::lock_guard lock(mutex_);
+  Stmt q(db_, "SELECT spec_json FROM jobs WHERE id = ?");
+  q.bind(1, id);
+  if (!q.step()) throw NotFoundError("no job " + id);
+  return q.text(0);
+}
+
+JobStore::Page JobStore::list(const std::vector<v1::Job::State>& states, const std::string& owner,
+                              const std::string& page_token, int page_size) {
+  std::int64_t after = 0;
+  if (!page_token.empty()) {
+    std::size_t used = 0;
+    try {
+      after = std::stoll(page_token, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != page_token.size() || after < 0) throw BadRequestError("page_token: malformed");
+  }
+  if (page_size <= 0) page_size = 100;
+  if (page_size > 1000) page_size = 1000;
+  std::string sql = std::string("SELECT ") + kColumns + " FROM jobs WHERE rowid > ?";
+  if (!owner.empty()) sql += " AND owner = ?";
+  if (!states.empty()) {
+    sql += " AND state IN (";
+    for (std::size_t i = 0; i < states.size(); ++i) sql += i ? ",?" : "?";
+    sql += ")";
+  }
+  sql += " ORDER BY rowid LIMIT ?";
+  std::lock_guard lock(mutex_);
+  Stmt q(db_, sql.c_str());
+  int i = 1;
+  q.bind(i++, after);
+  if (!owner.empty()) q.bind(i++, owner);
+  for (auto s : states) q.bind(i++, std::int64_t{s});
+  q.bind(i++, std::int64_t{page_size} + 1);
+  Page page;
+  std::int64_t last = 0;
+  while (q.step()) {
+    if (static_cast<int>(page.jobs.size()) == page_size) {
+      page.next_token = std::to_string(last);
+      break;
+    }
+    page.jobs.push_back(row_to_job(q.get(), false));
+    last = q.int64(11);
+  }
+  return page;
+}
+
+bool JobStore::transition(const std::string& id, std::initializer_list<v1::Job::State> from,
+                          v1::Job::State to, const std::string& reason) {
+  std::string sql = "UPDATE jobs SET state = ?, reason = ?";
+  if (to == v1::Job::RUNNING) sql += ", start_ms = ?";
+  else if (is_terminal(to)) sql += ", end_ms = ?";
+  else sql += ", end_ms = ?";  // back to QUEUED: not finished
+  sql += " WHERE id = ? AND state IN (";
+  for (std::size_t i = 0; i < from.size(); ++i) sql += i ? ",?" : "?";
+  sql += ")";
+  std::lock_guard lock(mutex_);
+  Stmt u(db_, sql.c_str());
+  u.bind(1, std::int64_t{to}).bind(2, reason);
+  u.bind(3, (to == v1::Job::QUEUED) ? std::int64_t{0} : now_unix_ms());
+  u.bind(4, id);
+  int i = 5;
+  for (auto s : from) u.bind(i++, std::int64_t{s});
+  u.step();
+  return sqlite3_changes(db_) == 1;
+}
+
+std::optional<std::string> JobStore::oldest_queued() {
+  std::lock_guard lock(mutex_);
+  Stmt q(db_, "SELECT id FROM jobs WHERE state = ? ORDER BY rowid LIMIT 1");
+  q.bind(1, std::int64_t{v1::Job::QUEUED});
+  if (!q.step()) return std::nullopt;
+  return q.text(0);
+}
+
+std::vector<std::string> JobStore::ids_in_state(v1::Job::State state) {
+  std::lock_guard lock(mutex_);
+  Stmt q(db_, "SELECT id FROM jobs WHERE state = ? ORDER BY rowid");
+  q.bind(1, std::int64_t{state});
+  std::vector<std::string> ids;
+  while (q.step()) ids.push_back(q.text(0));
+  return ids;
+}
+
+int JobStore::count_in_state(v1::Job::State state) {
+  std::lock_guard lock(mutex_);
+  Stmt q(db_, "SELECT COUNT(*) FROM jobs WHERE state = ?");
+  q.bind(1, std::int64_t{state});
+  q.step();
+  return static_cast<int>(q.int64(0));
+}
+
+void JobStore::set_live(const std::string& id, const v1::LiveStats& live) {
+  std::lock_guard lock(mutex_);
+  Stmt u(db_, "UPDATE jobs SET live = ? WHERE id = ?");
+  u.bind_blob(1, live.SerializeAsString()).bind(2, id);
+  u.step();
+}
+
+}  // namespace chute::server

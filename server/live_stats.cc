@@ -1,0 +1,68 @@
+#include "server/live_stats.h"
+
+namespace chute::server {
+
+v1::JobProgress to_proto(const Progress& p) {
+  v1::JobProgress out;
+  out.set_phase(phase_name(p.phase));
+  out.set_step(p.step);
+  out.set_total_steps(p.total_steps);
+  out.set_time_tau(p.time);
+  out.set_steps_per_second(p.steps_per_second);
+  out.set_eta_seconds(p.eta_seconds);
+  out.set_ke_per_particle(p.ke_per_particle);
+  out.set_vx_mean(p.vx_mean);
+  out.set_n_c(p.n_c);
+  out.set_steady(p.steady);
+  return out;
+}
+
+v1::OmegaEstimate live_omega(const Progress& p) {
+  v1::OmegaEstimate out;
+  out.set_h_d(p.h);
+  out.set_omega_mid(p.omega_mid);
+  out.set_kappa(p.kappa);
+  out.set_beta(p.beta);
+  return out;
+}
+
+v1::LifetimeHistogram live_histogram(const Progress& p) {
+  v1::LifetimeHistogram out;
+  out.set_count(p.lifetimes);
+  out.set_mean_tau_star(p.mean_tau_star);
+  out.set_tau_l_star(p.tau_l_star);
+  out.set_n_c(p.n_c);
+  return out;
+}
+
+v1::OmegaEstimate final_omega(const RunResults& r) {
+  v1::OmegaEstimate out;
+  out.set_h_d(r.rheology.h);
+  out.set_omega_mid(r.rheology.omega_mid);
+  out.set_kappa(r.rheology.fit.kappa);
+  out.set_beta(r.rheology.fit.beta);
+  out.set_kappa_err(r.rheology.fit.kappa_err);
+  out.set_beta_err(r.rheology.fit.beta_err);
+  out.set_final(true);
+  return out;
+}
+
+v1::LifetimeHistogram final_histogram(const RunResults& r) {
+  v1::LifetimeHistogram out;
+  const LifetimeResults& c = r.contacts;
+  out.set_count(c.bulk.count);
+  out.set_mean_tau_star(c.bulk.mean_tau_star);
+  out.set_tau_l_star(c.bulk.tau_l_star);
+  out.set_n_c(c.n_c);
+  std::size_t last = 0;
+  for (std::size_t i = 0; i < c.linear_density.size(); ++i)
+    if (c.linear_density[i] > 0.0) last = i + 1;
+  if (last > 0 && c.linear_edges.size() == c.linear_density.size() + 1) {
+    for (std::size_t i = 0; i <= last; ++i) out.add_edges(c.linear_edges[i]);
+    for (std::size_t i = 0; i < last; ++i) out.add_density(c.linear_density[i]);
+  }
+  out.set_final(true);
+  return out;
+}
+
+}  // namespace chute::server

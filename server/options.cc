@@ -1,0 +1,109 @@
+#include "server/options.h"
+
+#include <fstream>
+#include <sstream>
+
+namespace chute::server {
+
+const char* const kChutedUsage =
+    "usage: chuted [--listen HOST:PORT] [--data-dir DIR] [--workers N]\n"
+    "              [--threads-per-job N] [--queue-limit N]\n"
+    "              [--histogram-interval SECONDS] [--progress-interval SECONDS]\n"
+    "              [--checkpoint-interval-tau TAU] [--log-level LEVEL]\n"
+    "              [--config FILE]\n"
+    "\n"
+    "The chute job daemon: runs submitted jobs one per worker, serves\n"
+    "chute.v1.ChuteService, grpc.health.v1 and reflection on --listen.\n"
+    "Defaults: --listen 127.0.0.1:50551 --data-dir chuted-data --workers 1\n"
+    "--threads-per-job 1 --queue-limit 1000 --histogram-interval 5\n"
+    "--progress-interval 0.5 --checkpoint-interval-tau 1 --log-level info.\n"
+    "--config FILE reads flags from FILE, one per line (# comments).\n"
+    "SIGTERM or SIGINT: stop taking jobs, checkpoint running ones, exit; they\n"
+    "continue at the next start.\n";
+
+namespace {
+
+int to_int(const std::string& flag, const std::string& v, int lo) {
+  std::size_t used = 0;
+  int x = 0;
+  try {
+    x = std::stoi(v, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used != v.size() || v.empty() || x < lo)
+    throw OptionsError(flag + " " + v + ": expected an integer >= " + std::to_string(lo));
+  return x;
+}
+
+double to_positive(const std::string& flag, const std::string& v) {
+  std::size_t used = 0;
+  double x = 0;
+  try {
+    x = std::stod(v, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used != v.size() || v.empty() || !(x > 0.0) || x > 1e12)
+    throw OptionsError(flag + " " + v + ": expected a positive number");
+  return x;
+}
+
+std::vector<std::string> read_flags_file(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw OptionsError("--config " + path + ": cannot read");
+  std::vector<std::string> out;
+  std::string line;
+  while (std::getline(in, line)) {
+    const auto hash = line.find('#');
+    if (hash != std::string::npos) line.erase(hash);
+    std::istringstream words(line);
+    std::string word;
+    while (words >> word) out.push_back(word);
+  }
+  return out;
+}
+
+void apply(Options& o, const std::vector<std::string>& args, int depth) {
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    std::string flag = args[i], value;
+    if (flag == "-h" || flag == "--help") {
+      o.help = true;
+      continue;
+    }
+    if (flag.rfind("--", 0) != 0) throw OptionsError("unexpected argument '" + flag + "'");
+    const auto eq = flag.find('=');
+    if (eq != std::string::npos) {
+      value = flag.substr(eq + 1);
+      flag.erase(eq);
+    } else {
+      if (i + 1 >= args.size()) throw OptionsError(flag + " needs a value");
+      value = args[++i];
+    }
+    if (flag == "--listen") o.listen = value;
+    else if (flag == "--data-dir") o.data_dir = value;
+    else if (flag == "--workers") o.workers = to_int(flag, value, 1);
+    else if (flag == "--threads-per-job") o.threads_per_job = to_int(flag, value, 1);
+    else if (flag == "--queue-limit") o.queue_limit = to_int(flag, value, 1);
+    else if (flag == "--histogram-interval") o.histogram_interval_seconds = to_positive(flag, value);
+    else if (flag == "--progress-interval") o.progress_interval_seconds = to_positive(flag, value);
+    else if (flag == "--checkpoint-interval-tau") o.checkpoint_interval_tau = to_positive(flag, value);
+    else if (flag == "--log-level") o.log_level = value;
+    else if (flag == "--config") {
+      if (depth > 0) throw OptionsError("--config inside a --config file");
+      apply(o, read_flags_file(value), depth + 1);
+    } else throw OptionsError("unknown flag " + flag);
+  }
+  if (o.listen.empty()) throw OptionsError("--listen is empty");
+  if (o.data_dir.empty()) throw OptionsError("--data-dir is empty");
+}
+
+}  // namespace
+
+Options parse_options(const std::vector<std::string>& args) {
+  Options o;
+  apply(o, args, 0);
+  return o;
+}
+
+}  // namespace chute::server

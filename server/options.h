@@ -1,0 +1,37 @@
+// chuted's configuration: what main parses from flags (and from an optional
+// flags file) before anything starts.
+#pragma once
+
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace chute::server {
+
+struct Options {
+  std::string listen = "127.0.0.1:50551";  // host:port; port 0 picks a free one
+  std::string data_dir = "chuted-data";    // jobs.db, jobs/<id>/, chuted.addr
+  int workers = 1;             // jobs run at once
+  int threads_per_job = 1;     // OpenMP threads of each job (overrides run.threads)
+  int queue_limit = 1000;      // queued jobs; beyond: RESOURCE_EXHAUSTED
+  double histogram_interval_seconds = 5.0;  // wall time between histogram and Omega events
+  double progress_interval_seconds = 0.5;   // wall time between progress events
+  // Simulated time between checkpoints for jobs whose spec asks for none
+  // (run.checkpoint_interval_tau = 0), so that a crash loses little.
+  double checkpoint_interval_tau = 1.0;
+  std::string log_level = "info";
+  bool help = false;
+};
+
+class OptionsError : public std::invalid_argument {
+  using std::invalid_argument::invalid_argument;
+};
+
+extern const char* const kChutedUsage;
+
+// Parses `--name=value` or `--name value` flags; `--config FILE` reads more
+// flags from FILE (one per line, `#` comments), later flags winning. Throws
+// OptionsError naming the flag.
+Options parse_options(const std::vector<std::string>& args);
+
+}  // namespace chute::server

@@ -1,0 +1,32 @@
+// Errors of the daemon's own making (as opposed to a bad spec, which the
+// spec code reports with chute::ValidationError and the errors of
+// server/job/spec_error.h). to_grpc_status (grpc_status.h) maps each to its
+// gRPC code in one place.
+#pragma once
+
+#include <stdexcept>
+
+namespace chute::server {
+
+// No job has that id.                                         -> NOT_FOUND
+class NotFoundError : public std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+// The job is not in a state that allows the call.             -> FAILED_PRECONDITION
+class PreconditionError : public std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+// A request field other than the spec is unusable.            -> INVALID_ARGUMENT
+class BadRequestError : public std::invalid_argument {
+  using std::invalid_argument::invalid_argument;
+};
+// The queue holds --queue-limit jobs already.                  -> RESOURCE_EXHAUSTED
+class QueueFullError : public std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+// The daemon is shutting down.                                 -> UNAVAILABLE
+class DrainingError : public std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+}  // namespace chute::server

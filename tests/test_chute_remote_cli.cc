@@ -1,0 +1,117 @@
+// The `chute` commands that talk to chuted, run as programs against a real
+// daemon.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "server/job/job_spec_json.h"
+#include "server/sha256.h"
+#include "tests/chuted_harness.h"
+#include "tests/service_specs.h"
+#include "tests/temp_dir.h"
+
+namespace chute {
+namespace {
+
+using namespace test_support;
+namespace fs = std::filesystem;
+
+ProcessResult chute(const std::string& server, std::vector<std::string> args, double timeout = 120) {
+  args.insert(args.begin(), CHUTE_BIN);
+  args.push_back("--server");
+  args.push_back(server);
+  return run_process(args, timeout);
+}
+
+fs::path write_spec(const fs::path& path, const v1::JobSpec& spec) {
+  std::ofstream(path) << job::job_spec_to_json(spec);
+  return path;
+}
+
+TEST(ChuteRemoteCli, SubmitWaitStatusLsFetch) {
+  TempDir dir;
+  Chuted d(dir / "data");
+  const auto spec = write_spec(dir / "quick.json", quick_spec());
+  auto r = chute(d.address(), {"submit", spec.string(), "--wait"});
+  ASSERT_EQ(r.exit_status, 0) << r.err;
+  const auto lines = lines_of(r.out);
+  ASSERT_EQ(lines.size(), 1u);
+  const std::string id = lines[0];
+
+  r = chute(d.address(), {"status", id});
+  EXPECT_EQ(r.exit_status, 0) << r.err;
+  EXPECT_NE(r.out.find("SUCCEEDED"), std::string::npos) << r.out;
+
+  r = chute(d.address(), {"ls", "--json"});
+  EXPECT_EQ(r.exit_status, 0) << r.err;
+  EXPECT_NE(r.out.find("\"id\":\"" + id + "\""), std::string::npos) << r.out;
+
+  // Fetch twice: the second replaces the first with the same files.
+  for (int i = 0; i < 2; ++i) {
+    r = chute(d.address(), {"fetch", id, "--into", (dir / "results").string()});
+    ASSERT_EQ(r.exit_status, 0) << r.err;
+  }
+  const fs::path got = dir / "results" / ("quick-" + id);
+  for (const char* name : {"spec.json", "results.h5", "events.jsonl"}) {
+    ASSERT_TRUE(fs::exists(got / name)) << name;
+    EXPECT_EQ(server::sha256_file(got / name).sha256_hex,
+              server::sha256_file(dir / "data" / "jobs" / id / name).sha256_hex)
+        << name;
+  }
+  EXPECT_TRUE(fs::is_empty(got) == false);
+  for (const auto& entry : fs::directory_iterator(got)) EXPECT_NE(entry.path().extension(), ".part");
+}
+
+TEST(ChuteRemoteCli, SweepSubmitsTheGridWithNamedJobs) {
+  TempDir dir;
+  Chuted d(dir / "data", {"--workers", "2"});
+  const auto spec = write_spec(dir / "quick.json", quick_spec());
+  auto r = chute(d.address(), {"sweep", spec.string(), "--set", "angle_deg=22,24", "--set",
+                               "contact.kn_mg_per_d=1e5,2e5", "--wait"},
+                 240);
+  ASSERT_EQ(r.exit_status, 0) << r.err;
+  EXPECT_EQ(lines_of(r.out).size(), 4u);
+  r = chute(d.address(), {"ls"});
+  EXPECT_NE(r.out.find("quick-angle_deg=22-kn_mg_per_d=1e5"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("quick-angle_deg=24-kn_mg_per_d=2e5"), std::string::npos) << r.out;
+}
+
+TEST(ChuteRemoteCli, WatchJsonEndsWithTheTerminalEvent) {
+  TempDir dir;
+  Chuted d(dir / "data");
+  const auto spec = write_spec(dir / "quick.json", quick_spec());
+  auto r = chute(d.address(), {"submit", spec.string()});
+  ASSERT_EQ(r.exit_status, 0) << r.err;
+  const std::string id = lines_of(r.out).at(0);
+  r = chute(d.address(), {"watch", id, "--json"});
+  ASSERT_EQ(r.exit_status, 0) << r.err;
+  const auto lines = lines_of(r.out);
+  ASSERT_GE(lines.size(), 2u);
+  EXPECT_NE(lines.front().find("\"snapshot\""), std::string::npos);
+  EXPECT_NE(lines.back().find("SUCCEEDED"), std::string::npos);
+}
+
+TEST(ChuteRemoteCli, BadSpecAndUnknownIdAndNoDaemonAreOneLineErrors) {
+  TempDir dir;
+  Chuted d(dir / "data");
+  auto bad = quick_spec();
+  bad.mutable_contact()->set_restitution(1.5);
+  // Written by hand: the local check in `chute submit` must not be the only one.
+  auto r = chute(d.address(), {"submit", write_spec(dir / "bad.json", bad).string()});
+  EXPECT_EQ(r.exit_status, 2);
+  EXPECT_EQ(lines_of(r.err).size(), 1u) << r.err;
+  EXPECT_NE(r.err.find("contact.restitution"), std::string::npos) << r.err;
+
+  r = chute(d.address(), {"status", "jnope"});
+  EXPECT_EQ(r.exit_status, 1);
+  EXPECT_EQ(lines_of(r.err).size(), 1u) << r.err;
+
+  r = chute("127.0.0.1:1", {"ls", "--timeout", "3"});
+  EXPECT_EQ(r.exit_status, 1);
+  ASSERT_EQ(lines_of(r.err).size(), 1u) << r.err;
+  EXPECT_NE(r.err.find("cannot reach chuted at 127.0.0.1:1"), std::string::npos) << r.err;
+}
+
+}  // namespace
+}  // namespace chute

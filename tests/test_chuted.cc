@@ -1,0 +1,297 @@
+// chuted end to end over gRPC: the real daemon on a free loopback port with
+// a temporary data directory.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <thread>
+
+#include "core/results_file.h"
+#include "grpc/health/v1/health.grpc.pb.h"
+#include "server/sha256.h"
+#include "tests/chuted_harness.h"
+#include "tests/service_specs.h"
+#include "tests/temp_dir.h"
+
+namespace chute {
+namespace {
+
+using namespace test_support;
+namespace fs = std::filesystem;
+
+const std::vector<std::string> kFastEvents = {"--progress-interval", "0.05", "--histogram-interval", "0.1"};
+
+v1::Job get_job(v1::ChuteService::Stub& stub, const std::string& id, grpc::Status* status = nullptr) {
+  v1::GetJobRequest req;
+  req.set_job_id(id);
+  v1::Job job;
+  auto ctx = deadline_context();
+  const auto s = stub.GetJob(ctx.get(), req, &job);
+  if (status) *status = s;
+  return job;
+}
+
+TEST(Chuted, HealthServing) {
+  TempDir dir;
+  Chuted d(dir.path());
+  auto health = grpc::health::v1::Health::NewStub(d.channel());
+  grpc::health::v1::HealthCheckRequest req;
+  grpc::health::v1::HealthCheckResponse resp;
+  auto ctx = deadline_context();
+  ASSERT_TRUE(health->Check(ctx.get(), req, &resp).ok());
+  EXPECT_EQ(resp.status(), grpc::health::v1::HealthCheckResponse::SERVING);
+}
+
+TEST(Chuted, BadSpecIsInvalidArgumentNamingTheField) {
+  TempDir dir;
+  Chuted d(dir.path());
+  auto spec = quick_spec();
+  spec.mutable_contact()->set_restitution(1.5);
+  auto status = submit(d.stub(), spec, nullptr);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(status.error_message().find("contact.restitution"), std::string::npos) << status.error_message();
+
+  spec = quick_spec();
+  spec.mutable_geometry()->clear_flowing_particles();
+  status = submit(d.stub(), spec, nullptr);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(status.error_message().find("geometry.flowing_particles"), std::string::npos) << status.error_message();
+
+  v1::SubmitJobRequest no_id;
+  *no_id.mutable_spec() = quick_spec();
+  v1::SubmitJobResponse resp;
+  auto ctx = deadline_context();
+  status = d.stub().SubmitJob(ctx.get(), no_id, &resp);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(status.error_message().find("request_id"), std::string::npos);
+}
+
+TEST(Chuted, UnknownIdIsNotFound) {
+  TempDir dir;
+  Chuted d(dir.path());
+  grpc::Status status;
+  get_job(d.stub(), "jnope", &status);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::NOT_FOUND);
+  {
+    v1::CancelJobRequest req;
+    req.set_job_id("jnope");
+    v1::Job job;
+    auto ctx = deadline_context();
+    EXPECT_EQ(d.stub().CancelJob(ctx.get(), req, &job).error_code(), grpc::StatusCode::NOT_FOUND);
+  }
+  watch_all(d.stub(), "jnope", 0, 10, &status);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::NOT_FOUND);
+  {
+    v1::FetchResultsRequest req;
+    req.set_job_id("jnope");
+    auto ctx = deadline_context();
+    auto reader = d.stub().FetchResults(ctx.get(), req);
+    v1::ResultChunk chunk;
+    while (reader->Read(&chunk)) {
+    }
+    EXPECT_EQ(reader->Finish().error_code(), grpc::StatusCode::NOT_FOUND);
+  }
+}
+
+TEST(Chuted, RepeatedRequestIdReturnsTheSameJob) {
+  TempDir dir;
+  Chuted d(dir.path());
+  v1::Job a, b;
+  ASSERT_TRUE(submit(d.stub(), quick_spec(), &a, "same-request").ok());
+  ASSERT_TRUE(submit(d.stub(), quick_spec(), &b, "same-request").ok());
+  EXPECT_EQ(a.id(), b.id());
+  v1::ListJobsRequest req;
+  v1::ListJobsResponse resp;
+  auto ctx = deadline_context();
+  ASSERT_TRUE(d.stub().ListJobs(ctx.get(), req, &resp).ok());
+  EXPECT_EQ(resp.jobs_size(), 1);
+}
+
+TEST(Chuted, SubmitWatchFetchWithChecksums) {
+  TempDir dir;
+  Chuted d(dir / "data", kFastEvents);
+  v1::Job job;
+  ASSERT_TRUE(submit(d.stub(), settled_spec(), &job).ok());
+  const auto messages = watch_all(d.stub(), job.id());
+  ASSERT_FALSE(messages.empty());
+  ASSERT_TRUE(messages.front().has_snapshot());
+  EXPECT_EQ(messages.front().snapshot().id(), job.id());
+  std::int64_t seq = 0;
+  int progress = 0, omega = 0, histogram = 0, logs = 0;
+  for (std::size_t i = 1; i < messages.size(); ++i) {
+    ASSERT_TRUE(messages[i].has_event());
+    const auto& e = messages[i].event();
+    EXPECT_EQ(e.seq(), seq + 1) << "events are numbered without gaps";
+    seq = e.seq();
+    progress += e.has_progress();
+    omega += e.has_omega();
+    histogram += e.has_histogram();
+    logs += e.has_log();
+  }
+  ASSERT_TRUE(messages.back().event().has_state());
+  EXPECT_EQ(messages.back().event().state().state(), v1::Job::SUCCEEDED);
+  EXPECT_GT(progress, 2);
+  EXPECT_GE(omega, 2);  // live ones and the final one
+  EXPECT_GE(histogram, 2);
+  EXPECT_GE(logs, 1);
+
+  // GetJob carries the latest live statistics.
+  const v1::Job done = get_job(d.stub(), job.id());
+  EXPECT_EQ(done.state(), v1::Job::SUCCEEDED);
+  EXPECT_TRUE(done.live().omega().final());
+  EXPECT_GT(done.live().histogram().edges_size(), 1);
+  EXPECT_EQ(done.last_seq(), seq);
+
+  v1::FetchResultsRequest req;
+  req.set_job_id(job.id());
+  auto ctx = deadline_context(60);
+  auto reader = d.stub().FetchResults(ctx.get(), req);
+  std::map<std::string, std::string> data, sha;
+  std::map<std::string, std::int64_t> size;
+  v1::ResultChunk chunk;
+  while (reader->Read(&chunk)) {
+    if (chunk.offset() == 0) {
+      sha[chunk.file_name()] = chunk.sha256_hex();
+      size[chunk.file_name()] = chunk.file_size();
+    }
+    EXPECT_EQ(chunk.offset(), static_cast<std::int64_t>(data[chunk.file_name()].size()));
+    data[chunk.file_name()] += chunk.data();
+  }
+  ASSERT_TRUE(reader->Finish().ok());
+  ASSERT_EQ(data.size(), 3u);
+  for (const char* name : {"spec.json", "results.h5", "events.jsonl"}) {
+    ASSERT_TRUE(data.count(name)) << name;
+    EXPECT_EQ(static_cast<std::int64_t>(data[name].size()), size[name]) << name;
+    server::Sha256 h;
+    h.update(data[name]);
+    EXPECT_EQ(h.hex(), sha[name]) << name;
+  }
+  const fs::path copy = dir / "results.h5";
+  std::ofstream(copy, std::ios::binary) << data["results.h5"];
+  const RunResults r = read_results_file(copy.string());
+  EXPECT_FALSE(r.interrupted);
+  EXPECT_GT(r.steps_sample, 0);
+}
+
+TEST(Chuted, FetchOfUnfinishedJobIsFailedPrecondition) {
+  TempDir dir;
+  Chuted d(dir.path());
+  v1::Job job;
+  ASSERT_TRUE(submit(d.stub(), slow_spec(), &job).ok());
+  v1::FetchResultsRequest req;
+  req.set_job_id(job.id());
+  auto ctx = deadline_context();
+  auto reader = d.stub().FetchResults(ctx.get(), req);
+  v1::ResultChunk chunk;
+  while (reader->Read(&chunk)) {
+  }
+  EXPECT_EQ(reader->Finish().error_code(), grpc::StatusCode::FAILED_PRECONDITION);
+}
+
+TEST(Chuted, FullQueueIsResourceExhausted) {
+  TempDir dir;
+  Chuted d(dir.path(), {"--queue-limit", "1"});
+  v1::Job running, queued;
+  ASSERT_TRUE(submit(d.stub(), slow_spec(), &running).ok());
+  ASSERT_TRUE(eventually([&] { return get_job(d.stub(), running.id()).state() == v1::Job::RUNNING; }));
+  ASSERT_TRUE(submit(d.stub(), slow_spec(), &queued).ok());
+  EXPECT_EQ(submit(d.stub(), slow_spec(), nullptr).error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+}
+
+TEST(Chuted, CancelQueuedAndRunning) {
+  TempDir dir;
+  Chuted d(dir.path(), kFastEvents);
+  v1::Job running, queued;
+  ASSERT_TRUE(submit(d.stub(), slow_spec(), &running).ok());
+  ASSERT_TRUE(submit(d.stub(), slow_spec(), &queued).ok());
+  ASSERT_TRUE(eventually([&] { return get_job(d.stub(), running.id()).state() == v1::Job::RUNNING; }));
+
+  for (const auto* job : {&queued, &running}) {
+    v1::CancelJobRequest req;
+    req.set_job_id(job->id());
+    v1::Job after;
+    auto ctx = deadline_context();
+    ASSERT_TRUE(d.stub().CancelJob(ctx.get(), req, &after).ok());
+  }
+  for (const auto* job : {&queued, &running}) {
+    const auto messages = watch_all(d.stub(), job->id(), 0, 60);
+    ASSERT_GE(messages.size(), 2u);
+    ASSERT_TRUE(messages.back().event().has_state());
+    EXPECT_EQ(messages.back().event().state().state(), v1::Job::CANCELLED);
+    EXPECT_FALSE(messages.back().event().state().reason().empty());
+    // Nothing after the terminal event, ever.
+    const std::int64_t last = messages.back().event().seq();
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    EXPECT_EQ(get_job(d.stub(), job->id()).last_seq(), last);
+    const auto again = watch_all(d.stub(), job->id(), last, 10);
+    ASSERT_EQ(again.size(), 1u);  // the snapshot only
+    EXPECT_EQ(again[0].snapshot().state(), v1::Job::CANCELLED);
+  }
+  // The worker is free again: a new job runs to the end.
+  v1::Job next;
+  ASSERT_TRUE(submit(d.stub(), quick_spec(), &next).ok());
+  EXPECT_EQ(wait_terminal(d.stub(), next.id()).state(), v1::Job::SUCCEEDED);
+}
+
+TEST(Chuted, WatcherResumingWithAfterSeqSeesNoGapNoDuplicate) {
+  TempDir dir;
+  Chuted d(dir.path(), kFastEvents);
+  v1::Job job;
+  ASSERT_TRUE(submit(d.stub(), settled_spec(), &job).ok());
+  std::vector<std::int64_t> seqs;
+  std::int64_t after = 0;
+  bool ended = false;
+  // Disconnect after every 3 events and resume from the last one seen.
+  for (int round = 0; round < 10000 && !ended; ++round) {
+    auto ctx = deadline_context(60);
+    v1::WatchJobRequest req;
+    req.set_job_id(job.id());
+    req.set_after_seq(after);
+    auto reader = d.stub().WatchJob(ctx.get(), req);
+    v1::WatchJobResponse msg;
+    int got = 0;
+    while (reader->Read(&msg)) {
+      if (!msg.has_event()) continue;
+      seqs.push_back(msg.event().seq());
+      after = msg.event().seq();
+      if (msg.event().has_state() && msg.event().state().state() == v1::Job::SUCCEEDED) ended = true;
+      if (++got == 3) break;
+    }
+    ctx->TryCancel();
+    reader->Finish();
+  }
+  ASSERT_TRUE(ended);
+  for (std::size_t i = 0; i < seqs.size(); ++i) ASSERT_EQ(seqs[i], static_cast<std::int64_t>(i) + 1);
+}
+
+TEST(Chuted, TwentyClientsSubmitAndWatchAtOnce) {
+  TempDir dir;
+  Chuted d(dir.path(), {"--workers", "2"});
+  constexpr int kClients = 20;
+  std::atomic<int> succeeded{0}, saw_terminal{0};
+  std::vector<std::thread> clients;
+  for (int c = 0; c < kClients; ++c) {
+    clients.emplace_back([&, c] {
+      // Each client its own channel, as separate users would have.
+      auto channel = grpc::CreateChannel(d.address(), grpc::InsecureChannelCredentials());
+      auto stub = v1::ChuteService::NewStub(channel);
+      auto spec = quick_spec();
+      spec.set_name("client-" + std::to_string(c));
+      v1::Job job;
+      if (!submit(*stub, spec, &job).ok()) return;
+      const auto messages = watch_all(*stub, job.id(), 0, 240);
+      if (!messages.empty() && messages.back().has_event() && messages.back().event().has_state()) {
+        ++saw_terminal;
+        if (messages.back().event().state().state() == v1::Job::SUCCEEDED) ++succeeded;
+      }
+    });
+  }
+  for (auto& t : clients) t.join();
+  EXPECT_EQ(saw_terminal.load(), kClients);
+  EXPECT_EQ(succeeded.load(), kClients);
+}
+
+}  // namespace
+}  // namespace chute
