@@ -1,7 +1,9 @@
-// chute fetch ID... [--into DIR]: DIR/<name>-<id>/ with spec.json,
+// chute fetch ID... [--into DIR]: DIR/<name>-<id>/ (the name with odd
+// characters made '_') with spec.json,
 // results.h5 and events.jsonl, each checked against its SHA-256 before it
 // replaces what is there (so a fetch can be repeated, or retried after a
 // failure, safely).
+#include <cctype>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -70,6 +72,17 @@ class Receiver {
   std::vector<std::string> files_;
 };
 
+// A job's name as a directory name: what is not a letter, digit or one of
+// "._=+-" becomes '_'.
+std::string dir_name(const std::string& name) {
+  std::string out = name.empty() ? "job" : name;
+  for (char& c : out)
+    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '.' && c != '_' && c != '=' && c != '+' && c != '-')
+      c = '_';
+  if (out[0] == '.') out[0] = '_';
+  return out;
+}
+
 }  // namespace
 
 int fetch_command(const std::vector<std::string>& args) {
@@ -103,7 +116,7 @@ int fetch_command(const std::vector<std::string>& args) {
     auto ctx = remote.context();
     auto status = remote.stub().GetJob(ctx.get(), get, &job);
     if (!status.ok()) return remote.fail(status, "fetch " + id);
-    const fs::path dir = into / ((job.name().empty() ? std::string("job") : job.name()) + "-" + id);
+    const fs::path dir = into / (dir_name(job.name()) + "-" + id);
     try {
       fs::create_directories(dir);
       Receiver receiver(dir);

@@ -52,22 +52,28 @@ std::string lifetimes_text(const v1::LifetimeHistogram& h) {
 std::string histogram_plot(const v1::LifetimeHistogram& h, int rows, int width) {
   const int bins = h.density_size();
   if (bins == 0 || h.edges_size() != bins + 1 || rows <= 0) return "";
+  // Merge neighbouring bins into at most `rows` rows (bin-width weighted),
+  // and draw log10 of the density over four decades below the peak, so that
+  // the tail shows.
   const int per_row = (bins + rows - 1) / rows;
   std::vector<double> value;
   std::vector<std::pair<double, double>> range;
   for (int i = 0; i < bins; i += per_row) {
     const int end = std::min(bins, i + per_row);
-    double sum = 0;
-    for (int j = i; j < end; ++j) sum += h.density(j);
-    value.push_back(sum / (end - i));
+    double mass = 0;
+    for (int j = i; j < end; ++j) mass += h.density(j) * (h.edges(j + 1) - h.edges(j));
+    value.push_back(mass / (h.edges(end) - h.edges(i)));
     range.emplace_back(h.edges(i), h.edges(end));
   }
   const double top = *std::max_element(value.begin(), value.end());
-  std::string out = "P(tau_c*):\n";
+  if (!(top > 0)) return "";
+  constexpr double kDecades = 4.0;
+  std::string out = "P(tau_c*), log scale over 4 decades:\n";
   for (std::size_t r = 0; r < value.size(); ++r) {
-    const int n = top > 0 ? static_cast<int>(std::lround(width * value[r] / top)) : 0;
+    const double level = value[r] > 0 ? 1.0 + std::log10(value[r] / top) / kDecades : 0.0;
+    const int n = static_cast<int>(std::lround(width * std::clamp(level, 0.0, 1.0)));
     char label[64];
-    std::snprintf(label, sizeof label, "%7.2f-%-7.2f ", range[r].first, range[r].second);
+    std::snprintf(label, sizeof label, "%8.3g-%-8.3g ", range[r].first, range[r].second);
     out += label + std::string(static_cast<std::size_t>(n), '#') + fmt(" %.3g", value[r]) + "\n";
   }
   return out;

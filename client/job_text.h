@@ -17,8 +17,8 @@ std::string progress_text(const v1::JobProgress& p);
 std::string omega_text(const v1::OmegaEstimate& o);
 // "<tau_c*> = 2.31  tau_l* = 41.2  n_c = 2.9  (1234 contacts)"
 std::string lifetimes_text(const v1::LifetimeHistogram& h);
-// P(tau_c*) as rows of '#' bars (at most `rows` rows, merged bins), empty
-// when the histogram has no bins.
+// P(tau_c*) as rows of '#' bars on a log scale (at most `rows` rows,
+// merged bins), empty when the histogram has no bins.
 std::string histogram_plot(const v1::LifetimeHistogram& h, int rows = 10, int width = 40);
 
 }  // namespace chute::cli

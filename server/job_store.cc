@@ -129,10 +129,8 @@ v1::Job JobStore::row_to_job(void* stmt, bool with_spec) {
   j.set_create_time_unix_ms(sqlite3_column_int64(s, 6));
   j.set_start_time_unix_ms(sqlite3_column_int64(s, 7));
   j.set_end_time_unix_ms(sqlite3_column_int64(s, 8));
-  if (with_spec) {
-    *j.mutable_spec() = job::parse_job_spec_json(text_col(s, 9));
-    j.mutable_live()->ParseFromString(text_col(s, 10));
-  }
+  if (with_spec) *j.mutable_spec() = job::parse_job_spec_json(text_col(s, 9));
+  j.mutable_live()->ParseFromString(text_col(s, 10));
   return j;
 }
 

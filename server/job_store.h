@@ -36,7 +36,7 @@ class JobStore {
   Inserted insert(const std::string& request_id, const std::string& owner,
                   const std::string& name, const std::string& spec_json, int queue_limit);
 
-  // Without `with_spec` the spec and live stats are left empty.
+  // Without `with_spec` the spec is left empty.
   std::optional<v1::Job> get(const std::string& id, bool with_spec = true);
   std::string spec_json(const std::string& id);
 

@@ -1,5 +1,7 @@
 #include "server/live_stats.h"
 
+#include <algorithm>
+
 namespace chute::server {
 
 v1::JobProgress to_proto(const Progress& p) {
@@ -54,12 +56,17 @@ v1::LifetimeHistogram final_histogram(const RunResults& r) {
   out.set_mean_tau_star(c.bulk.mean_tau_star);
   out.set_tau_l_star(c.bulk.tau_l_star);
   out.set_n_c(c.n_c);
-  std::size_t last = 0;
-  for (std::size_t i = 0; i < c.linear_density.size(); ++i)
-    if (c.linear_density[i] > 0.0) last = i + 1;
-  if (last > 0 && c.linear_edges.size() == c.linear_density.size() + 1) {
-    for (std::size_t i = 0; i <= last; ++i) out.add_edges(c.linear_edges[i]);
-    for (std::size_t i = 0; i < last; ++i) out.add_density(c.linear_density[i]);
+  // The logarithmic bins (1e-2 to 1e4 t_col) from the first to the last
+  // non-empty one: few enough to send, and they show the tail.
+  std::size_t first = c.log_density.size(), last = 0;
+  for (std::size_t i = 0; i < c.log_density.size(); ++i)
+    if (c.log_density[i] > 0.0) {
+      first = std::min(first, i);
+      last = i + 1;
+    }
+  if (last > first && c.log_edges.size() == c.log_density.size() + 1) {
+    for (std::size_t i = first; i <= last; ++i) out.add_edges(c.log_edges[i]);
+    for (std::size_t i = first; i < last; ++i) out.add_density(c.log_density[i]);
   }
   out.set_final(true);
   return out;

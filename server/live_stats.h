@@ -11,7 +11,7 @@ v1::JobProgress to_proto(const Progress& p);
 v1::OmegaEstimate live_omega(const Progress& p);
 v1::LifetimeHistogram live_histogram(const Progress& p);
 // From a finished run: with the fit errors, and with the bins of P(tau_c*)
-// (linear bins up to the last non-empty one).
+// (the logarithmic bins from the first to the last non-empty one).
 v1::OmegaEstimate final_omega(const RunResults& r);
 v1::LifetimeHistogram final_histogram(const RunResults& r);
 

@@ -38,6 +38,10 @@ class Chuted {
   std::unique_ptr<v1::ChuteService::Stub> stub_;
 };
 
+// A loopback TCP port that was free a moment ago (for a daemon that must
+// come back on the same address).
+int free_port();
+
 // A context with a deadline `seconds` from now.
 std::unique_ptr<grpc::ClientContext> deadline_context(double seconds = 10);
 

@@ -92,6 +92,43 @@ TEST(ChuteRemoteCli, WatchJsonEndsWithTheTerminalEvent) {
   EXPECT_NE(lines.back().find("SUCCEEDED"), std::string::npos);
 }
 
+// `chute watch` outlives a daemon restart: it reconnects with after_seq and
+// prints every event exactly once.
+TEST(ChuteRemoteCli, WatchReconnectsAcrossADaemonRestart) {
+  TempDir dir;
+  const std::string address = "127.0.0.1:" + std::to_string(free_port());
+  const std::vector<std::string> flags = {"--listen", address, "--progress-interval", "0.05"};
+  auto daemon = std::make_unique<Chuted>(dir / "data", flags);
+  v1::Job job;
+  ASSERT_TRUE(submit(daemon->stub(), slow_spec(3.0), &job).ok());
+  ChildProcess watcher({CHUTE_BIN, "watch", job.id(), "--json", "--server", address});
+  // Restart once the watcher is well into the job.
+  ASSERT_TRUE(eventually([&] {
+    v1::GetJobRequest req;
+    req.set_job_id(job.id());
+    auto ctx = deadline_context();
+    return daemon->stub().GetJob(ctx.get(), req, &job).ok() && job.last_seq() > 5;
+  }));
+  EXPECT_EQ(daemon->terminate().exit_status, 0);
+  daemon = std::make_unique<Chuted>(dir / "data", flags);
+  const auto r = watcher.wait(240);
+  ASSERT_EQ(r.exit_status, 0) << r.err;
+  std::vector<std::int64_t> seqs;
+  int snapshots = 0;
+  for (const auto& line : lines_of(r.out)) {
+    if (line.find("\"snapshot\"") != std::string::npos) {
+      ++snapshots;
+      continue;
+    }
+    const auto at = line.find("\"seq\":\"");
+    ASSERT_NE(at, std::string::npos) << line;
+    seqs.push_back(std::stoll(line.substr(at + 7)));
+  }
+  EXPECT_GE(snapshots, 2) << "it reconnected";
+  for (std::size_t i = 0; i < seqs.size(); ++i) ASSERT_EQ(seqs[i], static_cast<std::int64_t>(i) + 1);
+  EXPECT_NE(lines_of(r.out).back().find("SUCCEEDED"), std::string::npos);
+}
+
 TEST(ChuteRemoteCli, BadSpecAndUnknownIdAndNoDaemonAreOneLineErrors) {
   TempDir dir;
   Chuted d(dir / "data");

@@ -109,6 +109,58 @@ TEST(Chuted, RepeatedRequestIdReturnsTheSameJob) {
   EXPECT_EQ(resp.jobs_size(), 1);
 }
 
+TEST(Chuted, ListJobsPagesAndFilters) {
+  TempDir dir;
+  Chuted d(dir.path(), {"--workers", "1"});
+  std::vector<std::string> ids;
+  for (int i = 0; i < 5; ++i) {
+    v1::SubmitJobRequest req;
+    req.set_request_id("list-" + std::to_string(i));
+    req.set_owner(i % 2 ? "bob" : "alice");
+    *req.mutable_spec() = slow_spec();
+    v1::SubmitJobResponse resp;
+    auto ctx = deadline_context();
+    ASSERT_TRUE(d.stub().SubmitJob(ctx.get(), req, &resp).ok());
+    ids.push_back(resp.job().id());
+  }
+  // Pages of two, oldest first, every job once.
+  std::vector<std::string> seen;
+  v1::ListJobsRequest req;
+  req.set_page_size(2);
+  for (int pages = 0;; ++pages) {
+    ASSERT_LT(pages, 10);
+    v1::ListJobsResponse resp;
+    auto ctx = deadline_context();
+    ASSERT_TRUE(d.stub().ListJobs(ctx.get(), req, &resp).ok());
+    EXPECT_LE(resp.jobs_size(), 2);
+    for (const auto& j : resp.jobs()) seen.push_back(j.id());
+    if (resp.next_page_token().empty()) break;
+    req.set_page_token(resp.next_page_token());
+  }
+  EXPECT_EQ(seen, ids);
+
+  v1::ListJobsRequest by_owner;
+  by_owner.set_owner("bob");
+  v1::ListJobsResponse resp;
+  auto ctx = deadline_context();
+  ASSERT_TRUE(d.stub().ListJobs(ctx.get(), by_owner, &resp).ok());
+  ASSERT_EQ(resp.jobs_size(), 2);
+  EXPECT_EQ(resp.jobs(0).id(), ids[1]);
+
+  ASSERT_TRUE(eventually([&] { return get_job(d.stub(), ids[0]).state() == v1::Job::RUNNING; }));
+  v1::ListJobsRequest queued;
+  queued.add_states(v1::Job::QUEUED);
+  resp.Clear();
+  auto ctx2 = deadline_context();
+  ASSERT_TRUE(d.stub().ListJobs(ctx2.get(), queued, &resp).ok());
+  EXPECT_EQ(resp.jobs_size(), 4);
+
+  v1::ListJobsRequest bad;
+  bad.set_page_token("not-a-token");
+  auto ctx3 = deadline_context();
+  EXPECT_EQ(d.stub().ListJobs(ctx3.get(), bad, &resp).error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+}
+
 TEST(Chuted, SubmitWatchFetchWithChecksums) {
   TempDir dir;
   Chuted d(dir / "data", kFastEvents);
