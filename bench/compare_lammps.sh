@@ -78,6 +78,9 @@ echo
 chute_wall() { awk -v t="$1" '$1 == t && NF == 18 {print $4}' "$work/chute.txt"; }
 chute_pair() { awk -v t="$1" '$1 == t && NF == 18 {print $10}' "$work/chute.txt"; }
 chute_obs() { awk -v t="$1" '$1 == t && NF == 18 {print $11}' "$work/chute.txt"; }
+# CPU time over wall time per worker, %: chute's cpu/wall column / threads, LAMMPS' "X% CPU use".
+chute_cpu() { awk -v t="$1" '$1 == t && NF == 18 {printf "%.1f", 100 * $NF / t}' "$work/chute.txt"; }
+lmp_cpu() { awk '/% CPU use with/ {sub("%", "", $1); print $1}' "$1"; }
 c1=$(chute_wall 1)
 c2=$(chute_wall 2)
 l1=$(loop_time "$work/lmp1.log")
@@ -85,24 +88,30 @@ l2=$([[ -f "$work/lmp2.log" ]] && loop_time "$work/lmp2.log" || echo "")
 
 awk -v n="$atoms" -v s="$steps" -v c1="$c1" -v c2="$c2" -v l1="$l1" -v l2="$l2" \
   -v cp1="$(chute_pair 1)" -v cp2="$(chute_pair 2)" -v co1="$(chute_obs 1)" -v co2="$(chute_obs 2)" \
-  -v lp1="$(share "$work/lmp1.log" Pair)" -v lp2="$([[ -n "$l2" ]] && share "$work/lmp2.log" Pair)" '
+  -v lp1="$(share "$work/lmp1.log" Pair)" -v lp2="$([[ -n "$l2" ]] && share "$work/lmp2.log" Pair)" \
+  -v cc1="$(chute_cpu 1)" -v cc2="$(chute_cpu 2)" \
+  -v lc1="$(lmp_cpu "$work/lmp1.log")" -v lc2="$([[ -n "$l2" ]] && lmp_cpu "$work/lmp2.log")" '
 function rate(t) { return n * s / t }
-function row(name, t, p, o) {
-  if (t == "") { printf "%-22s %10s %10s %14s %8s %8s\n", name, "-", "-", "-", "-", "-"; return }
-  printf "%-22s %10.3f %10.1f %14.4g %8s %8s\n", name, t, s / t, rate(t), p, o
+function row(name, t, p, o, c) {
+  if (t == "") { printf "%-22s %10s %10s %14s %8s %8s %8s\n", name, "-", "-", "-", "-", "-", "-"; return }
+  printf "%-22s %10.3f %10.1f %14.4g %8s %8s %8s\n", name, t, s / t, rate(t), p, o, c
 }
 BEGIN {
-  printf "%-22s %10s %10s %14s %8s %8s\n", "run (" n " atoms)", "wall_s", "steps/s", "atom-steps/s", "pair%", "obs%"
-  row("chute, 1 thread", c1, cp1, co1)
-  row("chute, 2 threads", c2, cp2, co2)
-  row("LAMMPS, 1 MPI rank", l1, lp1, "-")
-  row("LAMMPS, 2 MPI ranks", l2, lp2, "-")
+  printf "%-22s %10s %10s %14s %8s %8s %8s\n", "run (" n " atoms)", "wall_s", "steps/s", "atom-steps/s", "pair%", "obs%", "cpu%"
+  row("chute, 1 thread", c1, cp1, co1, cc1)
+  row("chute, 2 threads", c2, cp2, co2, cc2)
+  row("LAMMPS, 1 MPI rank", l1, lp1, "-", lc1)
+  row("LAMMPS, 2 MPI ranks", l2, lp2, "-", lc2)
   printf "\n"
   printf "chute / LAMMPS, per core (1 thread vs 1 rank):   %.2f\n", l1 / c1
   if (l2 != "") printf "chute / LAMMPS, all cores (2 threads vs 2 ranks): %.2f\n", l2 / c2
   printf "chute 2 threads / 1 thread:                       %.2f\n", c1 / c2
   if (l2 != "") printf "LAMMPS 2 ranks / 1 rank:                          %.2f\n", l1 / l2
+  if (cc1 != "" && lc1 != "")
+    printf "chute / LAMMPS, per core on CPU time:             %.2f\n", (l1 * lc1) / (c1 * cc1)
 }'
 echo
 echo "# atom-steps/s = all $atoms atoms (base included) x $steps steps / wall time of the timed loop, for both codes"
+echo "# cpu% = CPU time / wall time per worker (thread or rank): well below 100 when other work"
+echo "#   shared the cores, and then the CPU-time ratio is the fairer single-core comparison"
 echo "# load average after: $(cut -d' ' -f1-3 /proc/loadavg)"
