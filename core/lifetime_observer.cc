@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 namespace chute {
 
@@ -13,10 +14,21 @@ LifetimeObserver::LifetimeObserver(double t_col, double dt, double slab_thicknes
       z0_(z_origin),
       linear_max_(linear_max),
       linear_width_(linear_width),
-      log_per_decade_(log_bins_per_decade) {}
+      log_per_decade_(log_bins_per_decade) {
+  // Lifetimes are whole numbers of steps, tau_c* = k q with q = dt / t_col.
+  // Bins of a width that is not a multiple of q hold alternately more and
+  // fewer of those values, which shows as a comb in P (seen with q = 0.02
+  // and width 0.05); so the width is rounded to a multiple of q and the
+  // edges sit half a quantum off the values.
+  const double q = dt / t_col;
+  const double quanta = std::max(1.0, std::round(linear_width / q));
+  linear_width_ = quanta * q;
+  linear_bins_ = std::max(1, static_cast<int>(std::ceil(linear_max / linear_width_)));
+  linear_lo_ = -0.5 * q;
+}
 
 LifetimeObserver::Slab LifetimeObserver::empty_slab() const {
-  return Slab{Histogram::linear(0.0, linear_max_, static_cast<int>(std::lround(linear_max_ / linear_width_))),
+  return Slab{Histogram::linear(linear_lo_, linear_lo_ + linear_bins_ * linear_width_, linear_bins_),
               Histogram::logarithmic(1e-2, 1e4, log_per_decade_), 0.0, 0.0};
 }
 

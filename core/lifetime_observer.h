@@ -24,8 +24,9 @@ struct LifetimeSummary {
 
 class LifetimeObserver {
  public:
-  // Bins: linear [0, linear_max) of width linear_width; logarithmic from
-  // 1e-2 to 1e4 at log_bins_per_decade. Slabs of slab_thickness from
+  // Bins: linear up to linear_max, of linear_width rounded to a whole
+  // number of steps (dt / t_col), edges half a step off the lifetimes;
+  // logarithmic from 1e-2 to 1e4 at log_bins_per_decade. Slabs of slab_thickness from
   // z_origin upward, as in the depth profiles.
   LifetimeObserver(double t_col, double dt, double slab_thickness, double z_origin = -1.0,
                    double linear_max = 100.0, double linear_width = 0.1,
@@ -71,6 +72,8 @@ class LifetimeObserver {
 
   double t_col_, dt_, dz_, z0_;
   double linear_max_, linear_width_;
+  double linear_lo_ = 0.0;
+  int linear_bins_ = 1;
   int log_per_decade_;
   std::int64_t start_step_ = 0;
   std::vector<Slab> slabs_;
