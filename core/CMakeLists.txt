@@ -6,6 +6,7 @@ add_library(chute_core
   neighbor_list.cc
   pair_forces.cc
   simulation.cc
+  thread_team.cc
   chute_builder.cc
   profiles.cc
   histogram.cc
@@ -20,7 +21,10 @@ add_library(chute_core
   lammps_dump.cc
 )
 target_include_directories(chute_core PUBLIC ${PROJECT_SOURCE_DIR})
-target_compile_options(chute_core PRIVATE ${CHUTE_WARNINGS})
+target_compile_options(chute_core PRIVATE ${CHUTE_WARNINGS} -ffp-contract=off -fno-math-errno)
+# The contact kernel vectorises only if FP operations may be evaluated
+# speculatively (selects instead of branches); values are unchanged.
+set_source_files_properties(pair_forces.cc PROPERTIES COMPILE_OPTIONS -fno-trapping-math)
 find_package(Eigen3 REQUIRED NO_MODULE)
 target_link_libraries(chute_core PUBLIC OpenMP::OpenMP_CXX PRIVATE ${HDF5_C_LIBRARIES} Eigen3::Eigen)
 target_include_directories(chute_core PRIVATE ${HDF5_C_INCLUDE_DIRS})

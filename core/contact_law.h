@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cmath>
+#include <cstdint>
 
 #include "core/contact_params.h"
 #include "core/units.h"
@@ -88,6 +89,99 @@ inline ContactOutput evaluate_contact(const ContactParams& p, double kt, double 
   out.torque = -units::kRadius * cross(n, ft);
   out.normal_force = fn;
   return out;
+}
+
+// A batch of touching pairs in structure-of-arrays form, for the pair loop:
+// evaluate_contacts() applies the law to all of them in a loop without
+// branches, which the compiler vectorises.
+struct ContactBatch {
+  static constexpr int kCapacity = 128;
+  // In: r_ij and its square, v_i - v_j, omega_i + omega_j, m_eff.
+  alignas(64) double rx[kCapacity], ry[kCapacity], rz[kCapacity], r2[kCapacity];
+  alignas(64) double vx[kCapacity], vy[kCapacity], vz[kCapacity];
+  alignas(64) double wx[kCapacity], wy[kCapacity], wz[kCapacity];
+  alignas(64) double m_eff[kCapacity];
+  // In and out: the tangential spring.
+  alignas(64) double sx[kCapacity], sy[kCapacity], sz[kCapacity];
+  // Out: force on i, torque on i and on j.
+  alignas(64) double fx[kCapacity], fy[kCapacity], fz[kCapacity];
+  alignas(64) double tx[kCapacity], ty[kCapacity], tz[kCapacity];
+  // Where each contact comes from: particles i < j and list entry k (the
+  // pair loop's bookkeeping; the law does not read them).
+  std::uint32_t i[kCapacity], j[kCapacity], k[kCapacity];
+};
+
+// evaluate_contact() for contacts [0, m) of a batch, operation for
+// operation (so the results are the same to the bit): the two branches of
+// the scalar law become selects.
+template <class Law, bool kAdvance>
+[[gnu::always_inline]] inline void evaluate_contacts(const ContactParams& p, double kt, double dt,
+                                                     ContactBatch& b, int m) {
+  const double kn = p.kn, gamma_n = p.gamma_n, gamma_t = p.gamma_t, mu = p.mu;
+  constexpr double kR = units::kRadius;
+  for (int c = 0; c < m; ++c) {
+    const double r = std::sqrt(b.r2[c]);
+    const double inv_r = 1.0 / r;
+    const double nx = b.rx[c] * inv_r, ny = b.ry[c] * inv_r, nz = b.rz[c] * inv_r;
+    const double overlap = units::kDiameter - r;
+    const double vrx = b.vx[c], vry = b.vy[c], vrz = b.vz[c];
+    const double vn = vrx * nx + vry * ny + vrz * nz;
+    const double ox = kR * b.wx[c], oy = kR * b.wy[c], oz = kR * b.wz[c];
+    const double vtx = (vrx - vn * nx) - (oy * nz - oz * ny);
+    const double vty = (vry - vn * ny) - (oz * nx - ox * nz);
+    const double vtz = (vrz - vn * nz) - (ox * ny - oy * nx);
+    double sx = b.sx[c], sy = b.sy[c], sz = b.sz[c];
+    if constexpr (kAdvance) {
+      const double s2_old = sx * sx + sy * sy + sz * sz;
+      const double sn = sx * nx + sy * ny + sz * nz;
+      sx -= sn * nx;
+      sy -= sn * ny;
+      sz -= sn * nz;
+      const double s2_new = sx * sx + sy * sy + sz * sz;
+      // Computed for every lane, then selected (a zero s2_new gives inf or
+      // NaN there, unused): a conditional division would keep the loop scalar.
+      const double rescale = std::sqrt(s2_old / s2_new);
+      const double scale = s2_new > 0.0 ? rescale : 1.0;
+      sx *= scale;
+      sy *= scale;
+      sz *= scale;
+      sx += vtx * dt;
+      sy += vty * dt;
+      sz += vtz * dt;
+    }
+    const double f = Law::scale(overlap);
+    const double m_eff = b.m_eff[c];
+    const double fn = f * (kn * overlap - gamma_n * m_eff * vn);
+    const double gm = gamma_t * m_eff;
+    const double dx = gm * vtx, dy = gm * vty, dz = gm * vtz;
+    const double nf = -f;
+    double ftx = nf * (kt * sx + dx), fty = nf * (kt * sy + dy), ftz = nf * (kt * sz + dz);
+    const double ft_max = mu * std::abs(fn);
+    const double ft2 = ftx * ftx + fty * fty + ftz * ftz;
+    const bool slip = ft2 > ft_max * ft_max;
+    const double ratio = ft_max / std::sqrt(ft2);
+    const double cx = ftx * ratio, cy = fty * ratio, cz = ftz * ratio;
+    ftx = slip ? cx : ftx;
+    fty = slip ? cy : fty;
+    ftz = slip ? cz : ftz;
+    if constexpr (kAdvance) {
+      const bool keep = (kt > 0.0) & (f > 0.0);
+      const double back = -1.0 / (f * kt);
+      const double bx = back * (ftx + f * dx), by = back * (fty + f * dy), bz = back * (ftz + f * dz);
+      sx = slip ? (keep ? bx : 0.0) : sx;
+      sy = slip ? (keep ? by : 0.0) : sy;
+      sz = slip ? (keep ? bz : 0.0) : sz;
+      b.sx[c] = sx;
+      b.sy[c] = sy;
+      b.sz[c] = sz;
+    }
+    b.fx[c] = fn * nx + ftx;
+    b.fy[c] = fn * ny + fty;
+    b.fz[c] = fn * nz + ftz;
+    b.tx[c] = -kR * (ny * ftz - nz * fty);
+    b.ty[c] = -kR * (nz * ftx - nx * ftz);
+    b.tz[c] = -kR * (nx * fty - ny * ftx);
+  }
 }
 
 }  // namespace chute

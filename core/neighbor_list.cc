@@ -4,16 +4,41 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "core/thread_team.h"
 #include "core/units.h"
 
 namespace chute {
+
+namespace {
+// Rows [begin, end) of `rows` rows split evenly over `parts`.
+std::size_t block_start(std::size_t rows, int parts, int part) {
+  return rows * static_cast<std::size_t>(part) / static_cast<std::size_t>(parts);
+}
+
+// Frees a vector's storage (clear() keeps it).
+template <class T>
+void release(std::vector<T>& v) {
+  std::vector<T>().swap(v);
+}
+}  // namespace
 
 NeighborList::NeighborList(double skin) : skin_(skin), cutoff_(units::kDiameter + skin) {
   if (!(skin > 0.0)) throw std::invalid_argument("NeighborList: skin must be positive");
 }
 
+void NeighborList::clear() {
+  valid_ = false;
+  saved_ready_ = false;
+  row_start_.clear();
+  neighbor_.clear();
+  spring_.clear();
+  birth_step_.clear();
+  birth_z_.clear();
+  saved_.clear();
+}
+
 bool NeighborList::needs_rebuild(const Particles& p, const Box& box) const {
-  if (!valid_ || stale_ || x_at_build_.size() != p.size()) return true;
+  if (stale(p.size())) return true;
   const double limit2 = 0.25 * skin_ * skin_;
   for (std::size_t i = 0; i < p.size(); ++i) {
     if (p.frozen[i]) continue;
@@ -65,21 +90,45 @@ void NeighborList::bin(const Particles& p, const Box& box) {
   for (std::size_t i = 0; i < n; ++i) cell_items_[fill[cell_of_[i]]++] = static_cast<std::uint32_t>(i);
 }
 
-void NeighborList::build(const Particles& p, const Box& box) {
-  if (box.lx < 2.0 * cutoff_ || box.ly < 2.0 * cutoff_)
-    throw std::invalid_argument("NeighborList: box must be at least twice the cutoff wide");
-  const std::size_t n = p.size();
-  // Positions must be inside the box for binning; the caller wraps them.
+std::vector<std::uint32_t> NeighborList::cell_order(const Particles& p, const Box& box) {
   bin(p, box);
+  // cell_items_ lists the particles cell by cell, by index within a cell.
+  return cell_items_;
+}
 
-  std::vector<std::uint32_t> new_start(n + 1, 0);
-  std::vector<std::uint32_t> new_neighbor;
-  new_neighbor.reserve(neighbor_.size() + n);
+void NeighborList::save_open_contacts() {
+  saved_.clear();
+  if (!valid_) return;
+  for (std::uint32_t i = 0; i < rows(); ++i)
+    for (std::uint32_t k = row_start_[i]; k < row_start_[i + 1]; ++k)
+      if (birth_step_[k] >= 0) saved_.push_back({i, neighbor_[k], history(k)});
+}
+
+void NeighborList::permute(const std::vector<std::uint32_t>& new_index) {
+  if (!saved_ready_) save_open_contacts();
+  for (Saved& s : saved_) {
+    const std::uint32_t a = new_index[s.i], b = new_index[s.j];
+    // Seen from the other sphere, the spring points the other way.
+    if (a > b) s.h.spring = -s.h.spring;
+    s.i = std::min(a, b);
+    s.j = std::max(a, b);
+  }
+  std::sort(saved_.begin(), saved_.end(),
+            [](const Saved& x, const Saved& y) { return x.i != y.i ? x.i < y.i : x.j < y.j; });
+  saved_ready_ = true;
+  stale_ = true;
+  // Row data no longer describe the particles; build() carries saved_ over.
+  valid_ = false;
+}
+
+// Rows [begin, end): neighbour indices appended to `out`, row lengths
+// written to row_start_[i + 1].
+void NeighborList::build_rows(const Particles& p, const Box& box, std::size_t begin,
+                              std::size_t end, std::vector<std::uint32_t>& out) {
   const double rc2 = cutoff_ * cutoff_;
-
   // Distinct neighbour cells along each axis (a periodic axis with fewer
   // than three cells would otherwise visit a cell twice).
-  auto axis_cells = [](int c, int count, bool periodic, int out[3]) {
+  auto axis_cells = [](int c, int count, bool periodic, int cells[3]) {
     int m = 0;
     for (int d = -1; d <= 1; ++d) {
       int k = c + d;
@@ -89,14 +138,14 @@ void NeighborList::build(const Particles& p, const Box& box) {
         continue;
       }
       bool seen = false;
-      for (int q = 0; q < m; ++q) seen = seen || out[q] == k;
-      if (!seen) out[m++] = k;
+      for (int q = 0; q < m; ++q) seen = seen || cells[q] == k;
+      if (!seen) cells[m++] = k;
     }
     return m;
   };
-
-  for (std::size_t i = 0; i < n; ++i) {
-    new_start[i] = static_cast<std::uint32_t>(new_neighbor.size());
+  const Vec3* x = p.x.data();
+  const std::uint8_t* frozen = p.frozen.data();
+  for (std::size_t i = begin; i < end; ++i) {
     const std::uint32_t c = cell_of_[i];
     const int cx = static_cast<int>(c % nx_);
     const int cy = static_cast<int>((c / nx_) % ny_);
@@ -105,7 +154,9 @@ void NeighborList::build(const Particles& p, const Box& box) {
     const int mx = axis_cells(cx, nx_, true, xs);
     const int my = axis_cells(cy, ny_, true, ys);
     const int mz = axis_cells(cz, nz_, false, zs);
-    const std::size_t row_begin = new_neighbor.size();
+    const std::size_t row_begin = out.size();
+    const Vec3 xi = x[i];
+    const bool frozen_i = frozen[i] != 0;
     for (int a = 0; a < mz; ++a)
       for (int b = 0; b < my; ++b)
         for (int e = 0; e < mx; ++e) {
@@ -113,36 +164,87 @@ void NeighborList::build(const Particles& p, const Box& box) {
           for (std::uint32_t k = cell_start_[cell]; k < cell_start_[cell + 1]; ++k) {
             const std::uint32_t j = cell_items_[k];
             if (j <= i) continue;
-            if (p.frozen[i] && p.frozen[j]) continue;  // base spheres never interact
-            if (norm2(box.delta(p.x[i], p.x[j])) < rc2) new_neighbor.push_back(j);
+            if (frozen_i && frozen[j]) continue;  // base spheres never interact
+            if (norm2(wrapped_delta(xi, x[j], box.lx, box.ly)) < rc2) out.push_back(j);
           }
         }
-    std::sort(new_neighbor.begin() + static_cast<std::ptrdiff_t>(row_begin), new_neighbor.end());
+    // Short rows: insertion sort.
+    for (std::size_t q = row_begin + 1; q < out.size(); ++q) {
+      const std::uint32_t v = out[q];
+      std::size_t r = q;
+      for (; r > row_begin && out[r - 1] > v; --r) out[r] = out[r - 1];
+      out[r] = v;
+    }
+    row_start_[i + 1] = static_cast<std::uint32_t>(out.size() - row_begin);
   }
-  new_start[n] = static_cast<std::uint32_t>(new_neighbor.size());
+}
 
-  // Carry history over: both rows are sorted by j, so a merge finds the
-  // pairs present in both lists.
-  std::vector<ContactHistory> new_history(new_neighbor.size());
-  if (valid_ && rows() == n) {
-    for (std::size_t i = 0; i < n; ++i) {
-      std::uint32_t a = row_start_[i], a_end = row_start_[i + 1];
-      std::uint32_t b = new_start[i], b_end = new_start[i + 1];
-      while (a < a_end && b < b_end) {
-        if (neighbor_[a] < new_neighbor[b]) {
-          ++a;
-        } else if (new_neighbor[b] < neighbor_[a]) {
-          ++b;
-        } else {
-          new_history[b++] = history_[a++];
-        }
-      }
+// History of rows [begin, end) from saved_: both are sorted by (i, j).
+void NeighborList::carry_history(std::size_t begin, std::size_t end) {
+  const std::uint32_t first = row_start_[begin], last = row_start_[end];
+  std::fill(spring_.begin() + first, spring_.begin() + last, Vec3{});
+  std::fill(birth_step_.begin() + first, birth_step_.begin() + last, std::int64_t{-1});
+  std::fill(birth_z_.begin() + first, birth_z_.begin() + last, 0.0);
+  auto s = std::lower_bound(saved_.begin(), saved_.end(), begin,
+                            [](const Saved& a, std::size_t row) { return a.i < row; });
+  for (; s != saved_.end() && s->i < end; ++s) {
+    const std::uint32_t* row = neighbor_.data() + row_start_[s->i];
+    const std::uint32_t* row_last = neighbor_.data() + row_start_[s->i + 1];
+    const std::uint32_t* it = std::lower_bound(row, row_last, s->j);
+    if (it == row_last || *it != s->j) continue;  // no longer listed
+    const std::size_t k = static_cast<std::size_t>(it - neighbor_.data());
+    spring_[k] = s->h.spring;
+    birth_step_[k] = s->h.birth_step;
+    birth_z_[k] = s->h.birth_z;
+  }
+}
+
+void NeighborList::build(const Particles& p, const Box& box, ThreadTeam* team) {
+  if (box.lx < 2.0 * cutoff_ || box.ly < 2.0 * cutoff_)
+    throw std::invalid_argument("NeighborList: box must be at least twice the cutoff wide");
+  const std::size_t n = p.size();
+  // The open contacts, kept compactly while the list is rebuilt in place
+  // (a contact is about half of the listed pairs).
+  if (!saved_ready_) {
+    if (valid_ && rows() == n) {
+      save_open_contacts();
+    } else {
+      saved_.clear();
     }
   }
-
-  row_start_ = std::move(new_start);
-  neighbor_ = std::move(new_neighbor);
-  history_ = std::move(new_history);
+  bin(p, box);
+  row_start_.assign(n + 1, 0);
+  const int nt = team ? team->size() : 1;
+  if (nt == 1) {
+    neighbor_.clear();
+    build_rows(p, box, 0, n, neighbor_);
+    for (std::size_t i = 0; i < n; ++i) row_start_[i + 1] += row_start_[i];
+  } else {
+    thread_rows_.resize(static_cast<std::size_t>(nt));
+    team->run([&](int t) {
+      auto& out = thread_rows_[static_cast<std::size_t>(t)];
+      out.clear();
+      build_rows(p, box, block_start(n, nt, t), block_start(n, nt, t + 1), out);
+    });
+    for (std::size_t i = 0; i < n; ++i) row_start_[i + 1] += row_start_[i];
+    neighbor_.resize(row_start_[n]);
+    team->run([&](int t) {
+      const auto& out = thread_rows_[static_cast<std::size_t>(t)];
+      std::copy(out.begin(), out.end(), neighbor_.begin() + row_start_[block_start(n, nt, t)]);
+    });
+    for (auto& rows : thread_rows_) release(rows);
+  }
+  const std::size_t pairs = neighbor_.size();
+  spring_.resize(pairs);
+  birth_step_.resize(pairs);
+  birth_z_.resize(pairs);
+  if (nt == 1) {
+    carry_history(0, n);
+  } else {
+    team->run([&](int t) { carry_history(block_start(n, nt, t), block_start(n, nt, t + 1)); });
+  }
+  release(saved_);
+  saved_ready_ = false;
   x_at_build_ = p.x;
   valid_ = true;
   stale_ = false;
@@ -155,7 +257,10 @@ bool NeighborList::set_history(std::uint32_t i, std::uint32_t j, const ContactHi
   const auto last = neighbor_.begin() + row_start_[i + 1];
   const auto it = std::lower_bound(first, last, j);
   if (it == last || *it != j) return false;
-  history_[static_cast<std::size_t>(it - neighbor_.begin())] = h;
+  const std::size_t k = static_cast<std::size_t>(it - neighbor_.begin());
+  spring_[k] = h.spring;
+  birth_step_[k] = h.birth_step;
+  birth_z_[k] = h.birth_z;
   return true;
 }
 

@@ -1,7 +1,10 @@
 // Verlet neighbour list with a skin, built from a cell list. It is a half
-// list (each pair once, in row min(i, j)) in compressed-row form, and each
-// pair carries its contact history, so springs sit next to the pair data the
-// force loop reads. History follows the pair across rebuilds.
+// list (each pair once, in row min(i, j), rows sorted by j) in
+// compressed-row form, and each pair carries its contact history in arrays
+// parallel to the neighbour indices (structure of arrays: the pair loop
+// streams the springs of every pair and reads the birth data only when a
+// contact opens or closes). History follows the pair across rebuilds and
+// across reorderings of the particles (permute()).
 #pragma once
 
 #include <cstdint>
@@ -12,11 +15,22 @@
 
 namespace chute {
 
+class ThreadTeam;
+
 struct ContactHistory {
   Vec3 spring;                   // tangential spring u_t, d
   std::int64_t birth_step = -1;  // step at which the overlap began; -1 when not touching
   double birth_z = 0.0;          // height of the contact midpoint at birth, d
 };
+
+// Minimum image of a - b for positions inside the box ([0, lx) x [0, ly)):
+// the same result as Box::delta, without its divisions and roundings.
+inline Vec3 wrapped_delta(const Vec3& a, const Vec3& b, double lx, double ly) {
+  Vec3 d = a - b;
+  if (d.x > 0.5 * lx) d.x -= lx; else if (d.x < -0.5 * lx) d.x += lx;
+  if (d.y > 0.5 * ly) d.y -= ly; else if (d.y < -0.5 * ly) d.y += ly;
+  return d;
+}
 
 class NeighborList {
  public:
@@ -29,36 +43,71 @@ class NeighborList {
   // True when some sphere has moved more than skin/2 since the last build
   // (or the list was never built or was invalidated).
   bool needs_rebuild(const Particles& p, const Box& box) const;
-  // Rebuilds from the current positions, keeping the history of every pair
-  // that is listed before and after.
-  void build(const Particles& p, const Box& box);
+  // True when the list must be rebuilt whatever the displacements.
+  bool stale(std::size_t particles) const { return !valid_ || stale_ || x_at_build_.size() != particles; }
+  // Rebuilds from the current positions (inside the box: the caller wraps
+  // them), keeping the history of every pair that is listed before and
+  // after. With a team, the rows are built by its threads.
+  void build(const Particles& p, const Box& box, ThreadTeam* team = nullptr);
   // Forces a rebuild at the next check; history is kept for pairs that stay listed.
   void invalidate() { stale_ = true; }
   // Forgets every pair and its history (for a new configuration).
-  void clear() { valid_ = false; row_start_.clear(); neighbor_.clear(); history_.clear(); }
+  void clear();
+
+  // The order that sorts the particles by cell (z layers outermost, then
+  // y, then x; by index within a cell), order[new] = old. Positions inside
+  // the box.
+  std::vector<std::uint32_t> cell_order(const Particles& p, const Box& box);
+  // The particles are about to be reordered, old index i becoming
+  // new_index[i]: keeps the open contacts for the next build() under their
+  // new indices and marks the list stale.
+  void permute(const std::vector<std::uint32_t>& new_index);
 
   std::size_t rows() const { return row_start_.empty() ? 0 : row_start_.size() - 1; }
   std::uint32_t row_begin(std::size_t i) const { return row_start_[i]; }
   std::uint32_t row_end(std::size_t i) const { return row_start_[i + 1]; }
   std::uint32_t neighbor(std::uint32_t k) const { return neighbor_[k]; }
-  ContactHistory& history(std::uint32_t k) { return history_[k]; }
-  const ContactHistory& history(std::uint32_t k) const { return history_[k]; }
+  ContactHistory history(std::uint32_t k) const { return {spring_[k], birth_step_[k], birth_z_[k]}; }
   // Sets the history of pair (i, j), i < j; false if the pair is not listed.
   bool set_history(std::uint32_t i, std::uint32_t j, const ContactHistory& h);
   std::size_t pair_count() const { return neighbor_.size(); }
   std::int64_t build_count() const { return builds_; }
 
+  // The arrays themselves, for the pair loop and the integrator.
+  const std::uint32_t* row_starts() const { return row_start_.data(); }
+  const std::uint32_t* neighbors() const { return neighbor_.data(); }
+  Vec3* springs() { return spring_.data(); }
+  const Vec3* springs() const { return spring_.data(); }
+  std::int64_t* birth_steps() { return birth_step_.data(); }
+  const std::int64_t* birth_steps() const { return birth_step_.data(); }
+  double* birth_zs() { return birth_z_.data(); }
+  const Vec3* build_positions() const { return x_at_build_.data(); }
+
  private:
+  // An open contact kept across a build, by its particle indices (i < j).
+  struct Saved {
+    std::uint32_t i, j;
+    ContactHistory h;
+  };
   void bin(const Particles& p, const Box& box);
+  void save_open_contacts();
+  void build_rows(const Particles& p, const Box& box, std::size_t begin, std::size_t end,
+                  std::vector<std::uint32_t>& out);
+  void carry_history(std::size_t begin, std::size_t end);
 
   double skin_, cutoff_;
   bool valid_ = false;  // row data describe the current particle set
   bool stale_ = false;  // rebuild requested regardless of displacements
+  bool saved_ready_ = false;  // saved_ already holds the open contacts (permute())
   std::int64_t builds_ = 0;
   std::vector<std::uint32_t> row_start_;
   std::vector<std::uint32_t> neighbor_;
-  std::vector<ContactHistory> history_;
+  std::vector<Vec3> spring_;
+  std::vector<std::int64_t> birth_step_;
+  std::vector<double> birth_z_;
   std::vector<Vec3> x_at_build_;
+  std::vector<Saved> saved_;  // only during a build
+  std::vector<std::vector<std::uint32_t>> thread_rows_;  // only during a threaded build
 
   // Cell grid, reused between builds.
   int nx_ = 0, ny_ = 0, nz_ = 0;

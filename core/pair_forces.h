@@ -4,14 +4,18 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "core/box.h"
+#include "core/contact_law.h"
 #include "core/contact_params.h"
 #include "core/neighbor_list.h"
 #include "core/particles.h"
 
 namespace chute {
+
+class ThreadTeam;
 
 // A contact that ended: it touched from birth_step (the first force
 // evaluation with overlap) up to but not including death_step.
@@ -31,15 +35,28 @@ class PairForces {
  public:
   explicit PairForces(const ContactParams& params) : params_(params), kt_(params.kt()) {}
 
-  // Adds contact forces and torques to p.force and p.torque (the caller zeroes
-  // them). `step` stamps the birth of new contacts. With threads > 1 each
-  // thread takes a fixed block of rows and sums into its own buffer, and the
-  // buffers are reduced in thread order: for a given thread count the bits
-  // depend on the state only, not on when the list was rebuilt. Without
-  // `update_history` the springs are read but not advanced, as when forces
-  // are recomputed for an unchanged state (set-up, restart).
+  // Sets p.force to `weight` on flowing spheres and zero on frozen ones,
+  // p.torque to zero, and adds the contact forces and torques. `step`
+  // stamps the birth of new contacts. Without `update_history` the springs
+  // are read but not advanced, as when forces are recomputed for an
+  // unchanged state (set-up, restart).
+  //
+  // With a team of T threads, thread t takes the rows of block t (the
+  // particles [n t / T, n (t+1) / T)): it writes the forces of its own
+  // particles directly and those of later particles into its own small
+  // halo buffer (particles sorted by cell keep it a few layers of cells
+  // long); once every thread is done, each adds the earlier threads'
+  // halos to its particles in thread order. Every particle's force is
+  // thus summed in an order fixed by the thread count and the touching
+  // pairs alone: for a given thread count the bits depend on the state
+  // only, not on when the list was rebuilt. `after_block(ctx, begin, end)`,
+  // when given, is called by each thread once the forces of its block
+  // [begin, end) are final (the integrator's second half kick).
+  using BlockFn = void (*)(void* ctx, std::size_t begin, std::size_t end);
   PairStats compute(double dt, std::int64_t step, const Box& box, Particles& p,
-                    NeighborList& list, int threads, bool update_history = true);
+                    NeighborList& list, ThreadTeam* team, const Vec3& weight,
+                    bool update_history = true, BlockFn after_block = nullptr,
+                    void* ctx = nullptr);
 
   const ContactParams& params() const { return params_; }
 
@@ -58,12 +75,28 @@ class PairForces {
   const std::vector<ContactEvent>& ended_contacts() const { return events_; }
 
  private:
+  // One thread's scratch: the halo of forces on particles past its block.
+  struct ThreadScratch {
+    std::unique_ptr<ContactBatch> batch_storage;
+    ContactBatch& batch() {
+      if (!batch_storage) batch_storage = std::make_unique<ContactBatch>();
+      return *batch_storage;
+    }
+    std::vector<Vec3> halo_f, halo_t;
+    std::size_t halo_begin = 0, halo_end = 0;  // particle range of the halo
+    std::vector<ContactEvent> events;
+    PairStats stats;
+  };
+  template <class Law>
+  PairStats compute_with(double dt, std::int64_t step, const Box& box, Particles& p,
+                         NeighborList& list, ThreadTeam* team, const Vec3& weight,
+                         bool update_history, BlockFn after_block, void* ctx);
+
   ContactParams params_;
   double kt_;
   bool record_events_ = false;
   std::vector<ContactEvent> events_;
-  std::vector<std::vector<ContactEvent>> thread_events_;
-  std::vector<std::vector<Vec3>> thread_force_, thread_torque_;
+  std::vector<ThreadScratch> scratch_;
 };
 
 }  // namespace chute

@@ -1,6 +1,7 @@
 // Particle state as structure-of-arrays. Frozen (base) spheres live in the
 // same arrays as flowing ones so that one neighbour list covers both; the
-// integrator skips them and the pair loop never pairs two of them.
+// integrator skips them and the pair loop never pairs two of them. The
+// simulation may reorder the spheres (spatial sorting); `id` follows them.
 #pragma once
 
 #include <cstddef>
@@ -25,6 +26,10 @@ struct Particles {
 
   // Appends a sphere at rest (forces zero); the id is its index unless given.
   void add(const Vec3& position, const Vec3& velocity, bool is_frozen, std::int64_t sphere_id = -1);
+
+  // Reorders every array: the sphere at order[k] moves to index k (order
+  // is a permutation of the indices).
+  void reorder(const std::vector<std::uint32_t>& order);
 };
 
 }  // namespace chute

@@ -1,5 +1,6 @@
 #include "core/simulation.h"
 
+#include <algorithm>
 #include <chrono>
 
 #include "core/contact_law.h"
@@ -12,11 +13,18 @@ using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
+std::size_t block_start(std::size_t n, int parts, int part) {
+  return n * static_cast<std::size_t>(part) / static_cast<std::size_t>(parts);
+}
 }  // namespace
 
 Simulation::Simulation(Particles particles, const Box& box, const ContactParams& contact,
                        const SimulationOptions& options)
     : p_(std::move(particles)), box_(box), opt_(options), pair_(contact), list_(options.skin) {
+  if (sort_every() > 0) {
+    for (Vec3& x : p_.x) x = box_.wrap(x);
+    sort_spatially();
+  }
   refresh();
 }
 
@@ -29,7 +37,7 @@ Simulation::Simulation(State state, const Box& box, const ContactParams& contact
       list_(options.skin),
       stats_(state.contacts),
       step_(state.step) {
-  list_.build(p_, box_);
+  list_.build(p_, box_, team());
   for (const State::Contact& c : state.open_contacts)
     if (!list_.set_history(c.i, c.j, c.history))
       throw std::invalid_argument("Simulation: a saved contact is not within the neighbour cutoff");
@@ -42,57 +50,129 @@ Simulation::State Simulation::state() const {
   s.contacts = stats_;
   for (std::uint32_t i = 0; i < list_.rows(); ++i)
     for (std::uint32_t k = list_.row_begin(i); k < list_.row_end(i); ++k)
-      if (list_.history(k).birth_step >= 0) s.open_contacts.push_back({i, list_.neighbor(k), list_.history(k)});
+      if (list_.birth_steps()[k] >= 0) s.open_contacts.push_back({i, list_.neighbor(k), list_.history(k)});
   return s;
+}
+
+ThreadTeam* Simulation::team() {
+  if (opt_.threads <= 1) {
+    team_.reset();
+    return nullptr;
+  }
+  if (!team_ || team_->size() != opt_.threads) {
+    team_.reset();  // joins the old workers first
+    team_ = std::make_unique<ThreadTeam>(opt_.threads);
+  }
+  return team_.get();
 }
 
 void Simulation::refresh() {
   list_.invalidate();
-  compute_forces(false);
+  compute_forces(false, false);
 }
 
-void Simulation::compute_forces(bool advance_springs) {
-  const std::size_t n = p_.size();
-  auto t0 = Clock::now();
-  if (opt_.rebuild_every_step || list_.needs_rebuild(p_, box_)) {
-    for (std::size_t i = 0; i < n; ++i) p_.x[i] = box_.wrap(p_.x[i]);
-    list_.build(p_, box_);
-  }
-  timings_.neighbor += seconds_since(t0);
-  t0 = Clock::now();
-  const Vec3 weight = units::kMass * opt_.gravity;
-  for (std::size_t i = 0; i < n; ++i) {
-    p_.force[i] = p_.frozen[i] ? Vec3{} : weight;
-    p_.torque[i] = Vec3{};
-  }
-  stats_ = pair_.compute(opt_.dt, step_, box_, p_, list_, opt_.threads, advance_springs);
-  timings_.pair += seconds_since(t0);
+std::int64_t Simulation::sort_every() const {
+  if (opt_.sort_interval != 0) return std::max<std::int64_t>(0, opt_.sort_interval);
+  return p_.size() >= SimulationOptions::kAutoSortMinParticles ? SimulationOptions::kAutoSortInterval : 0;
 }
 
-void Simulation::step() {
+void Simulation::sort_spatially() {
+  const std::vector<std::uint32_t> order = list_.cell_order(p_, box_);
+  std::vector<std::uint32_t> new_index(order.size());
+  for (std::size_t k = 0; k < order.size(); ++k) new_index[order[k]] = static_cast<std::uint32_t>(k);
+  list_.permute(new_index);
+  p_.reorder(order);
+  ++sorts_;
+}
+
+bool Simulation::kick_drift() {
   const double dt = opt_.dt;
   const double hv = 0.5 * dt * units::kInvMass;
   const double hw = 0.5 * dt * units::kInvInertia;
   const std::size_t n = p_.size();
-  auto t0 = Clock::now();
-  for (std::size_t i = 0; i < n; ++i) {
+  const bool check = !list_.stale(n);
+  const double limit2 = 0.25 * list_.skin() * list_.skin();
+  const double lx = box_.lx, ly = box_.ly;
+  ThreadTeam* tm = team();
+  const int nt = tm ? tm->size() : 1;
+  bool far[1024] = {};
+  auto block = [&](int t) {
+    const std::size_t b = block_start(n, nt, t), e = block_start(n, nt, t + 1);
+    Vec3* x = p_.x.data();
+    Vec3* v = p_.v.data();
+    Vec3* w = p_.omega.data();
+    const Vec3* f = p_.force.data();
+    const Vec3* tq = p_.torque.data();
+    const std::uint8_t* frozen = p_.frozen.data();
+    const Vec3* x0 = list_.build_positions();
+    double worst = 0.0;
+    for (std::size_t i = b; i < e; ++i) {
+      if (frozen[i]) continue;
+      v[i] += hv * f[i];
+      w[i] += hw * tq[i];
+      // Wrapped every step (a sphere moves far less than a box length per
+      // step), so positions do not depend on when the list was rebuilt.
+      x[i] = box_.wrap_once(x[i] + dt * v[i]);
+      if (check) worst = std::max(worst, norm2(wrapped_delta(x[i], x0[i], lx, ly)));
+    }
+    far[t] = worst > limit2;
+  };
+  if (tm) {
+    tm->run(block);
+  } else {
+    block(0);
+  }
+  return std::any_of(far, far + nt, [](bool b) { return b; });
+}
+
+void Simulation::second_kick(std::size_t begin, std::size_t end) {
+  const double hv = 0.5 * opt_.dt * units::kInvMass;
+  const double hw = 0.5 * opt_.dt * units::kInvInertia;
+  for (std::size_t i = begin; i < end; ++i) {
     if (p_.frozen[i]) continue;
     p_.v[i] += hv * p_.force[i];
     p_.omega[i] += hw * p_.torque[i];
-    // Wrapped every step (a sphere moves far less than a box length per
-    // step), so positions do not depend on when the list was rebuilt.
-    p_.x[i] = box_.wrap_once(p_.x[i] + dt * p_.v[i]);
   }
+}
+
+void Simulation::compute_forces(bool advance_springs, bool moved_far) {
+  const std::size_t n = p_.size();
+  auto t0 = Clock::now();
+  ThreadTeam* tm = team();
+  const std::int64_t every = sort_every();
+  const bool sort = advance_springs && every > 0 && step_ % every == 0;
+  if (sort || moved_far || opt_.rebuild_every_step || list_.stale(n)) {
+    for (std::size_t i = 0; i < n; ++i) p_.x[i] = box_.wrap(p_.x[i]);
+    if (sort) sort_spatially();
+    list_.build(p_, box_, tm);
+  }
+  timings_.neighbor += seconds_since(t0);
+  t0 = Clock::now();
+  const Vec3 weight = units::kMass * opt_.gravity;
+  kick_seconds_ = 0.0;
+  if (advance_springs) {
+    // The second half kick of each block as soon as its forces are final.
+    auto kick = [](void* ctx, std::size_t begin, std::size_t end) {
+      auto* sim = static_cast<Simulation*>(ctx);
+      const bool main_thread = begin == 0;
+      const auto k0 = main_thread ? Clock::now() : Clock::time_point{};
+      sim->second_kick(begin, end);
+      if (main_thread) sim->kick_seconds_ = seconds_since(k0);
+    };
+    stats_ = pair_.compute(opt_.dt, step_, box_, p_, list_, tm, weight, true, kick, this);
+  } else {
+    stats_ = pair_.compute(opt_.dt, step_, box_, p_, list_, tm, weight, false);
+  }
+  timings_.pair += seconds_since(t0) - kick_seconds_;
+  timings_.integrate += kick_seconds_;
+}
+
+void Simulation::step() {
+  auto t0 = Clock::now();
+  const bool moved_far = kick_drift();
   ++step_;
   timings_.integrate += seconds_since(t0);
-  compute_forces(true);
-  t0 = Clock::now();
-  for (std::size_t i = 0; i < n; ++i) {
-    if (p_.frozen[i]) continue;
-    p_.v[i] += hv * p_.force[i];
-    p_.omega[i] += hw * p_.torque[i];
-  }
-  timings_.integrate += seconds_since(t0);
+  compute_forces(true, moved_far);
 }
 
 double Simulation::kinetic_energy() const {
@@ -126,7 +206,7 @@ double Simulation::elastic_energy() const {
                                                         : HookeLaw::normal_energy(c.kn, overlap);
       // The tangential spring is Hookean in u_t but scaled by f(delta).
       const double f = c.model == ContactModel::kHertz ? HertzLaw::scale(overlap) : 1.0;
-      e += en + 0.5 * f * kt * norm2(list_.history(k).spring);
+      e += en + 0.5 * f * kt * norm2(list_.springs()[k]);
     }
   }
   return e;

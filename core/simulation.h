@@ -2,22 +2,31 @@
 // angular velocities (as LAMMPS fix nve/sphere), frozen spheres held still,
 // a uniform gravity on the flowing ones, contact forces from PairForces over
 // a Verlet list that is rebuilt when any sphere has moved half the skin.
+// The spheres are reordered by cell from time to time (see
+// SimulationOptions::sort_interval; the order of the arrays changes and
+// Particles::id follows the spheres), so that spheres close in space are
+// close in memory.
 #pragma once
 
 #include <cstdint>
+#include <memory>
 
 #include "core/box.h"
 #include "core/contact_params.h"
 #include "core/neighbor_list.h"
 #include "core/pair_forces.h"
 #include "core/particles.h"
+#include "core/thread_team.h"
 
 namespace chute {
 
 // Wall time spent in each part of step(), seconds, summed since construction.
+// The displacement check is fused with the drift, and the second half kick
+// with the end of the force computation; the calling thread's share of
+// those loops is counted as integration.
 struct StepTimings {
-  double integrate = 0.0;  // both half kicks and the drift
-  double neighbor = 0.0;   // displacement check, wrap and list rebuilds
+  double integrate = 0.0;  // both half kicks, the drift and the displacement check
+  double neighbor = 0.0;   // spatial sorts and list rebuilds
   double pair = 0.0;       // contact forces
 };
 
@@ -26,6 +35,16 @@ struct SimulationOptions {
   double skin = 0.1;   // d
   int threads = 1;
   Vec3 gravity{};      // acceleration, g
+  // Spatial sorting of the spheres by cell, which keeps the pair loop's
+  // memory accesses local and the threads' force halos small: n > 0 sorts
+  // at construction and in every step whose count is a multiple of n (so
+  // that a resumed run sorts where the original did); n < 0 never sorts; 0
+  // (automatic) sorts every kAutoSortInterval steps when there are at least
+  // kAutoSortMinParticles spheres (below that everything fits in the caches
+  // and the order is left as given).
+  std::int64_t sort_interval = 0;
+  static constexpr std::int64_t kAutoSortInterval = 1000;
+  static constexpr std::size_t kAutoSortMinParticles = 4096;
   // Rebuild the neighbour list at every step whether needed or not: for
   // tests that check that history survives rebuilds, and for debugging.
   bool rebuild_every_step = false;
@@ -81,6 +100,7 @@ class Simulation {
   // Touching pairs at the last force evaluation.
   const PairStats& contacts() const { return stats_; }
   void set_threads(int threads) { opt_.threads = threads; }
+  std::int64_t sort_count() const { return sorts_; }
   const StepTimings& timings() const { return timings_; }
   // Contacts that ended during the last step, when recording is on.
   void set_record_contact_events(bool on) { pair_.set_record_events(on); }
@@ -98,7 +118,15 @@ class Simulation {
   double elastic_energy() const;
 
  private:
-  void compute_forces(bool advance_springs);
+  // First half kick, drift, wrap; true when a sphere has moved more than
+  // half the skin since the list was built.
+  bool kick_drift();
+  void compute_forces(bool advance_springs, bool moved_far);
+  void sort_spatially();
+  // Steps between sorts for this system (0: never).
+  std::int64_t sort_every() const;
+  ThreadTeam* team();
+  void second_kick(std::size_t begin, std::size_t end);
 
   Particles p_;
   Box box_;
@@ -108,6 +136,9 @@ class Simulation {
   PairStats stats_;
   StepTimings timings_;
   std::int64_t step_ = 0;
+  std::int64_t sorts_ = 0;
+  std::unique_ptr<ThreadTeam> team_;
+  double kick_seconds_ = 0.0;  // the calling thread's second half kick, this step
 };
 
 }  // namespace chute

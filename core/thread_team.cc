@@ -1,0 +1,87 @@
+#include "core/thread_team.h"
+
+#include <chrono>
+#include <stdexcept>
+
+#if defined(__x86_64__) || defined(__i386__)
+#include <immintrin.h>
+#endif
+
+namespace chute {
+
+namespace {
+inline void cpu_relax() {
+#if defined(__x86_64__) || defined(__i386__)
+  _mm_pause();
+#else
+  std::this_thread::yield();
+#endif
+}
+}  // namespace
+
+ThreadTeam::ThreadTeam(int threads) : size_(threads) {
+  if (threads < 1) throw std::invalid_argument("ThreadTeam: threads must be >= 1");
+  workers_.reserve(static_cast<std::size_t>(threads - 1));
+  for (int t = 1; t < threads; ++t) workers_.emplace_back([this, t] { worker(t); });
+}
+
+ThreadTeam::~ThreadTeam() {
+  if (workers_.empty()) return;
+  quit_ = true;
+  start_gen_.fetch_add(1, std::memory_order_release);
+  start_gen_.notify_all();
+  for (std::thread& w : workers_) w.join();
+}
+
+void ThreadTeam::wait_change(const std::atomic<std::uint32_t>& word, std::uint32_t old) const {
+  using Clock = std::chrono::steady_clock;
+  // Check the clock only every few dozen pauses: reading it costs more.
+  const auto deadline = Clock::now() + std::chrono::microseconds(spin_us_);
+  for (;;) {
+    for (int k = 0; k < 32; ++k) {
+      if (word.load(std::memory_order_acquire) != old) return;
+      cpu_relax();
+    }
+    if (Clock::now() >= deadline) break;
+  }
+  while (word.load(std::memory_order_acquire) == old) word.wait(old, std::memory_order_acquire);
+}
+
+void ThreadTeam::dispatch(Call call, void* fn) {
+  call_ = call;
+  fn_ = fn;
+  pending_.store(static_cast<std::uint32_t>(size_ - 1), std::memory_order_relaxed);
+  const std::uint32_t done = done_gen_.load(std::memory_order_relaxed);
+  start_gen_.fetch_add(1, std::memory_order_release);
+  start_gen_.notify_all();
+  call(fn, 0);
+  wait_change(done_gen_, done);
+}
+
+void ThreadTeam::worker(int t) {
+  std::uint32_t seen = 0;
+  for (;;) {
+    wait_change(start_gen_, seen);
+    seen = start_gen_.load(std::memory_order_acquire);
+    if (quit_) return;
+    call_(fn_, t);
+    if (pending_.fetch_sub(1, std::memory_order_acq_rel) == 1) {
+      done_gen_.fetch_add(1, std::memory_order_release);
+      done_gen_.notify_all();
+    }
+  }
+}
+
+void ThreadTeam::barrier() {
+  if (size_ == 1) return;
+  const std::uint32_t gen = barrier_gen_.load(std::memory_order_acquire);
+  if (arrived_.fetch_add(1, std::memory_order_acq_rel) + 1 == static_cast<std::uint32_t>(size_)) {
+    arrived_.store(0, std::memory_order_relaxed);
+    barrier_gen_.fetch_add(1, std::memory_order_release);
+    barrier_gen_.notify_all();
+    return;
+  }
+  wait_change(barrier_gen_, gen);
+}
+
+}  // namespace chute
