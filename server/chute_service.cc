@@ -15,6 +15,12 @@ namespace chute::server {
 
 namespace fs = std::filesystem;
 
+namespace {
+// Progress samples a live watcher may have waiting before it gets only the
+// newest (16 s worth at the default interval).
+constexpr int kMaxProgressBacklog = 32;
+}  // namespace
+
 ChuteServiceImpl::ChuteServiceImpl(const Options& options, fs::path jobs_dir, JobStore& store, EventHub& hub,
                                    Scheduler& scheduler)
     : options_(options), jobs_dir_(std::move(jobs_dir)), store_(store), hub_(hub), scheduler_(scheduler) {}
@@ -90,13 +96,27 @@ grpc::Status ChuteServiceImpl::WatchJob(grpc::ServerContext* ctx, const v1::Watc
     const std::string& id = req->job_id();
     v1::WatchJobResponse first;
     *first.mutable_snapshot() = find(id);
+    // What existed when the watcher came is replayed in full (so a watcher
+    // resuming with after_seq misses nothing); after that, a watcher that
+    // has fallen behind the live job gets only the newest of the progress
+    // samples that piled up while its writes were in flight.
+    const std::int64_t replay_until = first.snapshot().last_seq();
     if (!writer->Write(first)) return grpc::Status::OK;
     std::int64_t after = std::max<std::int64_t>(req->after_seq(), 0);
     for (;;) {
       if (ctx->IsCancelled()) return grpc::Status::CANCELLED;
       auto batch = hub_.read(id, after, std::chrono::milliseconds(250));
+      std::int64_t newest_progress = 0;
+      int live_progress = 0;
+      for (const auto& e : batch.events)
+        if (e.has_progress() && e.seq() > replay_until) {
+          ++live_progress;
+          newest_progress = e.seq();
+        }
+      const bool coalesce = live_progress > kMaxProgressBacklog;
       for (auto& e : batch.events) {
         after = e.seq();
+        if (coalesce && e.has_progress() && e.seq() > replay_until && e.seq() != newest_progress) continue;
         v1::WatchJobResponse r;
         *r.mutable_event() = std::move(e);
         if (!writer->Write(r)) return grpc::Status::OK;
@@ -115,6 +135,12 @@ grpc::Status ChuteServiceImpl::FetchResults(grpc::ServerContext*, const v1::Fetc
     if (job.state() != v1::Job::SUCCEEDED)
       throw PreconditionError("job " + job.id() + " is " + state_name(job.state()) +
                               "; results exist once it has SUCCEEDED");
+    // The terminal event follows the store's state by moments; wait for it
+    // so that events.jsonl is complete.
+    const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+    while (!hub_.read(job.id(), hub_.last_seq(job.id()), std::chrono::milliseconds(100)).ended &&
+           std::chrono::steady_clock::now() < until) {
+    }
     const fs::path dir = jobs_dir_ / job.id();
     for (const char* name : {kJobSpecFile, kJobResultsFile, kEventsFileName}) {
       const fs::path path = dir / name;

@@ -108,10 +108,10 @@ void Scheduler::work() {
         reason = outcome.reason;
       }
       // Under the lock, so that a cancel sees either the running job or
-      // the state it ends in; the event first, so that events.jsonl is
-      // complete once the store says the job has finished.
-      hub_.append_state(id, to, reason);
+      // the state it ends in. The store first: a watcher that has seen the
+      // terminal event finds the job finished in GetJob and FetchResults.
       store_.transition(id, {v1::Job::RUNNING}, to, reason);
+      hub_.append_state(id, to, reason);
     }
     spdlog::info("job {}: {} ({})", id, state_name(to), reason);
   }

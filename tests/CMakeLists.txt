@@ -63,3 +63,6 @@ foreach(service_test test_chuted test_chuted_recovery test_chute_remote_cli)
   target_compile_definitions(${service_test} PRIVATE CHUTE_BIN="$<TARGET_FILE:chute>")
   add_dependencies(${service_test} chute chuted)
 endforeach()
+
+chute_test(test_service_adapter test_service_adapter.cc)
+target_link_libraries(test_service_adapter PRIVATE chute_server chute_test_support)

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <set>
 #include <thread>
 
 #include "core/results_file.h"
@@ -316,6 +317,51 @@ TEST(Chuted, WatcherResumingWithAfterSeqSeesNoGapNoDuplicate) {
   }
   ASSERT_TRUE(ended);
   for (std::size_t i = 0; i < seqs.size(); ++i) ASSERT_EQ(seqs[i], static_cast<std::int64_t>(i) + 1);
+}
+
+// A watcher that stops reading for a while: the job runs on, and when the
+// watcher reads again it gets every event but superseded progress samples,
+// in order, ending with the terminal one.
+TEST(Chuted, SlowWatcherMissesOnlySupersededProgress) {
+  TempDir dir;
+  Chuted d(dir.path(), {"--progress-interval", "0.002", "--histogram-interval", "0.05"});
+  v1::Job job;
+  ASSERT_TRUE(submit(d.stub(), slow_spec(2.0), &job).ok());
+  // A small flow-control window, so that the daemon's writes to this
+  // watcher stall while it does not read.
+  grpc::ChannelArguments args;
+  args.SetInt("grpc.http2.lookahead_bytes", 1024);
+  args.SetInt("grpc.http2.bdp_probe", 0);
+  auto slow_stub = v1::ChuteService::NewStub(
+      grpc::CreateCustomChannel(d.address(), grpc::InsecureChannelCredentials(), args));
+  auto ctx = deadline_context(120);
+  v1::WatchJobRequest req;
+  req.set_job_id(job.id());
+  auto reader = slow_stub->WatchJob(ctx.get(), req);
+  v1::WatchJobResponse msg;
+  ASSERT_TRUE(reader->Read(&msg));
+  ASSERT_TRUE(msg.has_snapshot());
+  std::this_thread::sleep_for(std::chrono::seconds(2));
+  std::vector<v1::JobEvent> got;
+  while (reader->Read(&msg)) got.push_back(msg.event());
+  ASSERT_TRUE(reader->Finish().ok());
+  ASSERT_FALSE(got.empty());
+  EXPECT_EQ(got.back().state().state(), v1::Job::SUCCEEDED);
+  for (std::size_t i = 1; i < got.size(); ++i) ASSERT_GT(got[i].seq(), got[i - 1].seq());
+  // Everything but progress arrived: compare with the full log.
+  const auto all = watch_all(d.stub(), job.id(), 0, 60);
+  std::set<std::int64_t> seen;
+  for (const auto& e : got) seen.insert(e.seq());
+  int skipped = 0;
+  for (const auto& m : all) {
+    if (!m.has_event()) continue;
+    if (!seen.count(m.event().seq())) {
+      EXPECT_TRUE(m.event().has_progress()) << "only progress may be skipped, seq " << m.event().seq();
+      ++skipped;
+    }
+  }
+  RecordProperty("skipped_progress_events", skipped);
+  EXPECT_GT(skipped, 0) << "the stalled watcher was sent every progress sample";
 }
 
 TEST(Chuted, TwentyClientsSubmitAndWatchAtOnce) {

@@ -1,0 +1,113 @@
+// The daemon's parts without a process: the one error-to-status mapping,
+// the store's compare-and-set states and idempotent inserts, the event
+// hub's numbering across a restart, and the service while draining.
+#include <gtest/gtest.h>
+
+#include <grpcpp/server_context.h>
+
+#include <fstream>
+
+#include "core/validation_error.h"
+#include "server/chute_service.h"
+#include "server/event_hub.h"
+#include "server/grpc_status.h"
+#include "server/job/spec_error.h"
+#include "server/job_store.h"
+#include "server/scheduler.h"
+#include "server/service_errors.h"
+#include "tests/service_specs.h"
+#include "tests/temp_dir.h"
+
+namespace chute {
+namespace {
+
+using namespace test_support;
+using server::to_grpc_status;
+
+template <class E, class... Args>
+grpc::Status status_of(Args&&... args) {
+  try {
+    throw E(std::forward<Args>(args)...);
+  } catch (...) {
+    return to_grpc_status(std::current_exception());
+  }
+}
+
+TEST(GrpcStatus, EveryErrorHasItsCode) {
+  auto s = status_of<ValidationError>("contact.restitution", "1.5", "(0, 1]");
+  EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_EQ(s.error_message().rfind("spec.contact.restitution", 0), 0u) << s.error_message();
+  s = status_of<job::MissingFieldError>("geometry.flowing_particles");
+  EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_EQ(s.error_message(), "spec.geometry.flowing_particles is required");
+  EXPECT_EQ(status_of<job::SpecParseError>("x").error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_EQ(status_of<server::BadRequestError>("x").error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_EQ(status_of<server::NotFoundError>("x").error_code(), grpc::StatusCode::NOT_FOUND);
+  EXPECT_EQ(status_of<server::PreconditionError>("x").error_code(), grpc::StatusCode::FAILED_PRECONDITION);
+  EXPECT_EQ(status_of<server::QueueFullError>("x").error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_EQ(status_of<server::DrainingError>("x").error_code(), grpc::StatusCode::UNAVAILABLE);
+  EXPECT_EQ(status_of<std::runtime_error>("x").error_code(), grpc::StatusCode::INTERNAL);
+}
+
+TEST(JobStore, InsertIsIdempotentAndStatesAreCompareAndSet) {
+  TempDir dir;
+  server::JobStore store((dir / "jobs.db").string());
+  const auto a = store.insert("r1", "alice", "a", "{}", 10);
+  const auto again = store.insert("r1", "bob", "other", "{}", 10);
+  EXPECT_TRUE(a.created);
+  EXPECT_FALSE(again.created);
+  EXPECT_EQ(again.job.id(), a.job.id());
+  EXPECT_EQ(again.job.owner(), "alice");
+  const std::string& id = a.job.id();
+  EXPECT_TRUE(store.transition(id, {v1::Job::QUEUED}, v1::Job::RUNNING, "running"));
+  EXPECT_FALSE(store.transition(id, {v1::Job::QUEUED}, v1::Job::CANCELLED, "late cancel"));
+  EXPECT_TRUE(store.transition(id, {v1::Job::RUNNING}, v1::Job::SUCCEEDED, "done"));
+  const auto job = store.get(id, false);
+  ASSERT_TRUE(job);
+  EXPECT_EQ(job->state(), v1::Job::SUCCEEDED);
+  EXPECT_GT(job->end_time_unix_ms(), 0);
+  // The queue limit counts queued jobs only.
+  store.insert("r2", "alice", "b", "{}", 1);
+  EXPECT_THROW(store.insert("r3", "alice", "c", "{}", 1), server::QueueFullError);
+}
+
+TEST(EventHub, NumbersContinueAfterARestartAndEndAtTheTerminalState) {
+  TempDir dir;
+  {
+    server::EventHub hub(dir.path());
+    EXPECT_EQ(hub.append_state("j1", v1::Job::QUEUED, "submitted"), 1);
+    EXPECT_EQ(hub.append_log("j1", "info", "hello"), 2);
+  }
+  // A torn last line, as a crash mid-write leaves it, is dropped.
+  { std::ofstream(dir / "j1" / server::kEventsFileName, std::ios::app) << "{\"seq\":\"3\",\"log"; }
+  server::EventHub hub(dir.path());
+  EXPECT_EQ(hub.last_seq("j1"), 2);
+  EXPECT_EQ(hub.append_state("j1", v1::Job::CANCELLED, "cancelled"), 3);
+  EXPECT_EQ(hub.append_log("j1", "info", "too late"), 0);
+  const auto batch = hub.read("j1", 1, std::chrono::milliseconds(0));
+  ASSERT_EQ(batch.events.size(), 2u);
+  EXPECT_EQ(batch.events[0].seq(), 2);
+  EXPECT_TRUE(batch.ended);
+}
+
+TEST(ChuteServiceImpl, SubmitWhileDrainingIsUnavailable) {
+  TempDir dir;
+  server::Options options;
+  server::JobStore store((dir / "jobs.db").string());
+  server::EventHub hub(dir / "jobs");
+  server::Scheduler scheduler(options, dir / "jobs", store, hub);  // never started
+  server::ChuteServiceImpl service(options, dir / "jobs", store, hub, scheduler);
+  v1::SubmitJobRequest req;
+  req.set_request_id("r");
+  *req.mutable_spec() = quick_spec();
+  v1::SubmitJobResponse resp;
+  grpc::ServerContext ctx;
+  ASSERT_TRUE(service.SubmitJob(&ctx, &req, &resp).ok());
+  EXPECT_EQ(resp.job().state(), v1::Job::QUEUED);
+  service.set_draining();
+  req.set_request_id("r2");
+  EXPECT_EQ(service.SubmitJob(&ctx, &req, &resp).error_code(), grpc::StatusCode::UNAVAILABLE);
+}
+
+}  // namespace
+}  // namespace chute
