@@ -1,6 +1,8 @@
 #include "server/options.h"
 
+#include <algorithm>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 
 namespace chute::server {
@@ -76,7 +78,13 @@ void apply(Options& o, const std::vector<std::string>& args, int depth) {
     if (eq != std::string::npos) {
       value = flag.substr(eq + 1);
       flag.erase(eq);
-    } else {
+    }
+    static const char* const kKnown[] = {"--listen", "--data-dir", "--workers", "--threads-per-job",
+                                         "--queue-limit", "--histogram-interval", "--progress-interval",
+                                         "--checkpoint-interval-tau", "--log-level", "--config"};
+    if (std::find(std::begin(kKnown), std::end(kKnown), flag) == std::end(kKnown))
+      throw OptionsError("unknown flag " + flag + " (see chuted --help)");
+    if (eq == std::string::npos) {
       if (i + 1 >= args.size()) throw OptionsError(flag + " needs a value");
       value = args[++i];
     }

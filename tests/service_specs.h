@@ -19,7 +19,7 @@ inline chute::v1::JobSpec settled_spec() {
   spec.set_name("settled");
   spec.mutable_geometry()->set_flowing_particles(300);
   spec.mutable_run()->set_equilibrate_tau(1.0);
-  spec.mutable_run()->set_sample_tau(1.0);
+  spec.mutable_run()->set_sample_tau(2.0);
   return spec;
 }
 

@@ -100,7 +100,7 @@ TEST(ChuteRemoteCli, WatchReconnectsAcrossADaemonRestart) {
   const std::vector<std::string> flags = {"--listen", address, "--progress-interval", "0.05"};
   auto daemon = std::make_unique<Chuted>(dir / "data", flags);
   v1::Job job;
-  ASSERT_TRUE(submit(daemon->stub(), slow_spec(3.0), &job).ok());
+  ASSERT_TRUE(submit(daemon->stub(), slow_spec(20.0), &job).ok());
   ChildProcess watcher({CHUTE_BIN, "watch", job.id(), "--json", "--server", address});
   // Restart once the watcher is well into the job.
   ASSERT_TRUE(eventually([&] {

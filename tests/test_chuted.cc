@@ -22,7 +22,8 @@ namespace {
 using namespace test_support;
 namespace fs = std::filesystem;
 
-const std::vector<std::string> kFastEvents = {"--progress-interval", "0.05", "--histogram-interval", "0.1"};
+// Many events even from a job of a fraction of a second.
+const std::vector<std::string> kFastEvents = {"--progress-interval", "0.01", "--histogram-interval", "0.02"};
 
 v1::Job get_job(v1::ChuteService::Stub& stub, const std::string& id, grpc::Status* status = nullptr) {
   v1::GetJobRequest req;

@@ -77,7 +77,7 @@ TEST_P(Recovery, EveryJobSucceedsAndTheResumedOneMatchesAnUninterruptedRun) {
   {
     Chuted d(data, flags);
     v1::Job a, b;
-    ASSERT_TRUE(submit(d.stub(), slow_spec(4.0), &a).ok());
+    ASSERT_TRUE(submit(d.stub(), slow_spec(20.0), &a).ok());
     ASSERT_TRUE(submit(d.stub(), quick_spec(), &b).ok());
     long_id = a.id();
     queued_id = b.id();

@@ -13,6 +13,7 @@
 #include "server/grpc_status.h"
 #include "server/job/spec_error.h"
 #include "server/job_store.h"
+#include "server/options.h"
 #include "server/scheduler.h"
 #include "server/service_errors.h"
 #include "tests/service_specs.h"
@@ -107,6 +108,20 @@ TEST(ChuteServiceImpl, SubmitWhileDrainingIsUnavailable) {
   service.set_draining();
   req.set_request_id("r2");
   EXPECT_EQ(service.SubmitJob(&ctx, &req, &resp).error_code(), grpc::StatusCode::UNAVAILABLE);
+}
+
+TEST(Options, FlagsAndAFlagsFileLaterFlagsWin) {
+  TempDir dir;
+  std::ofstream(dir / "chuted.flags") << "# comment\n--workers 3\n--listen=0.0.0.0:6000  # trailing comment\n";
+  const auto o = server::parse_options(
+      {"--config", (dir / "chuted.flags").string(), "--workers", "2", "--histogram-interval=0.5"});
+  EXPECT_EQ(o.workers, 2);
+  EXPECT_EQ(o.listen, "0.0.0.0:6000");
+  EXPECT_EQ(o.histogram_interval_seconds, 0.5);
+  EXPECT_EQ(o.threads_per_job, 1);
+  EXPECT_THROW(server::parse_options({"--bogus"}), server::OptionsError);
+  EXPECT_THROW(server::parse_options({"--workers", "0"}), server::OptionsError);
+  EXPECT_THROW(server::parse_options({"--config", (dir / "missing").string()}), server::OptionsError);
 }
 
 }  // namespace
