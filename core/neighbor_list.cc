@@ -31,9 +31,10 @@ void NeighborList::clear() {
   saved_ready_ = false;
   row_start_.clear();
   neighbor_.clear();
+  pair_i_.clear();
   spring_.clear();
-  birth_step_.clear();
-  birth_z_.clear();
+  birth_.clear();
+  open_.clear();
   saved_.clear();
 }
 
@@ -101,7 +102,7 @@ void NeighborList::save_open_contacts() {
   if (!valid_) return;
   for (std::uint32_t i = 0; i < rows(); ++i)
     for (std::uint32_t k = row_start_[i]; k < row_start_[i + 1]; ++k)
-      if (birth_step_[k] >= 0) saved_.push_back({i, neighbor_[k], history(k)});
+      if (open_[k]) saved_.push_back({i, neighbor_[k], history(k)});
 }
 
 void NeighborList::permute(const std::vector<std::uint32_t>& new_index) {
@@ -179,12 +180,18 @@ void NeighborList::build_rows(const Particles& p, const Box& box, std::size_t be
   }
 }
 
+void NeighborList::fill_pair_rows(const Particles& p, std::size_t begin, std::size_t end) {
+  for (std::size_t i = begin; i < end; ++i)
+    for (std::uint32_t k = row_start_[i]; k < row_start_[i + 1]; ++k)
+      pair_i_[k] = static_cast<std::uint32_t>(i) | ((p.frozen[i] | p.frozen[neighbor_[k]]) ? kBasePair : 0u);
+}
+
 // History of rows [begin, end) from saved_: both are sorted by (i, j).
 void NeighborList::carry_history(std::size_t begin, std::size_t end) {
   const std::uint32_t first = row_start_[begin], last = row_start_[end];
   std::fill(spring_.begin() + first, spring_.begin() + last, Vec3{});
-  std::fill(birth_step_.begin() + first, birth_step_.begin() + last, std::int64_t{-1});
-  std::fill(birth_z_.begin() + first, birth_z_.begin() + last, 0.0);
+  std::fill(birth_.begin() + first, birth_.begin() + last, ContactBirth{});
+  std::fill(open_.begin() + first, open_.begin() + last, std::uint8_t{0});
   auto s = std::lower_bound(saved_.begin(), saved_.end(), begin,
                             [](const Saved& a, std::size_t row) { return a.i < row; });
   for (; s != saved_.end() && s->i < end; ++s) {
@@ -194,8 +201,8 @@ void NeighborList::carry_history(std::size_t begin, std::size_t end) {
     if (it == row_last || *it != s->j) continue;  // no longer listed
     const std::size_t k = static_cast<std::size_t>(it - neighbor_.data());
     spring_[k] = s->h.spring;
-    birth_step_[k] = s->h.birth_step;
-    birth_z_[k] = s->h.birth_z;
+    birth_[k] = {s->h.birth_step, s->h.birth_z};
+    open_[k] = s->h.birth_step >= 0;
   }
 }
 
@@ -236,12 +243,17 @@ void NeighborList::build(const Particles& p, const Box& box, ThreadTeam* team) {
   }
   const std::size_t pairs = neighbor_.size();
   spring_.resize(pairs);
-  birth_step_.resize(pairs);
-  birth_z_.resize(pairs);
+  birth_.resize(pairs);
+  open_.resize(pairs);
+  pair_i_.resize(pairs);
   if (nt == 1) {
     carry_history(0, n);
+    fill_pair_rows(p, 0, n);
   } else {
-    team->run([&](int t) { carry_history(block_start(n, nt, t), block_start(n, nt, t + 1)); });
+    team->run([&](int t) {
+      carry_history(block_start(n, nt, t), block_start(n, nt, t + 1));
+      fill_pair_rows(p, block_start(n, nt, t), block_start(n, nt, t + 1));
+    });
   }
   release(saved_);
   saved_ready_ = false;
@@ -259,8 +271,8 @@ bool NeighborList::set_history(std::uint32_t i, std::uint32_t j, const ContactHi
   if (it == last || *it != j) return false;
   const std::size_t k = static_cast<std::size_t>(it - neighbor_.begin());
   spring_[k] = h.spring;
-  birth_step_[k] = h.birth_step;
-  birth_z_[k] = h.birth_z;
+  birth_[k] = {h.birth_step, h.birth_z};
+  open_[k] = h.birth_step >= 0;
   return true;
 }
 

@@ -2,9 +2,10 @@
 // list (each pair once, in row min(i, j), rows sorted by j) in
 // compressed-row form, and each pair carries its contact history in arrays
 // parallel to the neighbour indices (structure of arrays: the pair loop
-// streams the springs of every pair and reads the birth data only when a
-// contact opens or closes). History follows the pair across rebuilds and
-// across reorderings of the particles (permute()).
+// reads one byte per pair to know whether a contact is open, the springs
+// of touching pairs, and the birth data only when a contact opens or
+// closes). History follows the pair across rebuilds and across reorderings
+// of the particles (permute()).
 #pragma once
 
 #include <cstdint>
@@ -21,6 +22,12 @@ struct ContactHistory {
   Vec3 spring;                   // tangential spring u_t, d
   std::int64_t birth_step = -1;  // step at which the overlap began; -1 when not touching
   double birth_z = 0.0;          // height of the contact midpoint at birth, d
+};
+
+// When a listed pair's contact began (step -1: not touching).
+struct ContactBirth {
+  std::int64_t step = -1;
+  double z = 0.0;  // height of the contact midpoint at birth, d
 };
 
 // Minimum image of a - b for positions inside the box ([0, lx) x [0, ly)):
@@ -67,7 +74,8 @@ class NeighborList {
   std::uint32_t row_begin(std::size_t i) const { return row_start_[i]; }
   std::uint32_t row_end(std::size_t i) const { return row_start_[i + 1]; }
   std::uint32_t neighbor(std::uint32_t k) const { return neighbor_[k]; }
-  ContactHistory history(std::uint32_t k) const { return {spring_[k], birth_step_[k], birth_z_[k]}; }
+  ContactHistory history(std::uint32_t k) const { return {spring_[k], birth_[k].step, birth_[k].z}; }
+  bool open(std::uint32_t k) const { return open_[k] != 0; }
   // Sets the history of pair (i, j), i < j; false if the pair is not listed.
   bool set_history(std::uint32_t i, std::uint32_t j, const ContactHistory& h);
   std::size_t pair_count() const { return neighbor_.size(); }
@@ -76,11 +84,15 @@ class NeighborList {
   // The arrays themselves, for the pair loop and the integrator.
   const std::uint32_t* row_starts() const { return row_start_.data(); }
   const std::uint32_t* neighbors() const { return neighbor_.data(); }
+  // The row i of every pair, with kBasePair set when one of the two spheres
+  // is frozen, so that the pair loop walks the pairs in one flat loop.
+  static constexpr std::uint32_t kBasePair = 1u << 31;
+  const std::uint32_t* pair_rows() const { return pair_i_.data(); }
   Vec3* springs() { return spring_.data(); }
   const Vec3* springs() const { return spring_.data(); }
-  std::int64_t* birth_steps() { return birth_step_.data(); }
-  const std::int64_t* birth_steps() const { return birth_step_.data(); }
-  double* birth_zs() { return birth_z_.data(); }
+  // 1 where the pair's contact is open (birth step >= 0), else 0.
+  std::uint8_t* open_flags() { return open_.data(); }
+  ContactBirth* births() { return birth_.data(); }
   const Vec3* build_positions() const { return x_at_build_.data(); }
 
  private:
@@ -94,6 +106,7 @@ class NeighborList {
   void build_rows(const Particles& p, const Box& box, std::size_t begin, std::size_t end,
                   std::vector<std::uint32_t>& out);
   void carry_history(std::size_t begin, std::size_t end);
+  void fill_pair_rows(const Particles& p, std::size_t begin, std::size_t end);
 
   double skin_, cutoff_;
   bool valid_ = false;  // row data describe the current particle set
@@ -102,9 +115,10 @@ class NeighborList {
   std::int64_t builds_ = 0;
   std::vector<std::uint32_t> row_start_;
   std::vector<std::uint32_t> neighbor_;
+  std::vector<std::uint32_t> pair_i_;
   std::vector<Vec3> spring_;
-  std::vector<std::int64_t> birth_step_;
-  std::vector<double> birth_z_;
+  std::vector<ContactBirth> birth_;
+  std::vector<std::uint8_t> open_;
   std::vector<Vec3> x_at_build_;
   std::vector<Saved> saved_;  // only during a build
   std::vector<std::vector<std::uint32_t>> thread_rows_;  // only during a threaded build

@@ -56,13 +56,105 @@ void evaluate_batch(const ContactParams& p, double kt, double dt, ContactBatch& 
   }
 }
 
-// Rows [begin, end) of the list, in three passes over batches of touching
-// pairs, so that no branch depends on whether a pair touches: (1) the
-// distance of every listed pair, touching ones kept (branch-free
-// compaction), (2) their velocities and springs gathered, the law
-// evaluated over the batch, (3) forces, torques and springs scattered in
-// the order of the list. Every particle receives its contributions in the
-// order of the list, as a plain loop over the pairs would add them.
+// What the passes over one block of rows share.
+struct RowsContext {
+  const ContactParams* params;
+  double kt, dt, lx, ly;
+  std::int64_t step;
+  const std::uint32_t* neighbors;
+  const std::uint32_t* pair_rows;
+  Vec3* springs;
+  std::uint8_t* open;
+  ContactBirth* births;
+  const Vec3* x;
+  const Vec3* v;
+  const Vec3* w;
+  const std::uint8_t* frozen;
+  Sink sink;
+  std::int64_t with_base = 0, total = 0;
+};
+
+// Contacts [0, m) of the batch (list entries k, rows i): their separations
+// again (the same operations as in the first pass, so the same bits),
+// velocities and springs gathered; the law evaluated over the batch; forces,
+// torques and springs scattered in list order.
+template <class Law, bool kAdvance>
+[[gnu::noinline]] void flush_batch(RowsContext& cx, ContactBatch& b, int m) {
+  const Vec3* x = cx.x;
+  const Vec3* v = cx.v;
+  const Vec3* w = cx.w;
+  std::int64_t with_base_count = 0;
+  for (int c = 0; c < m; ++c) {
+    const std::uint32_t k = b.k[c], j = cx.neighbors[k], pi = cx.pair_rows[k];
+    const std::uint32_t i = pi & ~NeighborList::kBasePair;
+    b.i[c] = i;
+    b.j[c] = j;
+    const Vec3 rij = wrapped_delta(x[i], x[j], cx.lx, cx.ly);
+    b.rx[c] = rij.x;
+    b.ry[c] = rij.y;
+    b.rz[c] = rij.z;
+    b.r2[c] = norm2(rij);
+    const Vec3 vj = v[j], wj = w[j], vi = v[i], wi = w[i];
+    b.vx[c] = vi.x - vj.x;
+    b.vy[c] = vi.y - vj.y;
+    b.vz[c] = vi.z - vj.z;
+    b.wx[c] = wi.x + wj.x;
+    b.wy[c] = wi.y + wj.y;
+    b.wz[c] = wi.z + wj.z;
+    // A frozen partner has infinite mass: m_eff is the flowing sphere's.
+    const bool with_base = (pi & NeighborList::kBasePair) != 0;
+    b.m_eff[c] = with_base ? units::kMass : 0.5 * units::kMass;
+    with_base_count += with_base;
+    const Vec3 s = cx.springs[k];
+    b.sx[c] = s.x;
+    b.sy[c] = s.y;
+    b.sz[c] = s.z;
+  }
+  evaluate_batch<Law, kAdvance>(*cx.params, cx.kt, cx.dt, b, m);
+  const Sink& sink = cx.sink;
+  for (int c = 0; c < m; ++c) {
+    const std::uint32_t i = b.i[c], j = b.j[c], k = b.k[c];
+    if constexpr (kAdvance) {
+      cx.springs[k] = Vec3{b.sx[c], b.sy[c], b.sz[c]};
+      if (!cx.open[k]) {
+        cx.open[k] = 1;
+        cx.births[k] = {cx.step, x[j].z + 0.5 * b.rz[c]};
+      }
+    }
+    const Vec3 fc{b.fx[c], b.fy[c], b.fz[c]};
+    const Vec3 tc{b.tx[c], b.ty[c], b.tz[c]};
+    sink.f[i] += fc;
+    sink.t[i] += tc;
+    if (j < sink.end) {
+      sink.f[j] -= fc;
+      sink.t[j] += tc;
+    } else {
+      sink.halo_f[j - sink.end] -= fc;
+      sink.halo_t[j - sink.end] += tc;
+    }
+  }
+  cx.with_base += with_base_count;
+  cx.total += m;
+}
+
+// A contact of list entry k (rows i) that no longer touches: it has ended
+// and its spring goes. Rare, so kept out of the distance loop.
+[[gnu::noinline]] void end_contact(RowsContext& cx, std::uint32_t k,
+                                   std::vector<ContactEvent>* events) {
+  ContactBirth& birth = cx.births[k];
+  if (events)
+    events->push_back({birth.step, cx.step, birth.z, (cx.pair_rows[k] & NeighborList::kBasePair) != 0});
+  cx.springs[k] = Vec3{};
+  cx.open[k] = 0;
+  birth = ContactBirth{};
+}
+
+// Rows [begin, end) of the list, in passes over batches of touching pairs,
+// so that no branch depends on whether a pair touches: the distance of
+// every listed pair, touching ones kept (branch-free compaction), then
+// flush_batch() for each full batch. Every particle receives its
+// contributions in list order, as a plain loop over the pairs would add
+// them.
 template <class Law, bool kAdvance>
 PairStats pair_rows(const ContactParams& params, double kt, double dt, std::int64_t step,
                     const Box& box, const Particles& p, NeighborList& list, std::size_t begin,
@@ -70,98 +162,43 @@ PairStats pair_rows(const ContactParams& params, double kt, double dt, std::int6
                     std::vector<ContactEvent>* events) {
   constexpr double d2 = units::kDiameter * units::kDiameter;
   constexpr int kCap = ContactBatch::kCapacity;
-  const std::uint32_t* row = list.row_starts();
-  const std::uint32_t* nb = list.neighbors();
-  Vec3* springs = list.springs();
-  std::int64_t* births = list.birth_steps();
-  double* birth_z = list.birth_zs();
-  const Vec3* x = p.x.data();
-  const Vec3* v = p.v.data();
-  const Vec3* w = p.omega.data();
-  const std::uint8_t* frozen = p.frozen.data();
-  const double lx = box.lx, ly = box.ly;
-  std::int64_t with_base_count = 0, total = 0;
-
-  auto flush = [&](int m) {
-    for (int c = 0; c < m; ++c) {
-      const std::uint32_t i = b.i[c], j = b.j[c], k = b.k[c];
-      const Vec3 vj = v[j], wj = w[j], vi = v[i], wi = w[i];
-      b.vx[c] = vi.x - vj.x;
-      b.vy[c] = vi.y - vj.y;
-      b.vz[c] = vi.z - vj.z;
-      b.wx[c] = wi.x + wj.x;
-      b.wy[c] = wi.y + wj.y;
-      b.wz[c] = wi.z + wj.z;
-      // A frozen partner has infinite mass: m_eff is the flowing sphere's.
-      const bool with_base = (frozen[i] | frozen[j]) != 0;
-      b.m_eff[c] = with_base ? units::kMass : 0.5 * units::kMass;
-      with_base_count += with_base;
-      const Vec3 s = springs[k];
-      b.sx[c] = s.x;
-      b.sy[c] = s.y;
-      b.sz[c] = s.z;
-    }
-    evaluate_batch<Law, kAdvance>(params, kt, dt, b, m);
-    for (int c = 0; c < m; ++c) {
-      const std::uint32_t i = b.i[c], j = b.j[c], k = b.k[c];
-      if constexpr (kAdvance) {
-        springs[k] = Vec3{b.sx[c], b.sy[c], b.sz[c]};
-        if (births[k] < 0) {
-          births[k] = step;
-          birth_z[k] = x[j].z + 0.5 * b.rz[c];
-        }
-      }
-      const Vec3 fc{b.fx[c], b.fy[c], b.fz[c]};
-      const Vec3 tc{b.tx[c], b.ty[c], b.tz[c]};
-      sink.f[i] += fc;
-      sink.t[i] += tc;
-      if (j < sink.end) {
-        sink.f[j] -= fc;
-        sink.t[j] += tc;
-      } else {
-        sink.halo_f[j - sink.end] -= fc;
-        sink.halo_t[j - sink.end] += tc;
-      }
-    }
-    total += m;
-  };
-
+  RowsContext cx{&params, kt, dt, box.lx, box.ly, step, list.neighbors(), list.pair_rows(), list.springs(),
+                 list.open_flags(), list.births(), p.x.data(), p.v.data(), p.omega.data(),
+                 p.frozen.data(), sink};
+  const std::uint32_t* __restrict row = list.row_starts();
+  const std::uint32_t* __restrict nb = cx.neighbors;
+  const std::uint32_t* __restrict pr = cx.pair_rows;
+  const std::uint8_t* __restrict open = cx.open;
+  const Vec3* __restrict x = cx.x;
+  std::uint32_t* __restrict bk = b.k;
+  const double lx = box.lx, ly = box.ly, hx = 0.5 * lx, hy = 0.5 * ly;
   int m = 0;
-  for (std::size_t i = begin; i < end; ++i) {
-    const std::uint32_t k_begin = row[i], k_end = row[i + 1];
-    const Vec3 xi = x[i];
-    for (std::uint32_t k = k_begin; k < k_end; ++k) {
-      const std::uint32_t j = nb[k];
-      const Vec3 rij = wrapped_delta(xi, x[j], lx, ly);
-      const double r2 = norm2(rij);
-      b.rx[m] = rij.x;
-      b.ry[m] = rij.y;
-      b.rz[m] = rij.z;
-      b.r2[m] = r2;
-      b.i[m] = static_cast<std::uint32_t>(i);
-      b.j[m] = j;
-      b.k[m] = k;
-      const bool touching = r2 < d2;
-      if constexpr (kAdvance) {
-        // Not touching: a contact that existed has ended; its spring goes.
-        if (!touching && births[k] >= 0) {
-          if (events) events->push_back({births[k], step, birth_z[k], (frozen[i] | frozen[j]) != 0});
-          springs[k] = Vec3{};
-          births[k] = -1;
-          birth_z[k] = 0.0;
-        }
-      }
-      m += touching;
-      if (m == kCap) {
-        flush(m);
-        m = 0;
-      }
+  // One flat loop over the pairs of these rows (no loop per row, whose
+  // exit would be mispredicted about once a row).
+  const std::uint32_t k_end = row[end];
+  for (std::uint32_t k = row[begin]; k < k_end; ++k) {
+    const Vec3& xi = x[pr[k] & ~NeighborList::kBasePair];
+    const Vec3& xj = x[nb[k]];
+    double dx = xi.x - xj.x, dy = xi.y - xj.y;
+    const double dz = xi.z - xj.z;
+    if (dx > hx) dx -= lx; else if (dx < -hx) dx += lx;
+    if (dy > hy) dy -= ly; else if (dy < -hy) dy += ly;
+    const double r2 = dx * dx + dy * dy + dz * dz;
+    bk[m] = k;
+    const bool touching = r2 < d2;
+    if constexpr (kAdvance) {
+      if (!touching && open[k]) end_contact(cx, k, events);
+    }
+    m += touching;
+    if (m == kCap) {
+      flush_batch<Law, kAdvance>(cx, b, m);
+      m = 0;
     }
   }
-  if (m > 0) flush(m);
+  if (m > 0) flush_batch<Law, kAdvance>(cx, b, m);
   PairStats stats;
-  stats.base_contacts = with_base_count;
-  stats.flowing_contacts = total - with_base_count;
+  stats.base_contacts = cx.with_base;
+  stats.flowing_contacts = cx.total - cx.with_base;
   return stats;
 }
 
