@@ -47,6 +47,25 @@ CHUTE_CLONES void batch_hertz_fixed(const ContactParams& p, double kt, double dt
   evaluate_contacts<HertzLaw, false>(p, kt, dt, b, m);
 }
 
+// Squared separations of list entries [k0, k0 + count), minimum image,
+// into r2: a loop of gathers and selects, vectorised in the clones.
+CHUTE_CLONES void pair_distances(const std::uint32_t* __restrict pair_rows,
+                                 const std::uint32_t* __restrict neighbors,
+                                 const Vec3* __restrict x, double lx, double ly, std::uint32_t k0,
+                                 int count, double* __restrict r2) {
+  const double hx = 0.5 * lx, hy = 0.5 * ly;
+  const double* xs = &x[0].x;
+  for (int q = 0; q < count; ++q) {
+    const std::uint32_t i = pair_rows[k0 + q] & ~NeighborList::kBasePair, j = neighbors[k0 + q];
+    double dx = xs[3 * i] - xs[3 * j], dy = xs[3 * i + 1] - xs[3 * j + 1];
+    const double dz = xs[3 * i + 2] - xs[3 * j + 2];
+    const double xm = dx - lx, xp = dx + lx, ym = dy - ly, yp = dy + ly;
+    dx = dx > hx ? xm : (dx < -hx ? xp : dx);
+    dy = dy > hy ? ym : (dy < -hy ? yp : dy);
+    r2[q] = dx * dx + dy * dy + dz * dz;
+  }
+}
+
 template <class Law, bool kAdvance>
 void evaluate_batch(const ContactParams& p, double kt, double dt, ContactBatch& b, int m) {
   if constexpr (std::is_same_v<Law, HertzLaw>) {
@@ -89,6 +108,7 @@ template <class Law, bool kAdvance>
     const std::uint32_t i = pi & ~NeighborList::kBasePair;
     b.i[c] = i;
     b.j[c] = j;
+    // The same operations as pair_distances(), so the same bits.
     const Vec3 rij = wrapped_delta(x[i], x[j], cx.lx, cx.ly);
     b.rx[c] = rij.x;
     b.ry[c] = rij.y;
@@ -166,33 +186,29 @@ PairStats pair_rows(const ContactParams& params, double kt, double dt, std::int6
                  list.open_flags(), list.births(), p.x.data(), p.v.data(), p.omega.data(),
                  p.frozen.data(), sink};
   const std::uint32_t* __restrict row = list.row_starts();
-  const std::uint32_t* __restrict nb = cx.neighbors;
-  const std::uint32_t* __restrict pr = cx.pair_rows;
   const std::uint8_t* __restrict open = cx.open;
-  const Vec3* __restrict x = cx.x;
   std::uint32_t* __restrict bk = b.k;
-  const double lx = box.lx, ly = box.ly, hx = 0.5 * lx, hy = 0.5 * ly;
   int m = 0;
-  // One flat loop over the pairs of these rows (no loop per row, whose
-  // exit would be mispredicted about once a row).
+  // The pairs of these rows in chunks: distances (vectorised), then the
+  // touching ones kept without a branch on touching.
+  constexpr int kChunk = 256;
+  double r2[kChunk];
   const std::uint32_t k_end = row[end];
-  for (std::uint32_t k = row[begin]; k < k_end; ++k) {
-    const Vec3& xi = x[pr[k] & ~NeighborList::kBasePair];
-    const Vec3& xj = x[nb[k]];
-    double dx = xi.x - xj.x, dy = xi.y - xj.y;
-    const double dz = xi.z - xj.z;
-    if (dx > hx) dx -= lx; else if (dx < -hx) dx += lx;
-    if (dy > hy) dy -= ly; else if (dy < -hy) dy += ly;
-    const double r2 = dx * dx + dy * dy + dz * dz;
-    bk[m] = k;
-    const bool touching = r2 < d2;
-    if constexpr (kAdvance) {
-      if (!touching && open[k]) end_contact(cx, k, events);
-    }
-    m += touching;
-    if (m == kCap) {
-      flush_batch<Law, kAdvance>(cx, b, m);
-      m = 0;
+  for (std::uint32_t k0 = row[begin]; k0 < k_end; k0 += kChunk) {
+    const int count = static_cast<int>(std::min<std::uint32_t>(kChunk, k_end - k0));
+    pair_distances(cx.pair_rows, cx.neighbors, cx.x, box.lx, box.ly, k0, count, r2);
+    for (int q = 0; q < count; ++q) {
+      const std::uint32_t k = k0 + static_cast<std::uint32_t>(q);
+      bk[m] = k;
+      const bool touching = r2[q] < d2;
+      if constexpr (kAdvance) {
+        if (!touching && open[k]) end_contact(cx, k, events);
+      }
+      m += touching;
+      if (m == kCap) {
+        flush_batch<Law, kAdvance>(cx, b, m);
+        m = 0;
+      }
     }
   }
   if (m > 0) flush_batch<Law, kAdvance>(cx, b, m);
