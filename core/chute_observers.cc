@@ -58,8 +58,12 @@ void ChuteObservers::restore(const State& s, Simulation& sim) {
 void ChuteObservers::after_step(const Simulation& sim) {
   lifetimes_.record(sim.ended_contacts());
   if ((sim.step_count() - start_step_) % profile_every_ != 0) return;
-  sim.contact_forces(contact_scratch_);
-  profiles_.sample(sim.particles(), contact_scratch_);
+  // Contacts streamed, not stored: a copy of every contact force would
+  // cost more memory than the contact histories.
+  const Particles& p = sim.particles();
+  profiles_.sample_particles(p);
+  sim.for_each_contact_force([&](const PairForces::ContactForce& c) { profiles_.add_contact(p, c); });
+  profiles_.end_sample();
   const PairStats& c = sim.contacts();
   n_c_sum_ += static_cast<double>(2 * c.flowing_contacts + c.base_contacts) /
               static_cast<double>(config_.geometry.flowing_particles);

@@ -57,7 +57,6 @@ class ChuteObservers {
   std::int64_t start_step_ = 0;
   ProfileAccumulator profiles_;
   LifetimeObserver lifetimes_;
-  std::vector<PairForces::ContactForce> contact_scratch_;
   double n_c_sum_ = 0.0;
   std::int64_t n_c_samples_ = 0;
 };

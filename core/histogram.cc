@@ -1,6 +1,7 @@
 #include "core/histogram.h"
 
 #include <cmath>
+#include <memory>
 #include <numeric>
 #include <stdexcept>
 
@@ -11,7 +12,9 @@ Histogram Histogram::linear(double lo, double hi, int bins) {
   h.lo_ = lo;
   h.hi_ = hi;
   h.scale_ = bins / (hi - lo);
-  for (int k = 0; k <= bins; ++k) h.edges_.push_back(lo + (hi - lo) * k / bins);
+  auto edges = std::make_shared<std::vector<double>>();
+  for (int k = 0; k <= bins; ++k) edges->push_back(lo + (hi - lo) * k / bins);
+  h.edges_ = std::move(edges);
   h.counts_.assign(static_cast<std::size_t>(bins), 0.0);
   return h;
 }
@@ -23,7 +26,9 @@ Histogram Histogram::logarithmic(double lo, double hi, int bins_per_decade) {
   h.hi_ = std::log10(hi);
   h.scale_ = bins_per_decade;
   const int bins = static_cast<int>(std::lround((h.hi_ - h.lo_) * bins_per_decade));
-  for (int k = 0; k <= bins; ++k) h.edges_.push_back(std::pow(10.0, h.lo_ + static_cast<double>(k) / bins_per_decade));
+  auto edges = std::make_shared<std::vector<double>>();
+  for (int k = 0; k <= bins; ++k) edges->push_back(std::pow(10.0, h.lo_ + static_cast<double>(k) / bins_per_decade));
+  h.edges_ = std::move(edges);
   h.counts_.assign(static_cast<std::size_t>(bins), 0.0);
   return h;
 }
@@ -57,14 +62,14 @@ std::vector<double> Histogram::density() const {
   const double n = total();
   std::vector<double> d(counts_.size(), 0.0);
   if (n <= 0.0) return d;
-  for (std::size_t k = 0; k < counts_.size(); ++k) d[k] = counts_[k] / (n * (edges_[k + 1] - edges_[k]));
+  for (std::size_t k = 0; k < counts_.size(); ++k) d[k] = counts_[k] / (n * ((*edges_)[k + 1] - (*edges_)[k]));
   return d;
 }
 
 double Histogram::last_edge_above(double threshold) const {
   const std::vector<double> d = density();
   for (std::size_t k = d.size(); k-- > 0;)
-    if (d[k] >= threshold) return edges_[k + 1];
+    if (d[k] >= threshold) return (*edges_)[k + 1];
   return 0.0;
 }
 

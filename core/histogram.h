@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 namespace chute {
@@ -16,7 +17,7 @@ class Histogram {
   void add(double x, double weight = 1.0);
   void merge(const Histogram& other);  // same edges
 
-  const std::vector<double>& edges() const { return edges_; }
+  const std::vector<double>& edges() const { return *edges_; }
   const std::vector<double>& counts() const { return counts_; }
   double underflow() const { return under_; }
   double overflow() const { return over_; }
@@ -34,7 +35,10 @@ class Histogram {
  private:
   bool log_ = false;
   double lo_ = 0.0, hi_ = 1.0, scale_ = 1.0;  // bin = (x - lo) * scale, or log10 for log bins
-  std::vector<double> edges_, counts_;
+  // Shared by copies (the lifetime observer keeps one histogram per slab,
+  // all with the same edges).
+  std::shared_ptr<const std::vector<double>> edges_ = std::make_shared<const std::vector<double>>();
+  std::vector<double> counts_;
   double under_ = 0.0, over_ = 0.0;
 };
 

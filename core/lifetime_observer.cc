@@ -25,12 +25,12 @@ LifetimeObserver::LifetimeObserver(double t_col, double dt, double slab_thicknes
   linear_width_ = quanta * q;
   linear_bins_ = std::max(1, static_cast<int>(std::ceil(linear_max / linear_width_)));
   linear_lo_ = -0.5 * q;
+  blank_ = Slab{Histogram::linear(linear_lo_, linear_lo_ + linear_bins_ * linear_width_, linear_bins_),
+                Histogram::logarithmic(1e-2, 1e4, log_per_decade_), 0.0, 0.0};
 }
 
-LifetimeObserver::Slab LifetimeObserver::empty_slab() const {
-  return Slab{Histogram::linear(linear_lo_, linear_lo_ + linear_bins_ * linear_width_, linear_bins_),
-              Histogram::logarithmic(1e-2, 1e4, log_per_decade_), 0.0, 0.0};
-}
+// Copies of one blank slab, so that all slabs share their bin edges.
+LifetimeObserver::Slab LifetimeObserver::empty_slab() const { return blank_; }
 
 LifetimeObserver::Slab& LifetimeObserver::slab_at(double z) {
   const auto k = static_cast<std::size_t>(std::max(0.0, std::floor((z - z0_) / dz_)));

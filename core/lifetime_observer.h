@@ -69,6 +69,7 @@ class LifetimeObserver {
  private:
   Slab& slab_at(double z);
   Slab empty_slab() const;
+  Slab blank_;
 
   double t_col_, dt_, dz_, z0_;
   double linear_max_, linear_width_;

@@ -15,12 +15,16 @@ std::size_t block_start(std::size_t rows, int parts, int part) {
   return rows * static_cast<std::size_t>(part) / static_cast<std::size_t>(parts);
 }
 
-// Frees a vector's storage (clear() keeps it).
-template <class T>
-void release(std::vector<T>& v) {
-  std::vector<T>().swap(v);
-}
 }  // namespace
+
+// Resizes within the capacity where it can; otherwise reserves a quarter
+// more, so that a list that grows a little does not reallocate at every
+// build (unused capacity is never touched, so it costs no memory).
+template <class T>
+void NeighborList::grow(std::vector<T>& v, std::size_t size) {
+  if (size > v.capacity()) v.reserve(size + size / 4);
+  v.resize(size);
+}
 
 NeighborList::NeighborList(double skin) : skin_(skin), cutoff_(units::kDiameter + skin) {
   if (!(skin > 0.0)) throw std::invalid_argument("NeighborList: skin must be positive");
@@ -28,14 +32,13 @@ NeighborList::NeighborList(double skin) : skin_(skin), cutoff_(units::kDiameter 
 
 void NeighborList::clear() {
   valid_ = false;
-  saved_ready_ = false;
+  compact_ = false;
   row_start_.clear();
   neighbor_.clear();
   pair_i_.clear();
   spring_.clear();
   birth_.clear();
   open_.clear();
-  saved_.clear();
 }
 
 bool NeighborList::needs_rebuild(const Particles& p, const Box& box) const {
@@ -97,33 +100,83 @@ std::vector<std::uint32_t> NeighborList::cell_order(const Particles& p, const Bo
   return cell_items_;
 }
 
-void NeighborList::save_open_contacts() {
-  saved_.clear();
-  if (!valid_) return;
-  for (std::uint32_t i = 0; i < rows(); ++i)
-    for (std::uint32_t k = row_start_[i]; k < row_start_[i + 1]; ++k)
-      if (open_[k]) saved_.push_back({i, neighbor_[k], history(k)});
+std::uint32_t NeighborList::compact_open_contacts() {
+  std::uint32_t q = 0;
+  std::uint32_t k_begin = row_start_[0];
+  for (std::size_t i = 0; i < rows(); ++i) {
+    const std::uint32_t k_end = row_start_[i + 1];
+    row_start_[i] = q;
+    for (std::uint32_t k = k_begin; k < k_end; ++k) {
+      if (!open_[k]) continue;
+      neighbor_[q] = neighbor_[k];
+      spring_[q] = spring_[k];
+      birth_[q] = birth_[k];
+      ++q;
+    }
+    k_begin = k_end;
+  }
+  row_start_[rows()] = q;
+  return q;
 }
 
 void NeighborList::permute(const std::vector<std::uint32_t>& new_index) {
-  if (!saved_ready_) save_open_contacts();
-  for (Saved& s : saved_) {
-    const std::uint32_t a = new_index[s.i], b = new_index[s.j];
-    // Seen from the other sphere, the spring points the other way.
-    if (a > b) s.h.spring = -s.h.spring;
-    s.i = std::min(a, b);
-    s.j = std::max(a, b);
+  if (!compact_) {
+    const bool keep = valid_ && rows() == new_index.size();
+    const std::uint32_t contacts = keep ? compact_open_contacts() : 0;
+    if (!keep) row_start_.assign(new_index.size() + 1, 0);
+    neighbor_.resize(contacts);
+    spring_.resize(contacts);
+    birth_.resize(contacts);
+    compact_ = true;
   }
-  std::sort(saved_.begin(), saved_.end(),
-            [](const Saved& x, const Saved& y) { return x.i != y.i ? x.i < y.i : x.j < y.j; });
-  saved_ready_ = true;
+  const std::size_t n = new_index.size(), contacts = neighbor_.size();
+  // Each contact under its new indices (a, b), a < b; seen from the other
+  // sphere the spring points the other way.
+  std::vector<std::uint32_t>& dest = pair_i_;  // reused as scratch
+  grow(dest, contacts);
+  new_start_.assign(n + 1, 0);
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::uint32_t q = row_start_[i]; q < row_start_[i + 1]; ++q) {
+      std::uint32_t a = new_index[i], b = new_index[neighbor_[q]];
+      if (a > b) {
+        std::swap(a, b);
+        spring_[q] = -spring_[q];
+      }
+      neighbor_[q] = b;
+      dest[q] = a;  // the new row, for now
+      ++new_start_[a + 1];
+    }
+  for (std::size_t a = 0; a < n; ++a) new_start_[a + 1] += new_start_[a];
+  // Counting sort by new row: dest[q] becomes the contact's new place...
+  {
+    std::vector<std::uint32_t> fill(new_start_.begin(), new_start_.end() - 1);
+    for (std::size_t q = 0; q < contacts; ++q) dest[q] = fill[dest[q]]++;
+  }
+  // ... and the permutation is applied in place, cycle by cycle.
+  for (std::uint32_t q = 0; q < contacts; ++q)
+    while (dest[q] != q) {
+      const std::uint32_t r = dest[q];
+      std::swap(neighbor_[q], neighbor_[r]);
+      std::swap(spring_[q], spring_[r]);
+      std::swap(birth_[q], birth_[r]);
+      std::swap(dest[q], dest[r]);
+    }
+  row_start_.swap(new_start_);
+  // Rows sorted by partner (insertion sort: a row holds a few contacts).
+  for (std::size_t a = 0; a < n; ++a)
+    for (std::uint32_t q = row_start_[a] + 1; q < row_start_[a + 1]; ++q)
+      for (std::uint32_t r = q; r > row_start_[a] && neighbor_[r - 1] > neighbor_[r]; --r) {
+        std::swap(neighbor_[r - 1], neighbor_[r]);
+        std::swap(spring_[r - 1], spring_[r]);
+        std::swap(birth_[r - 1], birth_[r]);
+      }
   stale_ = true;
-  // Row data no longer describe the particles; build() carries saved_ over.
+  // Row data no longer describe the particles; build() spreads the contacts.
   valid_ = false;
 }
 
 // Rows [begin, end): neighbour indices appended to `out`, row lengths
-// written to row_start_[i + 1].
+// written to new_start_[i + 1].
 void NeighborList::build_rows(const Particles& p, const Box& box, std::size_t begin,
                               std::size_t end, std::vector<std::uint32_t>& out) {
   const double rc2 = cutoff_ * cutoff_;
@@ -176,7 +229,7 @@ void NeighborList::build_rows(const Particles& p, const Box& box, std::size_t be
       for (; r > row_begin && out[r - 1] > v; --r) out[r] = out[r - 1];
       out[r] = v;
     }
-    row_start_[i + 1] = static_cast<std::uint32_t>(out.size() - row_begin);
+    new_start_[i + 1] = static_cast<std::uint32_t>(out.size() - row_begin);
   }
 }
 
@@ -186,23 +239,56 @@ void NeighborList::fill_pair_rows(const Particles& p, std::size_t begin, std::si
       pair_i_[k] = static_cast<std::uint32_t>(i) | ((p.frozen[i] | p.frozen[neighbor_[k]]) ? kBasePair : 0u);
 }
 
-// History of rows [begin, end) from saved_: both are sorted by (i, j).
-void NeighborList::carry_history(std::size_t begin, std::size_t end) {
-  const std::uint32_t first = row_start_[begin], last = row_start_[end];
-  std::fill(spring_.begin() + first, spring_.begin() + last, Vec3{});
-  std::fill(birth_.begin() + first, birth_.begin() + last, ContactBirth{});
-  std::fill(open_.begin() + first, open_.begin() + last, std::uint8_t{0});
-  auto s = std::lower_bound(saved_.begin(), saved_.end(), begin,
-                            [](const Saved& a, std::size_t row) { return a.i < row; });
-  for (; s != saved_.end() && s->i < end; ++s) {
-    const std::uint32_t* row = neighbor_.data() + row_start_[s->i];
-    const std::uint32_t* row_last = neighbor_.data() + row_start_[s->i + 1];
-    const std::uint32_t* it = std::lower_bound(row, row_last, s->j);
-    if (it == row_last || *it != s->j) continue;  // no longer listed
-    const std::size_t k = static_cast<std::size_t>(it - neighbor_.data());
-    spring_[k] = s->h.spring;
-    birth_[k] = {s->h.birth_step, s->h.birth_z};
-    open_[k] = s->h.birth_step >= 0;
+// The compact contacts [0, contacts) (rows in row_start_, sorted) into the
+// new rows (new_start_, thread_rows_). A first pass finds each contact's
+// place in the new list, dropping any that is no longer listed and moving
+// the survivors forward; a second pass, from the back, moves them to their
+// places (never before their compact position, so nothing unread is
+// overwritten) and clears the pairs between them.
+void NeighborList::carry_history(std::uint32_t contacts) {
+  const std::size_t n = new_start_.size() - 1;
+  const std::uint32_t pairs = new_start_[n];
+  const int parts = static_cast<int>(thread_rows_.size());
+  std::vector<std::uint32_t>& dest = pair_i_;  // scratch until fill_pair_rows()
+  grow(dest, std::max(pairs, contacts));
+  std::uint32_t kept = 0;
+  if (contacts > 0) {
+    for (int t = 0; t < parts; ++t) {
+      const std::size_t b = block_start(n, parts, t), e = block_start(n, parts, t + 1);
+      const std::uint32_t* rows_t = thread_rows_[static_cast<std::size_t>(t)].data() - new_start_[b];
+      for (std::size_t i = b; i < e; ++i) {
+        std::uint32_t k = new_start_[i];
+        const std::uint32_t k_end = new_start_[i + 1];
+        for (std::uint32_t q = row_start_[i]; q < row_start_[i + 1]; ++q) {
+          const std::uint32_t j = neighbor_[q];
+          while (k < k_end && rows_t[k] < j) ++k;
+          if (k == k_end || rows_t[k] != j) continue;  // no longer listed
+          spring_[kept] = spring_[q];
+          birth_[kept] = birth_[q];
+          dest[kept++] = k;
+        }
+      }
+    }
+  }
+  // Shrunk first, so that growing copies only the kept contacts.
+  spring_.resize(kept);
+  birth_.resize(kept);
+  grow(spring_, pairs);
+  grow(birth_, pairs);
+  grow(open_, pairs);
+  std::int64_t q = static_cast<std::int64_t>(kept) - 1;
+  for (std::int64_t k = static_cast<std::int64_t>(pairs) - 1; k >= 0; --k) {
+    const auto kk = static_cast<std::size_t>(k);
+    if (q >= 0 && dest[static_cast<std::size_t>(q)] == kk) {
+      spring_[kk] = spring_[static_cast<std::size_t>(q)];
+      birth_[kk] = birth_[static_cast<std::size_t>(q)];
+      open_[kk] = 1;
+      --q;
+    } else {
+      spring_[kk] = Vec3{};
+      birth_[kk] = ContactBirth{};
+      open_[kk] = 0;
+    }
   }
 }
 
@@ -210,53 +296,55 @@ void NeighborList::build(const Particles& p, const Box& box, ThreadTeam* team) {
   if (box.lx < 2.0 * cutoff_ || box.ly < 2.0 * cutoff_)
     throw std::invalid_argument("NeighborList: box must be at least twice the cutoff wide");
   const std::size_t n = p.size();
-  // The open contacts, kept compactly while the list is rebuilt in place
-  // (a contact is about half of the listed pairs).
-  if (!saved_ready_) {
-    if (valid_ && rows() == n) {
-      save_open_contacts();
-    } else {
-      saved_.clear();
-    }
+  // The open contacts to the front (permute() has done it already).
+  std::uint32_t contacts = 0;
+  if (compact_) {
+    contacts = static_cast<std::uint32_t>(neighbor_.size());
+  } else if (valid_ && rows() == n) {
+    contacts = compact_open_contacts();
   }
   bin(p, box);
-  row_start_.assign(n + 1, 0);
+  // The new rows, block by block (one block per thread).
   const int nt = team ? team->size() : 1;
-  if (nt == 1) {
-    neighbor_.clear();
-    build_rows(p, box, 0, n, neighbor_);
-    for (std::size_t i = 0; i < n; ++i) row_start_[i + 1] += row_start_[i];
+  thread_rows_.resize(static_cast<std::size_t>(nt));
+  new_start_.assign(n + 1, 0);
+  auto rows_of_block = [&](int t) {
+    auto& out = thread_rows_[static_cast<std::size_t>(t)];
+    out.clear();
+    const std::size_t b = block_start(n, nt, t), e = block_start(n, nt, t + 1);
+    // build_rows() writes row lengths to row_start_; here they go to new_start_.
+    build_rows(p, box, b, e, out);
+  };
+  if (team) {
+    team->run(rows_of_block);
   } else {
-    thread_rows_.resize(static_cast<std::size_t>(nt));
-    team->run([&](int t) {
-      auto& out = thread_rows_[static_cast<std::size_t>(t)];
-      out.clear();
-      build_rows(p, box, block_start(n, nt, t), block_start(n, nt, t + 1), out);
-    });
-    for (std::size_t i = 0; i < n; ++i) row_start_[i + 1] += row_start_[i];
-    neighbor_.resize(row_start_[n]);
-    team->run([&](int t) {
-      const auto& out = thread_rows_[static_cast<std::size_t>(t)];
-      std::copy(out.begin(), out.end(), neighbor_.begin() + row_start_[block_start(n, nt, t)]);
-    });
-    for (auto& rows : thread_rows_) release(rows);
+    rows_of_block(0);
   }
-  const std::size_t pairs = neighbor_.size();
-  spring_.resize(pairs);
-  birth_.resize(pairs);
-  open_.resize(pairs);
-  pair_i_.resize(pairs);
-  if (nt == 1) {
-    carry_history(0, n);
+  for (std::size_t i = 0; i < n; ++i) new_start_[i + 1] += new_start_[i];
+  if (contacts == 0) row_start_.assign(n + 1, 0);
+  carry_history(contacts);
+  const std::uint32_t pairs = new_start_[n];
+  neighbor_.clear();
+  grow(neighbor_, pairs);
+  auto copy_block = [&](int t) {
+    const auto& out = thread_rows_[static_cast<std::size_t>(t)];
+    const std::size_t b = block_start(n, nt, t), e = block_start(n, nt, t + 1);
+    std::copy(out.begin(), out.end(), neighbor_.begin() + new_start_[b]);
+    static_cast<void>(e);
+  };
+  if (team) {
+    team->run(copy_block);
+  } else {
+    copy_block(0);
+  }
+  row_start_.swap(new_start_);
+  grow(pair_i_, pairs);
+  if (team) {
+    team->run([&](int t) { fill_pair_rows(p, block_start(n, nt, t), block_start(n, nt, t + 1)); });
+  } else {
     fill_pair_rows(p, 0, n);
-  } else {
-    team->run([&](int t) {
-      carry_history(block_start(n, nt, t), block_start(n, nt, t + 1));
-      fill_pair_rows(p, block_start(n, nt, t), block_start(n, nt, t + 1));
-    });
   }
-  release(saved_);
-  saved_ready_ = false;
+  compact_ = false;
   x_at_build_ = p.x;
   valid_ = true;
   stale_ = false;

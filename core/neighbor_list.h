@@ -67,7 +67,8 @@ class NeighborList {
   std::vector<std::uint32_t> cell_order(const Particles& p, const Box& box);
   // The particles are about to be reordered, old index i becoming
   // new_index[i]: keeps the open contacts for the next build() under their
-  // new indices and marks the list stale.
+  // new indices and marks the list stale. Until that build the list holds
+  // only the open contacts.
   void permute(const std::vector<std::uint32_t>& new_index);
 
   std::size_t rows() const { return row_start_.empty() ? 0 : row_start_.size() - 1; }
@@ -96,23 +97,26 @@ class NeighborList {
   const Vec3* build_positions() const { return x_at_build_.data(); }
 
  private:
-  // An open contact kept across a build, by its particle indices (i < j).
-  struct Saved {
-    std::uint32_t i, j;
-    ContactHistory h;
-  };
   void bin(const Particles& p, const Box& box);
-  void save_open_contacts();
+  // Moves the open contacts to the front of the arrays, in list order, and
+  // makes row_start_ describe them; returns how many there are.
+  std::uint32_t compact_open_contacts();
   void build_rows(const Particles& p, const Box& box, std::size_t begin, std::size_t end,
                   std::vector<std::uint32_t>& out);
-  void carry_history(std::size_t begin, std::size_t end);
+  // Carries the compact contacts [0, contacts) into the new rows.
+  void carry_history(std::uint32_t contacts);
   void fill_pair_rows(const Particles& p, std::size_t begin, std::size_t end);
+  template <class T>
+  static void grow(std::vector<T>& v, std::size_t size);
 
   double skin_, cutoff_;
   bool valid_ = false;  // row data describe the current particle set
   bool stale_ = false;  // rebuild requested regardless of displacements
-  bool saved_ready_ = false;  // saved_ already holds the open contacts (permute())
+  bool compact_ = false;  // the arrays hold only the open contacts (permute())
   std::int64_t builds_ = 0;
+  // The list. Rebuilds work in place: the open contacts are compacted to
+  // the front, the new rows built beside them (new_start_, thread_rows_,
+  // kept between builds), and the contacts spread out to their new places.
   std::vector<std::uint32_t> row_start_;
   std::vector<std::uint32_t> neighbor_;
   std::vector<std::uint32_t> pair_i_;
@@ -120,8 +124,8 @@ class NeighborList {
   std::vector<ContactBirth> birth_;
   std::vector<std::uint8_t> open_;
   std::vector<Vec3> x_at_build_;
-  std::vector<Saved> saved_;  // only during a build
-  std::vector<std::vector<std::uint32_t>> thread_rows_;  // only during a threaded build
+  std::vector<std::uint32_t> new_start_;
+  std::vector<std::vector<std::uint32_t>> thread_rows_;  // new rows, per thread block
 
   // Cell grid, reused between builds.
   int nx_ = 0, ny_ = 0, nz_ = 0;

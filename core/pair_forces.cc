@@ -236,31 +236,6 @@ void init_forces(Particles& p, const Vec3& weight, std::size_t begin, std::size_
   }
 }
 
-template <class Law>
-void forces_of_contacts(const ContactParams& params, double kt, double dt, const Box& box,
-                        const Particles& p, const NeighborList& list,
-                        std::vector<PairForces::ContactForce>& out) {
-  constexpr double d2 = units::kDiameter * units::kDiameter;
-  out.clear();
-  for (std::uint32_t i = 0; i < list.rows(); ++i) {
-    for (std::uint32_t k = list.row_begin(i); k < list.row_end(i); ++k) {
-      const std::uint32_t j = list.neighbor(k);
-      const Vec3 rij = wrapped_delta(p.x[i], p.x[j], box.lx, box.ly);
-      const double r2 = norm2(rij);
-      if (r2 >= d2) continue;
-      const double r = std::sqrt(r2);
-      ContactInput c;
-      c.n = rij * (1.0 / r);
-      c.overlap = units::kDiameter - r;
-      c.v_rel = p.v[i] - p.v[j];
-      c.omega_sum = p.omega[i] + p.omega[j];
-      c.m_eff = (p.frozen[i] || p.frozen[j]) ? units::kMass : 0.5 * units::kMass;
-      Vec3 spring = list.springs()[k];
-      out.push_back({i, j, rij, evaluate_contact<Law>(params, kt, dt, c, spring, false).force_i});
-    }
-  }
-}
-
 }  // namespace
 
 template <class Law>
@@ -338,11 +313,8 @@ PairStats PairForces::compute(double dt, std::int64_t step, const Box& box, Part
 
 void PairForces::contact_forces(double dt, const Box& box, const Particles& p,
                                 const NeighborList& list, std::vector<ContactForce>& out) const {
-  if (params_.model == ContactModel::kHertz) {
-    forces_of_contacts<HertzLaw>(params_, kt_, dt, box, p, list, out);
-  } else {
-    forces_of_contacts<HookeLaw>(params_, kt_, dt, box, p, list, out);
-  }
+  out.clear();
+  for_each_contact_force(dt, box, p, list, [&](const ContactForce& c) { out.push_back(c); });
 }
 
 }  // namespace chute

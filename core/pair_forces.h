@@ -3,6 +3,7 @@
 // contact history (spring, birth step) current.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <memory>
 #include <vector>
@@ -12,6 +13,7 @@
 #include "core/contact_params.h"
 #include "core/neighbor_list.h"
 #include "core/particles.h"
+#include "core/units.h"
 
 namespace chute {
 
@@ -69,12 +71,44 @@ class PairForces {
   };
   void contact_forces(double dt, const Box& box, const Particles& p, const NeighborList& list,
                       std::vector<ContactForce>& out) const;
+  template <class F>
+  void for_each_contact_force(double dt, const Box& box, const Particles& p,
+                              const NeighborList& list, F&& f) const {
+    if (params_.model == ContactModel::kHertz) {
+      visit_contacts<HertzLaw>(dt, box, p, list, f);
+    } else {
+      visit_contacts<HookeLaw>(dt, box, p, list, f);
+    }
+  }
 
   // When on, compute() collects the contacts that ended in that call.
   void set_record_events(bool on) { record_events_ = on; }
   const std::vector<ContactEvent>& ended_contacts() const { return events_; }
 
  private:
+  template <class Law, class F>
+  void visit_contacts(double dt, const Box& box, const Particles& p, const NeighborList& list,
+                      F& f) const {
+    constexpr double d2 = units::kDiameter * units::kDiameter;
+    for (std::uint32_t i = 0; i < list.rows(); ++i) {
+      for (std::uint32_t k = list.row_begin(i); k < list.row_end(i); ++k) {
+        const std::uint32_t j = list.neighbor(k);
+        const Vec3 rij = wrapped_delta(p.x[i], p.x[j], box.lx, box.ly);
+        const double r2 = norm2(rij);
+        if (r2 >= d2) continue;
+        const double r = std::sqrt(r2);
+        ContactInput c;
+        c.n = rij * (1.0 / r);
+        c.overlap = units::kDiameter - r;
+        c.v_rel = p.v[i] - p.v[j];
+        c.omega_sum = p.omega[i] + p.omega[j];
+        c.m_eff = (p.frozen[i] || p.frozen[j]) ? units::kMass : 0.5 * units::kMass;
+        Vec3 spring = list.springs()[k];
+        f(ContactForce{i, j, rij, evaluate_contact<Law>(params_, kt_, dt, c, spring, false).force_i});
+      }
+    }
+  }
+
   // One thread's scratch: the halo of forces on particles past its block.
   struct ThreadScratch {
     std::unique_ptr<ContactBatch> batch_storage;

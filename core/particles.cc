@@ -19,24 +19,36 @@ void Particles::add(const Vec3& position, const Vec3& velocity, bool is_frozen,
   id.push_back(sphere_id >= 0 ? sphere_id : static_cast<std::int64_t>(x.size() - 1));
 }
 
-namespace {
-// One array at a time, so that the extra memory is one array's worth.
-template <class T>
-void gather(std::vector<T>& a, const std::vector<std::uint32_t>& order) {
-  std::vector<T> out(a.size());
-  for (std::size_t k = 0; k < order.size(); ++k) out[k] = a[order[k]];
-  a.swap(out);
-}
-}  // namespace
-
 void Particles::reorder(const std::vector<std::uint32_t>& order) {
-  gather(x, order);
-  gather(v, order);
-  gather(omega, order);
-  gather(force, order);
-  gather(torque, order);
-  gather(frozen, order);
-  gather(id, order);
+  // In place, cycle by cycle: no second copy of the arrays.
+  std::vector<bool> done(order.size(), false);
+  for (std::size_t s = 0; s < order.size(); ++s) {
+    if (done[s] || order[s] == s) continue;
+    const Vec3 x0 = x[s], v0 = v[s], w0 = omega[s], f0 = force[s], t0 = torque[s];
+    const std::uint8_t fz0 = frozen[s];
+    const std::int64_t id0 = id[s];
+    std::size_t k = s;
+    for (;;) {
+      done[k] = true;
+      const std::size_t src = order[k];
+      if (src == s) break;
+      x[k] = x[src];
+      v[k] = v[src];
+      omega[k] = omega[src];
+      force[k] = force[src];
+      torque[k] = torque[src];
+      frozen[k] = frozen[src];
+      id[k] = id[src];
+      k = src;
+    }
+    x[k] = x0;
+    v[k] = v0;
+    omega[k] = w0;
+    force[k] = f0;
+    torque[k] = t0;
+    frozen[k] = fz0;
+    id[k] = id0;
+  }
 }
 
 }  // namespace chute

@@ -65,6 +65,12 @@ void ProfileAccumulator::add_contact_virial(double z_i, double z_j, const Vec3& 
 
 void ProfileAccumulator::sample(const Particles& p,
                                 const std::vector<PairForces::ContactForce>& contacts) {
+  sample_particles(p);
+  for (const auto& c : contacts) add_contact(p, c);
+  end_sample();
+}
+
+void ProfileAccumulator::sample_particles(const Particles& p) {
   constexpr double r = units::kRadius;
   for (std::size_t i = 0; i < p.size(); ++i) {
     if (p.frozen[i]) continue;
@@ -90,17 +96,17 @@ void ProfileAccumulator::sample(const Particles& p,
     for (int a = 0; a < 3; ++a)
       for (int b = 0; b < 3; ++b) sums_.virial[k][static_cast<std::size_t>(3 * a + b)] += units::kMass * vs[a] * vs[b];
   }
-  for (const auto& c : contacts) {
-    for (const std::uint32_t s : {c.i, c.j}) {
-      if (p.frozen[s] || p.x[s].z < z0_) continue;
-      const std::size_t k = slab_of(p.x[s].z);
-      grow(k + 1);
-      sums_.contacts[k] += 1.0;
-    }
-    // Split along the segment from x_j to x_i = x_j + r_ij.
-    add_contact_virial(p.x[c.j].z + c.r_ij.z, p.x[c.j].z, c.r_ij, c.force_i);
+}
+
+void ProfileAccumulator::add_contact(const Particles& p, const PairForces::ContactForce& c) {
+  for (const std::uint32_t s : {c.i, c.j}) {
+    if (p.frozen[s] || p.x[s].z < z0_) continue;
+    const std::size_t k = slab_of(p.x[s].z);
+    grow(k + 1);
+    sums_.contacts[k] += 1.0;
   }
-  ++samples_;
+  // Split along the segment from x_j to x_i = x_j + r_ij.
+  add_contact_virial(p.x[c.j].z + c.r_ij.z, p.x[c.j].z, c.r_ij, c.force_i);
 }
 
 DepthProfiles ProfileAccumulator::result(double angle_deg, double t_col) const {

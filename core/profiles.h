@@ -27,6 +27,12 @@ class ProfileAccumulator {
   // One sample of the state; `contacts` are the touching pairs with their
   // forces (Simulation::contact_forces).
   void sample(const Particles& p, const std::vector<PairForces::ContactForce>& contacts);
+  // The same sample in parts, for contacts streamed from the pair loop
+  // rather than stored (Simulation::for_each_contact_force): the
+  // particles, then each contact in list order, then end_sample().
+  void sample_particles(const Particles& p);
+  void add_contact(const Particles& p, const PairForces::ContactForce& c);
+  void end_sample() { ++samples_; }
   // Averages so far: z, phi, vx, granular_temperature, n_c, stress_measured
   // and the derived shear rate and weight stresses (see finish_profiles).
   DepthProfiles result(double angle_deg, double t_col) const;

@@ -105,9 +105,14 @@ class Simulation {
   // Contacts that ended during the last step, when recording is on.
   void set_record_contact_events(bool on) { pair_.set_record_events(on); }
   const std::vector<ContactEvent>& ended_contacts() const { return pair_.ended_contacts(); }
-  // Forces of the touching pairs in the current state (for stress).
+  // Forces of the touching pairs in the current state (for stress), in
+  // list order: collected, or passed one by one to f(const ContactForce&).
   void contact_forces(std::vector<PairForces::ContactForce>& out) const {
     pair_.contact_forces(opt_.dt, box_, p_, list_, out);
+  }
+  template <class F>
+  void for_each_contact_force(F&& f) const {
+    pair_.for_each_contact_force(opt_.dt, box_, p_, list_, f);
   }
 
   // Energies of the flowing spheres (mg d): kinetic (translation+rotation),
