@@ -180,7 +180,8 @@ void NeighborList::permute(const std::vector<std::uint32_t>& new_index) {
 void NeighborList::build_rows(const Particles& p, const Box& box, std::size_t begin,
                               std::size_t end, std::vector<std::uint32_t>& out) {
   const double rc2 = cutoff_ * cutoff_;
-  // Distinct neighbour cells along each axis (a periodic axis with fewer
+  const double lx = box.lx, ly = box.ly;
+  // Distinct neighbour cells along y and z (a periodic axis with fewer
   // than three cells would otherwise visit a cell twice).
   auto axis_cells = [](int c, int count, bool periodic, int cells[3]) {
     int m = 0;
@@ -197,40 +198,75 @@ void NeighborList::build_rows(const Particles& p, const Box& box, std::size_t be
     }
     return m;
   };
+  // Along x the three cells cx-1..cx+1 are adjacent in cell_items_ unless
+  // the row wraps: one or two ranges of cells [lo, hi].
+  auto x_ranges = [this](int cx, int lo[2], int hi[2]) {
+    if (nx_ < 3) {
+      lo[0] = 0;
+      hi[0] = nx_ - 1;
+      return 1;
+    }
+    if (cx == 0) {
+      lo[0] = 0, hi[0] = 1, lo[1] = hi[1] = nx_ - 1;
+      return 2;
+    }
+    if (cx == nx_ - 1) {
+      lo[0] = 0, hi[0] = 0, lo[1] = nx_ - 2, hi[1] = nx_ - 1;
+      return 2;
+    }
+    lo[0] = cx - 1, hi[0] = cx + 1;
+    return 1;
+  };
   const Vec3* x = p.x.data();
   const std::uint8_t* frozen = p.frozen.data();
+  std::size_t pos = out.size();
   for (std::size_t i = begin; i < end; ++i) {
     const std::uint32_t c = cell_of_[i];
     const int cx = static_cast<int>(c % nx_);
     const int cy = static_cast<int>((c / nx_) % ny_);
     const int cz = static_cast<int>(c / (static_cast<std::uint32_t>(nx_) * ny_));
-    int xs[3], ys[3], zs[3];
-    const int mx = axis_cells(cx, nx_, true, xs);
+    int ys[3], zs[3], lo[2], hi[2];
     const int my = axis_cells(cy, ny_, true, ys);
     const int mz = axis_cells(cz, nz_, false, zs);
-    const std::size_t row_begin = out.size();
+    const int mx = x_ranges(cx, lo, hi);
+    // Room for every candidate, so that they are kept without a branch.
+    std::size_t candidates = 0;
+    for (int a = 0; a < mz; ++a)
+      for (int b = 0; b < my; ++b) {
+        const std::size_t row = (static_cast<std::size_t>(zs[a]) * ny_ + ys[b]) * nx_;
+        for (int e = 0; e < mx; ++e) candidates += cell_start_[row + hi[e] + 1] - cell_start_[row + lo[e]];
+      }
+    if (out.size() < pos + candidates) out.resize(std::max(pos + candidates, out.size() + out.size() / 4));
+    std::uint32_t* dst = out.data();
+    const std::size_t row_begin = pos;
     const Vec3 xi = x[i];
+    const std::uint32_t ii = static_cast<std::uint32_t>(i);
     const bool frozen_i = frozen[i] != 0;
     for (int a = 0; a < mz; ++a)
-      for (int b = 0; b < my; ++b)
+      for (int b = 0; b < my; ++b) {
+        const std::size_t row = (static_cast<std::size_t>(zs[a]) * ny_ + ys[b]) * nx_;
         for (int e = 0; e < mx; ++e) {
-          const std::size_t cell = (static_cast<std::size_t>(zs[a]) * ny_ + ys[b]) * nx_ + xs[e];
-          for (std::uint32_t k = cell_start_[cell]; k < cell_start_[cell + 1]; ++k) {
+          const std::uint32_t k_end = cell_start_[row + hi[e] + 1];
+          for (std::uint32_t k = cell_start_[row + lo[e]]; k < k_end; ++k) {
             const std::uint32_t j = cell_items_[k];
-            if (j <= i) continue;
-            if (frozen_i && frozen[j]) continue;  // base spheres never interact
-            if (norm2(wrapped_delta(xi, x[j], box.lx, box.ly)) < rc2) out.push_back(j);
+            const double r2 = norm2(wrapped_delta(xi, x[j], lx, ly));
+            // Each pair once (row min(i, j)); base spheres never interact.
+            const bool keep = (j > ii) & (r2 < rc2) & !(frozen_i & (frozen[j] != 0));
+            dst[pos] = j;
+            pos += keep;
           }
         }
+      }
     // Short rows: insertion sort.
-    for (std::size_t q = row_begin + 1; q < out.size(); ++q) {
-      const std::uint32_t v = out[q];
+    for (std::size_t q = row_begin + 1; q < pos; ++q) {
+      const std::uint32_t v = dst[q];
       std::size_t r = q;
-      for (; r > row_begin && out[r - 1] > v; --r) out[r] = out[r - 1];
-      out[r] = v;
+      for (; r > row_begin && dst[r - 1] > v; --r) dst[r] = dst[r - 1];
+      dst[r] = v;
     }
-    new_start_[i + 1] = static_cast<std::uint32_t>(out.size() - row_begin);
+    new_start_[i + 1] = static_cast<std::uint32_t>(pos - row_begin);
   }
+  out.resize(pos);
 }
 
 void NeighborList::fill_pair_rows(const Particles& p, std::size_t begin, std::size_t end) {

@@ -1,6 +1,7 @@
 #include "core/pair_forces.h"
 
 #include <algorithm>
+#include <atomic>
 #include <memory>
 #include <type_traits>
 
@@ -256,49 +257,118 @@ PairStats PairForces::compute_with(double dt, std::int64_t step, const Box& box,
     return stats;
   }
 
+  const int nb = blocks(nt, n);
   scratch_.resize(static_cast<std::size_t>(nt));
-  // Halo of each block: up to the largest partner index of its rows (the
-  // last of each row, rows being sorted).
-  for (int t = 0; t < nt; ++t) {
-    ThreadScratch& s = scratch_[static_cast<std::size_t>(t)];
-    const std::size_t b = block_start(n, nt, t), e = block_start(n, nt, t + 1);
-    std::size_t last = e;
-    for (std::size_t i = b; i < e; ++i)
-      if (list.row_end(i) > list.row_begin(i)) last = std::max<std::size_t>(last, list.neighbor(list.row_end(i) - 1) + 1);
-    s.halo_begin = e;
-    s.halo_end = last;
-    s.halo_f.resize(last - e);
-    s.halo_t.resize(last - e);
-  }
+  layout_blocks(list, n, nb);
+  assign_blocks(nt);
   team->run([&](int t) {
-    ThreadScratch& s = scratch_[static_cast<std::size_t>(t)];
-    const std::size_t b = block_start(n, nt, t), e = block_start(n, nt, t + 1);
-    init_forces(p, weight, b, e);
-    std::fill(s.halo_f.begin(), s.halo_f.end(), Vec3{});
-    std::fill(s.halo_t.begin(), s.halo_t.end(), Vec3{});
-    s.events.clear();
-    const Sink sink{p.force.data(), p.torque.data(), s.halo_f.data(), s.halo_t.data(), e};
-    s.stats = run_rows<Law>(params_, kt_, dt, step, box, p, list, b, e, sink, s.batch(),
-                            update_history, events ? &s.events : nullptr);
+    ContactBatch& batch = scratch_[static_cast<std::size_t>(t)].batch();
+    const int q_begin = thread_blocks_[static_cast<std::size_t>(t)];
+    const int q_end = thread_blocks_[static_cast<std::size_t>(t) + 1];
+    for (int q = q_begin; q < q_end; ++q) {
+      BlockScratch& s = blocks_[static_cast<std::size_t>(q)];
+      init_forces(p, weight, s.begin, s.end);
+      std::fill(s.halo_f.begin(), s.halo_f.end(), Vec3{});
+      std::fill(s.halo_t.begin(), s.halo_t.end(), Vec3{});
+      s.events.clear();
+      const Sink sink{p.force.data(), p.torque.data(), s.halo_f.data(), s.halo_t.data(), s.end};
+      s.stats = run_rows<Law>(params_, kt_, dt, step, box, p, list, s.begin, s.end, sink, batch,
+                              update_history, events ? &s.events : nullptr);
+    }
     team->barrier();
-    // The earlier threads' halos over this block, in thread order.
-    for (int u = 0; u < t; ++u) {
-      const ThreadScratch& h = scratch_[static_cast<std::size_t>(u)];
-      const std::size_t lo = std::max(b, h.halo_begin), hi = std::min(e, h.halo_end);
-      for (std::size_t i = lo; i < hi; ++i) {
-        p.force[i] += h.halo_f[i - h.halo_begin];
-        p.torque[i] += h.halo_t[i - h.halo_begin];
+    // The earlier blocks' halos over each block, in block order.
+    for (int q = q_begin; q < q_end; ++q) {
+      const BlockScratch& s = blocks_[static_cast<std::size_t>(q)];
+      for (int u = 0; u < q; ++u) {
+        const BlockScratch& h = blocks_[static_cast<std::size_t>(u)];
+        const std::size_t lo = std::max(s.begin, h.halo_begin), hi = std::min(s.end, h.halo_end);
+        for (std::size_t i = lo; i < hi; ++i) {
+          p.force[i] += h.halo_f[i - h.halo_begin];
+          p.torque[i] += h.halo_t[i - h.halo_begin];
+        }
       }
     }
-    if (after_block) after_block(ctx, b, e);
+    if (after_block && q_end > q_begin)
+      after_block(ctx, blocks_[static_cast<std::size_t>(q_begin)].begin,
+                  blocks_[static_cast<std::size_t>(q_end - 1)].end);
   });
   PairStats total;
-  for (const ThreadScratch& s : scratch_) {
+  for (const BlockScratch& s : blocks_) {
     total.flowing_contacts += s.stats.flowing_contacts;
     total.base_contacts += s.stats.base_contacts;
     if (events) events->insert(events->end(), s.events.begin(), s.events.end());
   }
   return total;
+}
+
+// Consecutive blocks per thread, about equal work each: pairs plus three
+// times the contacts a block had at the last evaluation. Which thread takes
+// which block does not change the sums.
+void PairForces::assign_blocks(int threads) {
+  const int nb = static_cast<int>(blocks_.size());
+  std::vector<double> work(static_cast<std::size_t>(nb));
+  double total = 0.0;
+  for (int q = 0; q < nb; ++q) {
+    const BlockScratch& s = blocks_[static_cast<std::size_t>(q)];
+    work[static_cast<std::size_t>(q)] =
+        static_cast<double>(s.pairs) +
+        3.0 * static_cast<double>(s.stats.flowing_contacts + s.stats.base_contacts) + 1.0;
+    total += work[static_cast<std::size_t>(q)];
+  }
+  thread_blocks_.assign(static_cast<std::size_t>(threads) + 1, nb);
+  thread_blocks_[0] = 0;
+  double sum = 0.0;
+  int q = 0;
+  for (int t = 1; t < threads; ++t) {
+    const double target = total * t / threads;
+    // Stop where the running sum is nearest the target, leaving a block
+    // for each later thread.
+    while (q < nb - (threads - t) &&
+           std::abs(sum + work[static_cast<std::size_t>(q)] - target) < std::abs(sum - target)) {
+      sum += work[static_cast<std::size_t>(q)];
+      ++q;
+    }
+    q = std::max(q, thread_blocks_[static_cast<std::size_t>(t) - 1] + 1);
+    thread_blocks_[static_cast<std::size_t>(t)] = q;
+  }
+}
+
+std::size_t PairForces::thread_begin(int t, int threads, std::size_t n) const {
+  if (thread_blocks_.size() != static_cast<std::size_t>(threads) + 1 || layout_n_ != n)
+    return block_start(n, threads, t);
+  const int q = thread_blocks_[static_cast<std::size_t>(t)];
+  return q < static_cast<int>(blocks_.size()) ? blocks_[static_cast<std::size_t>(q)].begin : n;
+}
+
+int PairForces::blocks(int threads, std::size_t particles) {
+  const std::size_t b = std::max<std::size_t>(16, 4 * static_cast<std::size_t>(threads));
+  return static_cast<int>(std::max<std::size_t>(1, std::min(b, particles)));
+}
+
+// Block bounds and halo ranges: up to the largest partner index of a
+// block's rows (the last of each row, rows being sorted). Redone when the
+// list has been rebuilt.
+void PairForces::layout_blocks(const NeighborList& list, std::size_t n, int nb) {
+  if (layout_builds_ == list.build_count() && layout_n_ == n &&
+      blocks_.size() == static_cast<std::size_t>(nb))
+    return;
+  blocks_.resize(static_cast<std::size_t>(nb));
+  for (int q = 0; q < nb; ++q) {
+    BlockScratch& s = blocks_[static_cast<std::size_t>(q)];
+    s.begin = block_start(n, nb, q);
+    s.end = block_start(n, nb, q + 1);
+    std::size_t last = s.end;
+    for (std::size_t i = s.begin; i < s.end; ++i)
+      if (list.row_end(i) > list.row_begin(i))
+        last = std::max<std::size_t>(last, list.neighbor(list.row_end(i) - 1) + 1);
+    s.halo_begin = s.end;
+    s.halo_end = last;
+    s.pairs = list.row_begin(s.end) - list.row_begin(s.begin);
+    s.halo_f.resize(last - s.end);
+    s.halo_t.resize(last - s.end);
+  }
+  layout_builds_ = list.build_count();
+  layout_n_ = n;
 }
 
 PairStats PairForces::compute(double dt, std::int64_t step, const Box& box, Particles& p,

@@ -43,18 +43,25 @@ class PairForces {
   // are read but not advanced, as when forces are recomputed for an
   // unchanged state (set-up, restart).
   //
-  // With a team of T threads, thread t takes the rows of block t (the
-  // particles [n t / T, n (t+1) / T)): it writes the forces of its own
-  // particles directly and those of later particles into its own small
-  // halo buffer (particles sorted by cell keep it a few layers of cells
-  // long); once every thread is done, each adds the earlier threads'
-  // halos to its particles in thread order. Every particle's force is
-  // thus summed in an order fixed by the thread count and the touching
-  // pairs alone: for a given thread count the bits depend on the state
-  // only, not on when the list was rebuilt. `after_block(ctx, begin, end)`,
-  // when given, is called by each thread once the forces of its block
-  // [begin, end) are final (the integrator's second half kick).
+  // With a team, the particles are cut into B = blocks(threads, n) equal
+  // blocks, which the threads take one at a time as they come free (so
+  // that a dense block and a dilute one balance out). A block's rows write
+  // the forces of its own particles directly and those of later particles
+  // into the block's small halo buffer (particles sorted by cell keep it a
+  // few layers of cells long); once every block is done, each block adds
+  // the earlier blocks' halos to its particles in block order. Every
+  // particle's force is thus summed in an order fixed by B and the touching
+  // pairs alone: the bits depend on the state and on B only, not on when
+  // the list was rebuilt nor on which thread took which block (so 2, 3 and
+  // 4 threads agree to the bit; one thread sums without blocks).
+  // `after_block(ctx, begin, end)`, when given, is called once the forces
+  // of particles [begin, end) are final (the integrator's second half kick).
   using BlockFn = void (*)(void* ctx, std::size_t begin, std::size_t end);
+  static int blocks(int threads, std::size_t particles);
+  // The first particle of thread t's blocks at the last compute() with a
+  // team of `threads` on n particles (the integrator gives each thread the
+  // same particles, so that they stay in its caches); an even split before.
+  std::size_t thread_begin(int t, int threads, std::size_t n) const;
   PairStats compute(double dt, std::int64_t step, const Box& box, Particles& p,
                     NeighborList& list, ThreadTeam* team, const Vec3& weight,
                     bool update_history = true, BlockFn after_block = nullptr,
@@ -109,18 +116,25 @@ class PairForces {
     }
   }
 
-  // One thread's scratch: the halo of forces on particles past its block.
+  // A thread's batch of contacts.
   struct ThreadScratch {
     std::unique_ptr<ContactBatch> batch_storage;
     ContactBatch& batch() {
       if (!batch_storage) batch_storage = std::make_unique<ContactBatch>();
       return *batch_storage;
     }
-    std::vector<Vec3> halo_f, halo_t;
+  };
+  // A block's halo of forces on particles past it, and what it found.
+  struct BlockScratch {
+    std::size_t begin = 0, end = 0;            // the block's particles
     std::size_t halo_begin = 0, halo_end = 0;  // particle range of the halo
+    std::size_t pairs = 0;                     // listed pairs of its rows
+    std::vector<Vec3> halo_f, halo_t;
     std::vector<ContactEvent> events;
     PairStats stats;
   };
+  void layout_blocks(const NeighborList& list, std::size_t n, int blocks);
+  void assign_blocks(int threads);
   template <class Law>
   PairStats compute_with(double dt, std::int64_t step, const Box& box, Particles& p,
                          NeighborList& list, ThreadTeam* team, const Vec3& weight,
@@ -131,6 +145,11 @@ class PairForces {
   bool record_events_ = false;
   std::vector<ContactEvent> events_;
   std::vector<ThreadScratch> scratch_;
+  std::vector<BlockScratch> blocks_;
+  std::vector<int> thread_blocks_;  // thread t takes blocks [tb[t], tb[t+1])
+  // What blocks_ was laid out for.
+  std::int64_t layout_builds_ = -1;
+  std::size_t layout_n_ = 0;
 };
 
 }  // namespace chute

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <thread>
 
 #include "core/contact_law.h"
 #include "core/units.h"
@@ -12,9 +13,6 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
-}
-std::size_t block_start(std::size_t n, int parts, int part) {
-  return n * static_cast<std::size_t>(part) / static_cast<std::size_t>(parts);
 }
 }  // namespace
 
@@ -97,7 +95,7 @@ bool Simulation::kick_drift() {
   const int nt = tm ? tm->size() : 1;
   bool far[1024] = {};
   auto block = [&](int t) {
-    const std::size_t b = block_start(n, nt, t), e = block_start(n, nt, t + 1);
+    const std::size_t b = pair_.thread_begin(t, nt, n), e = pair_.thread_begin(t + 1, nt, n);
     Vec3* x = p_.x.data();
     Vec3* v = p_.v.data();
     Vec3* w = p_.omega.data();
@@ -152,12 +150,14 @@ void Simulation::compute_forces(bool advance_springs, bool moved_far) {
   kick_seconds_ = 0.0;
   if (advance_springs) {
     // The second half kick of each block as soon as its forces are final.
+    // The calling thread's share is timed as integration.
+    main_thread_ = std::this_thread::get_id();
     auto kick = [](void* ctx, std::size_t begin, std::size_t end) {
       auto* sim = static_cast<Simulation*>(ctx);
-      const bool main_thread = begin == 0;
+      const bool main_thread = std::this_thread::get_id() == sim->main_thread_;
       const auto k0 = main_thread ? Clock::now() : Clock::time_point{};
       sim->second_kick(begin, end);
-      if (main_thread) sim->kick_seconds_ = seconds_since(k0);
+      if (main_thread) sim->kick_seconds_ += seconds_since(k0);
     };
     stats_ = pair_.compute(opt_.dt, step_, box_, p_, list_, tm, weight, true, kick, this);
   } else {

@@ -10,6 +10,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <thread>
 
 #include "core/box.h"
 #include "core/contact_params.h"
@@ -144,6 +145,7 @@ class Simulation {
   std::int64_t sorts_ = 0;
   std::unique_ptr<ThreadTeam> team_;
   double kick_seconds_ = 0.0;  // the calling thread's second half kick, this step
+  std::thread::id main_thread_;
 };
 
 }  // namespace chute

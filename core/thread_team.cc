@@ -1,5 +1,6 @@
 #include "core/thread_team.h"
 
+#include <algorithm>
 #include <chrono>
 #include <stdexcept>
 
@@ -10,6 +11,9 @@
 namespace chute {
 
 namespace {
+// The calling thread's index in the team it is running for.
+thread_local int tl_index = 0;
+
 inline void cpu_relax() {
 #if defined(__x86_64__) || defined(__i386__)
   _mm_pause();
@@ -21,6 +25,7 @@ inline void cpu_relax() {
 
 ThreadTeam::ThreadTeam(int threads) : size_(threads) {
   if (threads < 1) throw std::invalid_argument("ThreadTeam: threads must be >= 1");
+  spin_.resize(static_cast<std::size_t>(threads));
   workers_.reserve(static_cast<std::size_t>(threads - 1));
   for (int t = 1; t < threads; ++t) workers_.emplace_back([this, t] { worker(t); });
 }
@@ -33,10 +38,12 @@ ThreadTeam::~ThreadTeam() {
   for (std::thread& w : workers_) w.join();
 }
 
-void ThreadTeam::wait_change(const std::atomic<std::uint32_t>& word, std::uint32_t old) const {
+void ThreadTeam::wait_change(const std::atomic<std::uint32_t>& word, std::uint32_t old) {
   using Clock = std::chrono::steady_clock;
+  int& spin_us = spin_[static_cast<std::size_t>(tl_index)].us;
   // Check the clock only every few dozen pauses: reading it costs more.
-  const auto deadline = Clock::now() + std::chrono::microseconds(spin_us_);
+  const auto start = Clock::now();
+  const auto deadline = start + std::chrono::microseconds(spin_us);
   for (;;) {
     for (int k = 0; k < 32; ++k) {
       if (word.load(std::memory_order_acquire) != old) return;
@@ -45,9 +52,15 @@ void ThreadTeam::wait_change(const std::atomic<std::uint32_t>& word, std::uint32
     if (Clock::now() >= deadline) break;
   }
   while (word.load(std::memory_order_acquire) == old) word.wait(old, std::memory_order_acquire);
+  // Slept: a wait a little longer than the spin is covered next time; a
+  // long one (the partner was not running, or a serial stretch) halves it.
+  const double waited_us = std::chrono::duration<double, std::micro>(Clock::now() - start).count();
+  spin_us = waited_us < kMaxSpinUs ? std::min(kMaxSpinUs, static_cast<int>(2.0 * waited_us) + 1)
+                                   : std::max(kMinSpinUs, spin_us / 2);
 }
 
 void ThreadTeam::dispatch(Call call, void* fn) {
+  tl_index = 0;
   call_ = call;
   fn_ = fn;
   pending_.store(static_cast<std::uint32_t>(size_ - 1), std::memory_order_relaxed);
@@ -59,6 +72,7 @@ void ThreadTeam::dispatch(Call call, void* fn) {
 }
 
 void ThreadTeam::worker(int t) {
+  tl_index = t;
   std::uint32_t seen = 0;
   for (;;) {
     wait_change(start_gen_, seen);

@@ -1,10 +1,12 @@
 // A persistent team of threads for the stepping loop: the calling thread
 // and size() - 1 workers run one function together, with barriers inside
-// it. Waiting threads spin for a few microseconds and then sleep in the
-// kernel (futex), so that a team sharing its cores with other busy
-// processes hands the core over instead of spinning through a time slice
-// (an OpenMP team spinning at every barrier in that situation ran 25-40x
-// slower).
+// it. A waiting thread spins for a while and then sleeps in the kernel
+// (futex), so that a team sharing its cores with other busy processes
+// hands the core over instead of spinning through a time slice (an OpenMP
+// team spinning at every barrier in that situation ran 25-40x slower).
+// How long it spins adapts to the waits it sees: long enough to cover the
+// short ones (the partner is running and nearly there: sleeping would add
+// a wake-up), shorter after long ones (the partner is not running).
 #pragma once
 
 #include <atomic>
@@ -41,18 +43,21 @@ class ThreadTeam {
   // Inside run(): returns once every thread of the team has called it.
   void barrier();
 
-  // Microseconds a waiting thread spins before it sleeps (default 50).
-  void set_spin_us(int us) { spin_us_ = us; }
+  static constexpr int kMinSpinUs = 10, kMaxSpinUs = 400;
 
  private:
   using Call = void (*)(void*, int);
   void dispatch(Call call, void* fn);
   void worker(int t);
-  // Waits until word != old: spins for spin_us_, then sleeps.
-  void wait_change(const std::atomic<std::uint32_t>& word, std::uint32_t old) const;
+  // Waits until word != old: spins, then sleeps.
+  void wait_change(const std::atomic<std::uint32_t>& word, std::uint32_t old);
 
   int size_;
-  int spin_us_ = 50;
+  // Each thread's current spin, microseconds (own cache line each).
+  struct alignas(64) Spin {
+    int us = 100;
+  };
+  std::vector<Spin> spin_;
   std::vector<std::thread> workers_;
   Call call_ = nullptr;
   void* fn_ = nullptr;

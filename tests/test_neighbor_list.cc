@@ -136,5 +136,109 @@ TEST(NeighborList, ContactHistorySurvivesRebuilds) {
   EXPECT_EQ(a.x, b.x);
 }
 
+// The same with the spheres sorted by cell every 97 steps (both runs sort
+// at the same steps; the lazy list is rebuilt at each sort), on one and two
+// threads: the contact histories follow the reordering.
+class HistoryAcrossSorts : public ::testing::TestWithParam<int> {};
+
+TEST_P(HistoryAcrossSorts, LazyAndEagerRebuildsGiveTheSameBits) {
+  const ChuteState s = testing::settled_pile(5.0, 5.0, 150);
+  ContactParams c;
+  c.gamma_n = ContactParams::gamma_n_for_restitution(c.kn, 0.88);
+  SimulationOptions opt;
+  opt.gravity = chute_gravity(25.0);
+  opt.threads = GetParam();
+  opt.sort_interval = 97;
+  Simulation lazy(s.particles, s.box, c, opt);
+  opt.rebuild_every_step = true;
+  Simulation eager(s.particles, s.box, c, opt);
+  constexpr int kSteps = 10'000;
+  lazy.run(kSteps);
+  eager.run(kSteps);
+  EXPECT_EQ(lazy.sort_count(), 1 + kSteps / 97);
+  EXPECT_LT(lazy.neighbors().build_count(), kSteps / 5);
+  const Particles& a = lazy.particles();
+  const Particles& b = eager.particles();
+  EXPECT_EQ(a.id, b.id);
+  EXPECT_EQ(a.x, b.x);
+  EXPECT_EQ(a.v, b.v);
+  EXPECT_EQ(a.omega, b.omega);
+  EXPECT_EQ(a.force, b.force);
+  // The order did change, and no sphere was lost or duplicated.
+  EXPECT_NE(a.id, s.particles.id);
+  std::vector<std::int64_t> ids = a.id;
+  std::sort(ids.begin(), ids.end());
+  EXPECT_EQ(ids, s.particles.id);
+}
+
+INSTANTIATE_TEST_SUITE_P(Threads, HistoryAcrossSorts, ::testing::Values(1, 2));
+
+// Sorting reorders the spheres and nothing else: each sphere keeps its
+// position, velocity, spin and open contacts, and feels the same forces.
+TEST(NeighborList, SortingMovesSpheresNotTheirState) {
+  const ChuteState s = testing::settled_pile(5.0, 5.0, 150);
+  ContactParams c;
+  c.gamma_n = 50.0;
+  SimulationOptions opt;
+  opt.gravity = chute_gravity(25.0);
+  opt.sort_interval = -1;
+  Simulation plain(s.particles, s.box, c, opt);
+  plain.run(200);
+  opt.sort_interval = 1;
+  Simulation sorted(plain.state(), s.box, c, opt);
+  plain.step();
+  sorted.step();  // sorts, then computes the forces
+  ASSERT_EQ(sorted.sort_count(), 1);
+  const Particles& a = plain.particles();
+  const Particles& b = sorted.particles();
+  ASSERT_NE(a.id, b.id);
+  std::vector<std::size_t> where(a.size());
+  for (std::size_t k = 0; k < b.size(); ++k) where[static_cast<std::size_t>(b.id[k])] = k;
+  double worst = 0.0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    const std::size_t k = where[static_cast<std::size_t>(a.id[i])];
+    EXPECT_EQ(a.x[i], b.x[k]);
+    EXPECT_EQ(a.frozen[i], b.frozen[k]);
+    const double scale = std::max(1.0, norm(a.force[i]));
+    worst = std::max(worst, norm(a.force[i] - b.force[k]) / scale);
+    worst = std::max(worst, norm(a.torque[i] - b.torque[k]) / scale);
+  }
+  // Only the order of summation differs.
+  EXPECT_LT(worst, 1e-12);
+  EXPECT_EQ(plain.contacts().flowing_contacts, sorted.contacts().flowing_contacts);
+  EXPECT_EQ(plain.contacts().base_contacts, sorted.contacts().base_contacts);
+  EXPECT_EQ(plain.state().open_contacts.size(), sorted.state().open_contacts.size());
+}
+
+// A run stopped between two sorts and resumed from its state continues bit
+// for bit: sorts happen at step counts, and the state holds the order.
+class ResumeAcrossSorts : public ::testing::TestWithParam<int> {};
+
+TEST_P(ResumeAcrossSorts, IsBitIdentical) {
+  const ChuteState s = testing::settled_pile(5.0, 5.0, 150);
+  ContactParams c;
+  c.gamma_n = ContactParams::gamma_n_for_restitution(c.kn, 0.88);
+  SimulationOptions opt;
+  opt.gravity = chute_gravity(25.0);
+  opt.threads = GetParam();
+  opt.sort_interval = 50;
+  Simulation whole(s.particles, s.box, c, opt);
+  whole.run(400);
+  Simulation first(s.particles, s.box, c, opt);
+  first.run(173);
+  Simulation resumed(first.state(), s.box, c, opt);
+  resumed.run(400 - 173);
+  const Particles& a = whole.particles();
+  const Particles& b = resumed.particles();
+  EXPECT_EQ(a.id, b.id);
+  EXPECT_EQ(a.x, b.x);
+  EXPECT_EQ(a.v, b.v);
+  EXPECT_EQ(a.omega, b.omega);
+  EXPECT_EQ(a.force, b.force);
+  EXPECT_EQ(a.torque, b.torque);
+}
+
+INSTANTIATE_TEST_SUITE_P(Threads, ResumeAcrossSorts, ::testing::Values(1, 2));
+
 }  // namespace
 }  // namespace chute

@@ -1,11 +1,14 @@
-// The threaded pair loop (per-thread force buffers, reduced in a fixed
-// order) against the single-threaded one. Registered with PROCESSORS 2 so
-// that ctest does not run it beside another test: two spinning OpenMP
-// threads on one free core are slow.
+// The threaded pair loop (blocks with halo buffers, reduced in a fixed
+// order) against the single-threaded one, and the flow they give.
+// Registered with PROCESSORS 2 so that ctest does not run it beside
+// another test (the team sleeps rather than spins when it has no core, but
+// it is still slower).
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdio>
 
+#include "core/chute_builder.h"
 #include "core/simulation.h"
 #include "core/units.h"
 #include "settled_pile.h"
@@ -47,6 +50,80 @@ TEST(Threads, TwoThreadsGiveTheSameForcesAndConserveMomentum) {
   EXPECT_EQ(one.contacts().flowing_contacts, two.contacts().flowing_contacts);
   two.run(5'000);
   EXPECT_LT(norm(momentum(two) - m0), 1e-10);
+}
+
+// The settled pile tilted into a dense flow, evolved from the same state
+// on 1, 2 and 3 threads (sorted by cell every 500 steps). The runs part
+// after a few hundred steps (the order of summation differs and the flow
+// is chaotic), but they must be the same flow: time averages of the
+// kinetic energy, the downslope velocity and the coordination, and the
+// mean lifetime of thousands of contacts, agree within their fluctuations.
+// 2 and 3 threads cut the particles into the same 16 blocks, so they agree
+// to the bit.
+struct FlowStats {
+  double ke = 0.0, vx = 0.0, contacts = 0.0, mean_lifetime = 0.0;
+  std::int64_t lifetimes = 0;
+  Particles end;
+};
+
+FlowStats flow(const ChuteState& pile, int threads) {
+  ContactParams c;
+  c.gamma_n = ContactParams::gamma_n_for_restitution(c.kn, 0.88);
+  SimulationOptions opt;
+  opt.gravity = chute_gravity(24.0);
+  opt.threads = threads;
+  opt.sort_interval = 500;
+  Simulation sim(pile.particles, pile.box, c, opt);
+  sim.run(5'000);
+  sim.set_record_contact_events(true);
+  FlowStats f;
+  constexpr int kSteps = 10'000, kEvery = 10;
+  const double n = static_cast<double>(sim.particles().flowing_count());
+  double lifetime_sum = 0.0;
+  for (int k = 1; k <= kSteps; ++k) {
+    sim.step();
+    for (const ContactEvent& e : sim.ended_contacts()) {
+      if (e.with_base) continue;
+      lifetime_sum += static_cast<double>(e.death_step - e.birth_step);
+      ++f.lifetimes;
+    }
+    if (k % kEvery != 0) continue;
+    f.ke += sim.kinetic_energy() / n;
+    double vx = 0.0;
+    for (std::size_t i = 0; i < sim.particles().size(); ++i)
+      if (!sim.particles().frozen[i]) vx += sim.particles().v[i].x;
+    f.vx += vx / n;
+    f.contacts += static_cast<double>(2 * sim.contacts().flowing_contacts + sim.contacts().base_contacts) / n;
+  }
+  constexpr double kSamples = kSteps / kEvery;
+  f.ke /= kSamples;
+  f.vx /= kSamples;
+  f.contacts /= kSamples;
+  f.mean_lifetime = lifetime_sum / static_cast<double>(std::max<std::int64_t>(1, f.lifetimes));
+  f.end = sim.particles();
+  return f;
+}
+
+TEST(Threads, OneAndTwoThreadsGiveTheSameFlowStatistics) {
+  const ChuteState pile = testing::settled_pile(6.0, 6.0, 400);
+  const FlowStats one = flow(pile, 1), two = flow(pile, 2), three = flow(pile, 3);
+  std::printf("1 thread: KE %.4f, vx %.4f, contacts %.4f, lifetime %.2f steps (%lld)\n", one.ke, one.vx,
+              one.contacts, one.mean_lifetime, static_cast<long long>(one.lifetimes));
+  std::printf("2 threads: KE %.4f, vx %.4f, contacts %.4f, lifetime %.2f steps (%lld)\n", two.ke, two.vx,
+              two.contacts, two.mean_lifetime, static_cast<long long>(two.lifetimes));
+  ASSERT_GT(one.lifetimes, 5000);
+  ASSERT_GT(one.contacts, 2.0);  // dense
+  ASSERT_GT(one.vx, 0.1);        // and flowing
+  // Seen: 1.5% apart in KE, 1% in vx, 2% in coordination, 3% in the mean
+  // lifetime (about 17,000 lifetimes over 1 tau of a 400-sphere flow).
+  EXPECT_NEAR(two.ke, one.ke, 0.08 * one.ke);
+  EXPECT_NEAR(two.vx, one.vx, 0.08 * one.vx);
+  EXPECT_NEAR(two.contacts, one.contacts, 0.08 * one.contacts);
+  EXPECT_NEAR(two.mean_lifetime, one.mean_lifetime, 0.08 * one.mean_lifetime);
+  // The runs did part: this is a comparison of statistics, not of bits.
+  EXPECT_NE(one.end.x, two.end.x);
+  EXPECT_EQ(two.end.x, three.end.x);
+  EXPECT_EQ(two.end.v, three.end.v);
 }
 
 }  // namespace
