@@ -201,9 +201,12 @@ PairStats pair_rows(const ContactParams& params, double kt, double dt, std::int6
     for (int q = 0; q < count; ++q) {
       const std::uint32_t k = k0 + static_cast<std::uint32_t>(q);
       bk[m] = k;
-      const bool touching = r2[q] < d2;
+      const int touching = r2[q] < d2;
       if constexpr (kAdvance) {
-        if (!touching && open[k]) end_contact(cx, k, events);
+        // One rare branch (a contact that has ended), not one on whether
+        // the pair touches, which is a coin toss.
+        const int ended = (touching ^ 1) & open[k];
+        if (__builtin_expect(ended, 0)) end_contact(cx, k, events);
       }
       m += touching;
       if (m == kCap) {
