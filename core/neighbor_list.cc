@@ -281,29 +281,49 @@ void NeighborList::fill_pair_rows(const Particles& p, std::size_t begin, std::si
 // the survivors forward; a second pass, from the back, moves them to their
 // places (never before their compact position, so nothing unread is
 // overwritten) and clears the pairs between them.
-void NeighborList::carry_history(std::uint32_t contacts) {
+void NeighborList::carry_history(std::uint32_t contacts, ThreadTeam* team) {
   const std::size_t n = new_start_.size() - 1;
   const std::uint32_t pairs = new_start_[n];
   const int parts = static_cast<int>(thread_rows_.size());
   std::vector<std::uint32_t>& dest = pair_i_;  // scratch until fill_pair_rows()
   grow(dest, std::max(pairs, contacts));
-  std::uint32_t kept = 0;
-  if (contacts > 0) {
-    for (int t = 0; t < parts; ++t) {
-      const std::size_t b = block_start(n, parts, t), e = block_start(n, parts, t + 1);
-      const std::uint32_t* rows_t = thread_rows_[static_cast<std::size_t>(t)].data() - new_start_[b];
-      for (std::size_t i = b; i < e; ++i) {
-        std::uint32_t k = new_start_[i];
-        const std::uint32_t k_end = new_start_[i + 1];
-        for (std::uint32_t q = row_start_[i]; q < row_start_[i + 1]; ++q) {
-          const std::uint32_t j = neighbor_[q];
-          while (k < k_end && rows_t[k] < j) ++k;
-          if (k == k_end || rows_t[k] != j) continue;  // no longer listed
-          spring_[kept] = spring_[q];
-          birth_[kept] = birth_[q];
-          dest[kept++] = k;
-        }
+  constexpr std::uint32_t kGone = ~std::uint32_t{0};
+  // Each contact's place in the new rows (by block, on the team's threads).
+  std::vector<std::uint32_t> gone(static_cast<std::size_t>(parts), 0);
+  auto place = [&](int t) {
+    const std::size_t b = block_start(n, parts, t), e = block_start(n, parts, t + 1);
+    const std::uint32_t* rows_t = thread_rows_[static_cast<std::size_t>(t)].data() - new_start_[b];
+    std::uint32_t dropped = 0;
+    for (std::size_t i = b; i < e; ++i) {
+      std::uint32_t k = new_start_[i];
+      const std::uint32_t k_end = new_start_[i + 1];
+      for (std::uint32_t q = row_start_[i]; q < row_start_[i + 1]; ++q) {
+        const std::uint32_t j = neighbor_[q];
+        while (k < k_end && rows_t[k] < j) ++k;
+        const bool found = k < k_end && rows_t[k] == j;
+        dest[q] = found ? k : kGone;
+        dropped += !found;
       }
+    }
+    gone[static_cast<std::size_t>(t)] = dropped;
+  };
+  if (contacts > 0) {
+    if (team && parts > 1) {
+      team->run(place);
+    } else {
+      for (int t = 0; t < parts; ++t) place(t);
+    }
+  }
+  std::uint32_t kept = contacts;
+  if (std::any_of(gone.begin(), gone.end(), [](std::uint32_t g) { return g > 0; })) {
+    // Rare (a sphere moved by hand): close the gaps of the contacts that
+    // are no longer listed.
+    kept = 0;
+    for (std::uint32_t q = 0; q < contacts; ++q) {
+      if (dest[q] == kGone) continue;
+      spring_[kept] = spring_[q];
+      birth_[kept] = birth_[q];
+      dest[kept++] = dest[q];
     }
   }
   // Shrunk first, so that growing copies only the kept contacts.
@@ -312,19 +332,18 @@ void NeighborList::carry_history(std::uint32_t contacts) {
   grow(spring_, pairs);
   grow(birth_, pairs);
   grow(open_, pairs);
+  // From the back, without a branch on whether a pair holds a contact.
   std::int64_t q = static_cast<std::int64_t>(kept) - 1;
   for (std::int64_t k = static_cast<std::int64_t>(pairs) - 1; k >= 0; --k) {
     const auto kk = static_cast<std::size_t>(k);
-    if (q >= 0 && dest[static_cast<std::size_t>(q)] == kk) {
-      spring_[kk] = spring_[static_cast<std::size_t>(q)];
-      birth_[kk] = birth_[static_cast<std::size_t>(q)];
-      open_[kk] = 1;
-      --q;
-    } else {
-      spring_[kk] = Vec3{};
-      birth_[kk] = ContactBirth{};
-      open_[kk] = 0;
-    }
+    const auto src = static_cast<std::size_t>(std::max<std::int64_t>(q, 0));
+    const bool here = q >= 0 && dest[src] == kk;
+    const Vec3 spring = spring_[src];
+    const ContactBirth birth = birth_[src];
+    spring_[kk] = here ? spring : Vec3{};
+    birth_[kk] = here ? birth : ContactBirth{};
+    open_[kk] = here;
+    q -= here;
   }
 }
 
@@ -358,7 +377,7 @@ void NeighborList::build(const Particles& p, const Box& box, ThreadTeam* team) {
   }
   for (std::size_t i = 0; i < n; ++i) new_start_[i + 1] += new_start_[i];
   if (contacts == 0) row_start_.assign(n + 1, 0);
-  carry_history(contacts);
+  carry_history(contacts, team);
   const std::uint32_t pairs = new_start_[n];
   neighbor_.clear();
   grow(neighbor_, pairs);
@@ -375,13 +394,19 @@ void NeighborList::build(const Particles& p, const Box& box, ThreadTeam* team) {
   }
   row_start_.swap(new_start_);
   grow(pair_i_, pairs);
+  x_at_build_.resize(n);
+  auto finish_block = [&](int t) {
+    const std::size_t b = block_start(n, nt, t), e = block_start(n, nt, t + 1);
+    fill_pair_rows(p, b, e);
+    std::copy(p.x.begin() + static_cast<std::ptrdiff_t>(b), p.x.begin() + static_cast<std::ptrdiff_t>(e),
+              x_at_build_.begin() + static_cast<std::ptrdiff_t>(b));
+  };
   if (team) {
-    team->run([&](int t) { fill_pair_rows(p, block_start(n, nt, t), block_start(n, nt, t + 1)); });
+    team->run(finish_block);
   } else {
-    fill_pair_rows(p, 0, n);
+    finish_block(0);
   }
   compact_ = false;
-  x_at_build_ = p.x;
   valid_ = true;
   stale_ = false;
   ++builds_;

@@ -104,7 +104,7 @@ class NeighborList {
   void build_rows(const Particles& p, const Box& box, std::size_t begin, std::size_t end,
                   std::vector<std::uint32_t>& out);
   // Carries the compact contacts [0, contacts) into the new rows.
-  void carry_history(std::uint32_t contacts);
+  void carry_history(std::uint32_t contacts, ThreadTeam* team);
   void fill_pair_rows(const Particles& p, std::size_t begin, std::size_t end);
   template <class T>
   static void grow(std::vector<T>& v, std::size_t size);

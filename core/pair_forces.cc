@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <memory>
 #include <type_traits>
 
@@ -270,6 +271,7 @@ PairStats PairForces::compute_with(double dt, std::int64_t step, const Box& box,
     const int q_end = thread_blocks_[static_cast<std::size_t>(t) + 1];
     for (int q = q_begin; q < q_end; ++q) {
       BlockScratch& s = blocks_[static_cast<std::size_t>(q)];
+      const auto t0 = std::chrono::steady_clock::now();
       init_forces(p, weight, s.begin, s.end);
       std::fill(s.halo_f.begin(), s.halo_f.end(), Vec3{});
       std::fill(s.halo_t.begin(), s.halo_t.end(), Vec3{});
@@ -277,6 +279,8 @@ PairStats PairForces::compute_with(double dt, std::int64_t step, const Box& box,
       const Sink sink{p.force.data(), p.torque.data(), s.halo_f.data(), s.halo_t.data(), s.end};
       s.stats = run_rows<Law>(params_, kt_, dt, step, box, p, list, s.begin, s.end, sink, batch,
                               update_history, events ? &s.events : nullptr);
+      const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      s.seconds = s.seconds > 0.0 ? 0.8 * s.seconds + 0.2 * seconds : seconds;
     }
     team->barrier();
     // The earlier blocks' halos over each block, in block order.
@@ -304,18 +308,23 @@ PairStats PairForces::compute_with(double dt, std::int64_t step, const Box& box,
   return total;
 }
 
-// Consecutive blocks per thread, about equal work each: pairs plus three
-// times the contacts a block had at the last evaluation. Which thread takes
-// which block does not change the sums.
+// Consecutive blocks per thread, about equal work each: the time each
+// block's rows took (a running average), or before any is known its pairs
+// plus four times its contacts. Which thread takes which block does not
+// change the sums.
 void PairForces::assign_blocks(int threads) {
   const int nb = static_cast<int>(blocks_.size());
-  std::vector<double> work(static_cast<std::size_t>(nb));
+  std::vector<double>& work = block_work_;
+  work.resize(static_cast<std::size_t>(nb));
+  bool timed = true;
+  for (const BlockScratch& s : blocks_) timed = timed && s.seconds > 0.0;
   double total = 0.0;
   for (int q = 0; q < nb; ++q) {
     const BlockScratch& s = blocks_[static_cast<std::size_t>(q)];
     work[static_cast<std::size_t>(q)] =
-        static_cast<double>(s.pairs) +
-        3.0 * static_cast<double>(s.stats.flowing_contacts + s.stats.base_contacts) + 1.0;
+        timed ? s.seconds
+              : static_cast<double>(s.pairs) +
+                    4.0 * static_cast<double>(s.stats.flowing_contacts + s.stats.base_contacts) + 1.0;
     total += work[static_cast<std::size_t>(q)];
   }
   thread_blocks_.assign(static_cast<std::size_t>(threads) + 1, nb);
@@ -336,13 +345,6 @@ void PairForces::assign_blocks(int threads) {
   }
 }
 
-std::size_t PairForces::thread_begin(int t, int threads, std::size_t n) const {
-  if (thread_blocks_.size() != static_cast<std::size_t>(threads) + 1 || layout_n_ != n)
-    return block_start(n, threads, t);
-  const int q = thread_blocks_[static_cast<std::size_t>(t)];
-  return q < static_cast<int>(blocks_.size()) ? blocks_[static_cast<std::size_t>(q)].begin : n;
-}
-
 int PairForces::blocks(int threads, std::size_t particles) {
   const std::size_t b = std::max<std::size_t>(16, 4 * static_cast<std::size_t>(threads));
   return static_cast<int>(std::max<std::size_t>(1, std::min(b, particles)));
@@ -355,7 +357,9 @@ void PairForces::layout_blocks(const NeighborList& list, std::size_t n, int nb) 
   if (layout_builds_ == list.build_count() && layout_n_ == n &&
       blocks_.size() == static_cast<std::size_t>(nb))
     return;
-  blocks_.resize(static_cast<std::size_t>(nb));
+  // New blocks start without timings; the same blocks keep theirs.
+  if (layout_n_ != n || blocks_.size() != static_cast<std::size_t>(nb))
+    blocks_.assign(static_cast<std::size_t>(nb), BlockScratch{});
   for (int q = 0; q < nb; ++q) {
     BlockScratch& s = blocks_[static_cast<std::size_t>(q)];
     s.begin = block_start(n, nb, q);

@@ -58,10 +58,7 @@ class PairForces {
   // of particles [begin, end) are final (the integrator's second half kick).
   using BlockFn = void (*)(void* ctx, std::size_t begin, std::size_t end);
   static int blocks(int threads, std::size_t particles);
-  // The first particle of thread t's blocks at the last compute() with a
-  // team of `threads` on n particles (the integrator gives each thread the
-  // same particles, so that they stay in its caches); an even split before.
-  std::size_t thread_begin(int t, int threads, std::size_t n) const;
+
   PairStats compute(double dt, std::int64_t step, const Box& box, Particles& p,
                     NeighborList& list, ThreadTeam* team, const Vec3& weight,
                     bool update_history = true, BlockFn after_block = nullptr,
@@ -132,6 +129,7 @@ class PairForces {
     std::vector<Vec3> halo_f, halo_t;
     std::vector<ContactEvent> events;
     PairStats stats;
+    double seconds = 0.0;  // its rows, running average over steps
   };
   void layout_blocks(const NeighborList& list, std::size_t n, int blocks);
   void assign_blocks(int threads);
@@ -147,6 +145,7 @@ class PairForces {
   std::vector<ThreadScratch> scratch_;
   std::vector<BlockScratch> blocks_;
   std::vector<int> thread_blocks_;  // thread t takes blocks [tb[t], tb[t+1])
+  std::vector<double> block_work_;
   // What blocks_ was laid out for.
   std::int64_t layout_builds_ = -1;
   std::size_t layout_n_ = 0;

@@ -95,7 +95,8 @@ bool Simulation::kick_drift() {
   const int nt = tm ? tm->size() : 1;
   bool far[1024] = {};
   auto block = [&](int t) {
-    const std::size_t b = pair_.thread_begin(t, nt, n), e = pair_.thread_begin(t + 1, nt, n);
+    const std::size_t b = n * static_cast<std::size_t>(t) / static_cast<std::size_t>(nt);
+    const std::size_t e = n * static_cast<std::size_t>(t + 1) / static_cast<std::size_t>(nt);
     Vec3* x = p_.x.data();
     Vec3* v = p_.v.data();
     Vec3* w = p_.omega.data();
@@ -140,7 +141,10 @@ void Simulation::compute_forces(bool advance_springs, bool moved_far) {
   const std::int64_t every = sort_every();
   const bool sort = advance_springs && every > 0 && step_ % every == 0;
   if (sort || moved_far || opt_.rebuild_every_step || list_.stale(n)) {
-    for (std::size_t i = 0; i < n; ++i) p_.x[i] = box_.wrap(p_.x[i]);
+    // Stepping keeps the positions in the box (wrap_once); spheres set by
+    // hand (refresh()) may be anywhere.
+    if (!advance_springs)
+      for (std::size_t i = 0; i < n; ++i) p_.x[i] = box_.wrap(p_.x[i]);
     if (sort) sort_spatially();
     list_.build(p_, box_, tm);
   }
