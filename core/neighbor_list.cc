@@ -43,10 +43,11 @@ void NeighborList::clear() {
 
 bool NeighborList::needs_rebuild(const Particles& p, const Box& box) const {
   if (stale(p.size())) return true;
-  const double limit2 = 0.25 * skin_ * skin_;
   for (std::size_t i = 0; i < p.size(); ++i) {
     if (p.frozen[i]) continue;
-    if (norm2(box.delta(p.x[i], x_at_build_[i])) > limit2) return true;
+    const BuildPosition& b = x_at_build_[i];
+    const Vec3 x0{b.x, b.y, b.z + build_z0_};
+    if (norm2(box.delta(p.x[i], x0)) > rebuild_limit2_) return true;
   }
   return false;
 }
@@ -70,6 +71,7 @@ void NeighborList::bin(const Particles& p, const Box& box) {
     zmax = hi->z;
   }
   zmin_ = zmin;
+  zmax_ = zmax;
   cell_z_ = cutoff_;
   const std::size_t max_cells = std::max<std::size_t>(4 * n, 64);
   const std::size_t layers_cap = std::max<std::size_t>(1, max_cells / (nx_ * ny_));
@@ -395,11 +397,19 @@ void NeighborList::build(const Particles& p, const Box& box, ThreadTeam* team) {
   row_start_.swap(new_start_);
   grow(pair_i_, pairs);
   x_at_build_.resize(n);
+  // Floats relative to the lowest sphere: a rounding of at most 2^-24 of
+  // the box or pile size per component, taken off the allowed displacement.
+  build_z0_ = zmin_;
+  const double zspan = n > 0 ? zmax_ - zmin_ : 0.0;
+  const double margin = std::sqrt(3.0) * std::ldexp(std::max({box.lx, box.ly, zspan}), -23);
+  const double limit = 0.5 * skin_ - margin;
+  rebuild_limit2_ = limit > 0.0 ? limit * limit : -1.0;
   auto finish_block = [&](int t) {
     const std::size_t b = block_start(n, nt, t), e = block_start(n, nt, t + 1);
     fill_pair_rows(p, b, e);
-    std::copy(p.x.begin() + static_cast<std::ptrdiff_t>(b), p.x.begin() + static_cast<std::ptrdiff_t>(e),
-              x_at_build_.begin() + static_cast<std::ptrdiff_t>(b));
+    for (std::size_t i = b; i < e; ++i)
+      x_at_build_[i] = {static_cast<float>(p.x[i].x), static_cast<float>(p.x[i].y),
+                        static_cast<float>(p.x[i].z - build_z0_)};
   };
   if (team) {
     team->run(finish_block);

@@ -24,6 +24,12 @@ struct ContactHistory {
   double birth_z = 0.0;          // height of the contact midpoint at birth, d
 };
 
+// A position at the last build, in single precision, relative to
+// (0, 0, build_z0()) (see NeighborList::rebuild_limit2()).
+struct BuildPosition {
+  float x, y, z;
+};
+
 // When a listed pair's contact began (step -1: not touching).
 struct ContactBirth {
   std::int64_t step = -1;
@@ -94,7 +100,15 @@ class NeighborList {
   // 1 where the pair's contact is open (birth step >= 0), else 0.
   std::uint8_t* open_flags() { return open_.data(); }
   ContactBirth* births() { return birth_.data(); }
-  const Vec3* build_positions() const { return x_at_build_.data(); }
+  // Positions at the last build, for the displacement check: sphere i has
+  // surely moved more than skin/2 when |x_i - (b.x, b.y, b.z + build_z0())|^2
+  // exceeds rebuild_limit2() (skin/2 less the rounding of the stored
+  // floats, about 1e-5 d for a pile 100 d high; a sphere flung 10^5 d up
+  // makes the margin eat the skin, and the list is then rebuilt at every
+  // step, correct but slow).
+  const BuildPosition* build_positions() const { return x_at_build_.data(); }
+  double build_z0() const { return build_z0_; }
+  double rebuild_limit2() const { return rebuild_limit2_; }
 
  private:
   void bin(const Particles& p, const Box& box);
@@ -123,13 +137,14 @@ class NeighborList {
   std::vector<Vec3> spring_;
   std::vector<ContactBirth> birth_;
   std::vector<std::uint8_t> open_;
-  std::vector<Vec3> x_at_build_;
+  std::vector<BuildPosition> x_at_build_;
+  double build_z0_ = 0.0, rebuild_limit2_ = 0.0;
   std::vector<std::uint32_t> new_start_;
   std::vector<std::vector<std::uint32_t>> thread_rows_;  // new rows, per thread block
 
   // Cell grid, reused between builds.
   int nx_ = 0, ny_ = 0, nz_ = 0;
-  double zmin_ = 0.0, cell_x_ = 0.0, cell_y_ = 0.0, cell_z_ = 0.0;
+  double zmin_ = 0.0, zmax_ = 0.0, cell_x_ = 0.0, cell_y_ = 0.0, cell_z_ = 0.0;
   std::vector<std::uint32_t> cell_start_;
   std::vector<std::uint32_t> cell_items_;
   std::vector<std::uint32_t> cell_of_;

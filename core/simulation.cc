@@ -89,7 +89,7 @@ bool Simulation::kick_drift() {
   const double hw = 0.5 * dt * units::kInvInertia;
   const std::size_t n = p_.size();
   const bool check = !list_.stale(n);
-  const double limit2 = 0.25 * list_.skin() * list_.skin();
+  const double limit2 = list_.rebuild_limit2(), z0 = list_.build_z0();
   const double lx = box_.lx, ly = box_.ly;
   ThreadTeam* tm = team();
   const int nt = tm ? tm->size() : 1;
@@ -103,7 +103,7 @@ bool Simulation::kick_drift() {
     const Vec3* f = p_.force.data();
     const Vec3* tq = p_.torque.data();
     const std::uint8_t* frozen = p_.frozen.data();
-    const Vec3* x0 = list_.build_positions();
+    const BuildPosition* x0 = list_.build_positions();
     double worst = 0.0;
     for (std::size_t i = b; i < e; ++i) {
       if (frozen[i]) continue;
@@ -112,7 +112,10 @@ bool Simulation::kick_drift() {
       // Wrapped every step (a sphere moves far less than a box length per
       // step), so positions do not depend on when the list was rebuilt.
       x[i] = box_.wrap_once(x[i] + dt * v[i]);
-      if (check) worst = std::max(worst, norm2(wrapped_delta(x[i], x0[i], lx, ly)));
+      if (check) {
+        const Vec3 at_build{x0[i].x, x0[i].y, x0[i].z + z0};
+        worst = std::max(worst, norm2(wrapped_delta(x[i], at_build, lx, ly)));
+      }
     }
     far[t] = worst > limit2;
   };
