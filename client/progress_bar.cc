@@ -63,9 +63,13 @@ std::string describe_progress(const Progress& p) {
                 format_rate(p.steps_per_second).c_str(), format_duration(p.eta_seconds).c_str());
   std::string line = buf;
   if (p.lifetimes > 0) {
-    std::snprintf(buf, sizeof buf, "  n_c %.2f  <tau_c*> %.2f  tau_l* %.3g  Omega(h/2) %.3g", p.n_c,
-                  p.mean_tau_star, p.tau_l_star, p.omega_mid);
+    std::snprintf(buf, sizeof buf, "  n_c %.2f  <tau_c*> %.2f  tau_l* %.3g", p.n_c, p.mean_tau_star,
+                  p.tau_l_star);
     line += buf;
+    if (p.fit_ok) {
+      std::snprintf(buf, sizeof buf, "  Omega(h/2) %.3g (kappa %.3g +- %.2g)", p.omega_mid, p.kappa, p.kappa_err);
+      line += buf;
+    }
   }
   return line;
 }

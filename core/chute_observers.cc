@@ -110,9 +110,17 @@ void ChuteObservers::fill_live(Progress& pr) const {
   pr.mean_tau_star = s.mean_tau_star;
   pr.tau_l_star = s.tau_l_star;
   pr.h = d.rheology.h;
-  pr.omega_mid = d.rheology.omega_mid;
-  pr.kappa = d.rheology.fit.kappa;
-  pr.beta = d.rheology.fit.beta;
+  const RheologyFit& fit = d.rheology.fit;
+  pr.fit_ok = fit.ok;
+  if (fit.ok) {
+    pr.omega_mid = d.rheology.omega_mid;
+    pr.kappa = fit.kappa;
+    pr.beta = fit.beta;
+    pr.kappa_err = fit.kappa_err;
+    pr.beta_err = fit.beta_err;
+  }
+  pr.log_edges = d.bulk.log.edges();
+  pr.log_density = d.bulk.log.density();
 }
 
 void ChuteObservers::finish(const Simulation& sim, RunResults& res) const {

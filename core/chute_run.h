@@ -72,6 +72,13 @@ struct Progress {
   std::int64_t lifetimes = 0;    // completed bulk contacts
   double mean_tau_star = 0.0, tau_l_star = 0.0;
   double h = 0.0, omega_mid = 0.0, kappa = 0.0, beta = 0.0;
+  // The fit so far; while it cannot tell the two terms apart (fit_ok
+  // false: too few slabs, or a law linear in gdot) its values are 0.
+  bool fit_ok = false;
+  double kappa_err = 0.0, beta_err = 0.0;  // standard errors
+  // The bulk P(tau_c*) so far on the logarithmic bins (as results.h5's
+  // /contacts/tau_star_log_*), so that a watcher sees the tail grow.
+  std::vector<double> log_edges, log_density;
 };
 
 struct TimeSeries {

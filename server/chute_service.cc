@@ -1,5 +1,6 @@
 #include "server/chute_service.h"
 
+#include <google/protobuf/util/message_differencer.h>
 #include <spdlog/spdlog.h>
 
 #include <fstream>
@@ -45,6 +46,13 @@ grpc::Status ChuteServiceImpl::SubmitJob(grpc::ServerContext*, const v1::SubmitJ
     const std::string spec_json = job::job_spec_to_json(filled);
     auto inserted = store_.insert(req->request_id(), req->owner(), filled.name(), spec_json, options_.queue_limit);
     const std::string& id = inserted.job.id();
+    // A retry must be the same request: a reused request_id with another
+    // spec (or from another owner) would otherwise silently get a job that
+    // is not the one asked for.
+    if (!inserted.created && (inserted.job.owner() != req->owner() ||
+                              !google::protobuf::util::MessageDifferencer::Equals(inserted.job.spec(), filled)))
+      throw ConflictError("request_id '" + req->request_id() +
+                          "' was already used for a different job; use a new request_id");
     if (inserted.created) {
       fs::create_directories(jobs_dir_ / id);
       {

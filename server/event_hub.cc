@@ -47,6 +47,7 @@ std::shared_ptr<EventHub::Log> EventHub::log(const std::string& job_id) {
   }
   in.close();
   if (in.bad()) spdlog::warn("{}: unreadable", path.string());
+  if (slot->ended) return slot;  // read only from now on
   std::error_code ec;
   std::filesystem::create_directories(path.parent_path(), ec);
   // Rewrite the whole events so the file holds exactly the events kept
@@ -70,25 +71,50 @@ std::shared_ptr<EventHub::Log> EventHub::log(const std::string& job_id) {
   return slot;
 }
 
+void EventHub::release(const std::string& job_id, std::shared_ptr<Log>& held) {
+  std::lock_guard lock(mutex_);
+  const auto it = logs_.find(job_id);
+  // Others get a Log only through log(), under mutex_: a count of two (the
+  // map and `held`) means no reader or writer has it now.
+  if (it != logs_.end() && it->second == held && held.use_count() == 2) {
+    std::lock_guard inner(held->mutex);
+    if (held->ended) {
+      ended_last_seq_[job_id] = static_cast<std::int64_t>(held->events.size());
+      logs_.erase(it);
+    }
+  }
+  held.reset();
+}
+
 std::int64_t EventHub::append(const std::string& job_id, v1::JobEvent event) {
   auto l = log(job_id);
-  std::lock_guard lock(l->mutex);
-  if (l->ended) return 0;
-  event.set_seq(static_cast<std::int64_t>(l->events.size()) + 1);
+  const std::int64_t seq = append_to(*l, std::move(event));
+  release(job_id, l);
+  return seq;
+}
+
+std::int64_t EventHub::append_to(Log& l, v1::JobEvent event) {
+  std::lock_guard lock(l.mutex);
+  if (l.ended) return 0;
+  event.set_seq(static_cast<std::int64_t>(l.events.size()) + 1);
   event.set_time_unix_ms(now_unix_ms());
-  if (event.has_state() && is_terminal(event.state().state())) l->ended = true;
-  if (l->file) {
+  if (event.has_state() && is_terminal(event.state().state())) l.ended = true;
+  if (l.file) {
     std::string json;
     google::protobuf::util::JsonPrintOptions po;
     po.preserve_proto_field_names = true;
     (void)google::protobuf::util::MessageToJsonString(event, &json, po);
     json += '\n';
-    std::fwrite(json.data(), 1, json.size(), l->file);
-    std::fflush(l->file);
+    std::fwrite(json.data(), 1, json.size(), l.file);
+    std::fflush(l.file);
   }
   const std::int64_t seq = event.seq();
-  l->events.push_back(std::move(event));
-  l->changed.notify_all();
+  l.events.push_back(std::move(event));
+  if (l.ended && l.file) {
+    std::fclose(l.file);
+    l.file = nullptr;
+  }
+  l.changed.notify_all();
   return seq;
 }
 
@@ -111,20 +137,39 @@ std::int64_t EventHub::append_log(const std::string& job_id, const std::string& 
 EventHub::Batch EventHub::read(const std::string& job_id, std::int64_t after_seq,
                                std::chrono::milliseconds wait) {
   auto l = log(job_id);
-  std::unique_lock lock(l->mutex);
-  if (after_seq < 0) after_seq = 0;
-  const auto have = [&] { return static_cast<std::int64_t>(l->events.size()) > after_seq; };
-  if (!have() && !l->ended) l->changed.wait_for(lock, wait);
   Batch b;
-  for (auto i = static_cast<std::size_t>(after_seq); i < l->events.size(); ++i) b.events.push_back(l->events[i]);
-  b.ended = l->ended;
+  {
+    std::unique_lock lock(l->mutex);
+    if (after_seq < 0) after_seq = 0;
+    const auto have = [&] { return static_cast<std::int64_t>(l->events.size()) > after_seq; };
+    if (!have() && !l->ended) l->changed.wait_for(lock, wait);
+    for (auto i = static_cast<std::size_t>(after_seq); i < l->events.size(); ++i) b.events.push_back(l->events[i]);
+    b.ended = l->ended;
+  }
+  release(job_id, l);
   return b;
 }
 
 std::int64_t EventHub::last_seq(const std::string& job_id) {
+  {
+    // GetJob and ListJobs ask for every job: ended ones need no reload.
+    std::lock_guard lock(mutex_);
+    const auto it = ended_last_seq_.find(job_id);
+    if (it != ended_last_seq_.end() && !logs_.count(job_id)) return it->second;
+  }
   auto l = log(job_id);
-  std::lock_guard lock(l->mutex);
-  return static_cast<std::int64_t>(l->events.size());
+  std::int64_t seq = 0;
+  {
+    std::lock_guard lock(l->mutex);
+    seq = static_cast<std::int64_t>(l->events.size());
+  }
+  release(job_id, l);
+  return seq;
+}
+
+std::size_t EventHub::logs_in_memory() {
+  std::lock_guard lock(mutex_);
+  return logs_.size();
 }
 
 void EventHub::wake_all() {

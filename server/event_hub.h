@@ -1,9 +1,12 @@
-// Each job's events, numbered 1, 2, 3, ... and kept in memory and in
+// Each job's events, numbered 1, 2, 3, ... and kept in
 // DATA_DIR/jobs/<id>/events.jsonl (one JobEvent per line, protobuf JSON), so
-// that numbering continues across restarts. Writers (workers, the
-// scheduler) only append and notify; readers (WatchJob streams) copy what
-// they have not seen yet at their own pace, so a slow watcher never slows a
-// job. Thread-safe.
+// that numbering continues across restarts, and in memory while the job is
+// live or watched: an ended job's events are dropped from memory (and its
+// file closed) once nobody reads them, and loaded again for a later
+// watcher, so that a daemon that has run thousands of jobs holds only the
+// live ones. Writers (workers, the scheduler) only append and notify;
+// readers (WatchJob streams) copy what they have not seen yet at their own
+// pace, so a slow watcher never slows a job. Thread-safe.
 #pragma once
 
 #include <chrono>
@@ -42,14 +45,21 @@ class EventHub {
   std::int64_t last_seq(const std::string& job_id);
   // Wakes every waiting reader (shutdown).
   void wake_all();
+  // Jobs whose events are in memory now (for tests of the eviction).
+  std::size_t logs_in_memory();
 
  private:
   struct Log;
   std::shared_ptr<Log> log(const std::string& job_id);
+  std::int64_t append_to(Log& l, v1::JobEvent event);
+  // Drops an ended log from memory when `held` is its only user besides
+  // the map; remembers its last seq.
+  void release(const std::string& job_id, std::shared_ptr<Log>& held);
 
   std::filesystem::path jobs_dir_;
   std::mutex mutex_;
   std::map<std::string, std::shared_ptr<Log>> logs_;
+  std::map<std::string, std::int64_t> ended_last_seq_;  // of logs dropped from memory
 };
 
 inline constexpr const char* kEventsFileName = "events.jsonl";

@@ -24,6 +24,10 @@ class BadRequestError : public std::invalid_argument {
 class QueueFullError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
+// A request_id already names a job with another spec or owner.  -> ALREADY_EXISTS
+class ConflictError : public std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
 // The daemon is shutting down.                                 -> UNAVAILABLE
 class DrainingError : public std::runtime_error {
   using std::runtime_error::runtime_error;

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -111,6 +112,26 @@ TEST(Chuted, RepeatedRequestIdReturnsTheSameJob) {
   EXPECT_EQ(resp.jobs_size(), 1);
 }
 
+TEST(Chuted, RequestIdReusedForAnotherSpecIsAlreadyExists) {
+  TempDir dir;
+  Chuted d(dir.path());
+  v1::Job a;
+  ASSERT_TRUE(submit(d.stub(), quick_spec(), &a, "reused").ok());
+  auto other = quick_spec();
+  other.set_angle_deg(a.spec().angle_deg() + 1.0);
+  const auto status = submit(d.stub(), other, nullptr, "reused");
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::ALREADY_EXISTS) << status.error_message();
+  EXPECT_NE(status.error_message().find("reused"), std::string::npos) << status.error_message();
+  // The first job is untouched and still the only one.
+  v1::ListJobsRequest req;
+  v1::ListJobsResponse resp;
+  auto ctx = deadline_context();
+  ASSERT_TRUE(d.stub().ListJobs(ctx.get(), req, &resp).ok());
+  ASSERT_EQ(resp.jobs_size(), 1);
+  EXPECT_EQ(resp.jobs(0).id(), a.id());
+  EXPECT_EQ(get_job(d.stub(), a.id()).spec().angle_deg(), a.spec().angle_deg());
+}
+
 TEST(Chuted, ListJobsPagesAndFilters) {
   TempDir dir;
   Chuted d(dir.path(), {"--workers", "1"});
@@ -174,6 +195,8 @@ TEST(Chuted, SubmitWatchFetchWithChecksums) {
   EXPECT_EQ(messages.front().snapshot().id(), job.id());
   std::int64_t seq = 0;
   int progress = 0, omega = 0, histogram = 0, logs = 0;
+  int live_bins = 0;
+  std::int64_t last_live_count = 0;
   for (std::size_t i = 1; i < messages.size(); ++i) {
     ASSERT_TRUE(messages[i].has_event());
     const auto& e = messages[i].event();
@@ -183,7 +206,37 @@ TEST(Chuted, SubmitWatchFetchWithChecksums) {
     omega += e.has_omega();
     histogram += e.has_histogram();
     logs += e.has_log();
+    // Live histograms carry the bins so far, normalised like the final ones
+    // (a density over log tau_c* bins: sum density * width = 1 over all
+    // bulk contacts, of which these bins hold all the non-empty ones).
+    if (e.has_histogram() && !e.histogram().final() && e.histogram().density_size() > 0) {
+      const auto& h = e.histogram();
+      ASSERT_EQ(h.edges_size(), h.density_size() + 1);
+      double mass = 0.0;
+      for (int b = 0; b < h.density_size(); ++b) mass += h.density(b) * (h.edges(b + 1) - h.edges(b));
+      // (Below 1 only by contacts shorter than the first log edge, 1e-2 t_col.)
+      EXPECT_GT(mass, 0.99);
+      EXPECT_LE(mass, 1.0 + 1e-9);
+      EXPECT_GE(h.count(), last_live_count) << "completed contacts only grow";
+      last_live_count = h.count();
+      ++live_bins;
+    }
+    if (e.has_omega()) {
+      // Never NaN or infinite: a fit that cannot separate the two terms
+      // says so and reports zeros.
+      const auto& o = e.omega();
+      if (o.fit_ok()) {
+        EXPECT_GT(o.kappa(), 0.0);
+        EXPECT_TRUE(std::isfinite(o.kappa_err()) && o.kappa_err() > 0.0) << o.kappa_err();
+        EXPECT_TRUE(std::isfinite(o.beta_err()) && o.beta_err() > 0.0) << o.beta_err();
+      } else {
+        EXPECT_EQ(o.kappa(), 0.0);
+        EXPECT_EQ(o.kappa_err(), 0.0);
+        EXPECT_EQ(o.beta_err(), 0.0);
+      }
+    }
   }
+  EXPECT_GE(live_bins, 1) << "histogram bins are streamed while the job runs";
   ASSERT_TRUE(messages.back().event().has_state());
   EXPECT_EQ(messages.back().event().state().state(), v1::Job::SUCCEEDED);
   EXPECT_GT(progress, 2);

@@ -170,10 +170,24 @@ TEST(MomentumBalance, MeasuredStressCarriesTheWeightAboveInASteadyChute) {
   cfg.equilibrate_time = 8.0;
   cfg.sample_time = 8.0;
   std::atomic<bool> stop{false};
-  const RunResults r = run_chute(cfg, nullptr, stop);
+  Progress last;
+  const RunResults r = run_chute(cfg, [&](const Progress& pr) { last = pr; }, stop);
   const DepthProfiles& p = r.profiles;
   const double h = r.rheology.h;
   ASSERT_GT(h, 5.0);
+  // The live statistics of the last report (after the last step) are the
+  // final ones: the same histogram and fit, errors included.
+  EXPECT_EQ(last.phase, Phase::kDone);
+  EXPECT_EQ(last.log_edges, r.contacts.log_edges);
+  EXPECT_EQ(last.log_density, r.contacts.log_density);
+  EXPECT_EQ(last.lifetimes, r.contacts.bulk.count);
+  EXPECT_EQ(last.fit_ok, r.rheology.fit.ok);
+  if (r.rheology.fit.ok) {
+    EXPECT_EQ(last.kappa, r.rheology.fit.kappa);
+    EXPECT_EQ(last.kappa_err, r.rheology.fit.kappa_err);
+    EXPECT_EQ(last.beta_err, r.rheology.fit.beta_err);
+    EXPECT_GT(last.kappa_err, 0.0);
+  }
   int checked = 0;
   for (std::size_t k = 0; k < p.z.size(); ++k) {
     if (p.z[k] < 0.2 * h || p.z[k] > 0.8 * h) continue;

@@ -47,6 +47,7 @@ TEST(GrpcStatus, EveryErrorHasItsCode) {
   EXPECT_EQ(status_of<server::PreconditionError>("x").error_code(), grpc::StatusCode::FAILED_PRECONDITION);
   EXPECT_EQ(status_of<server::QueueFullError>("x").error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
   EXPECT_EQ(status_of<server::DrainingError>("x").error_code(), grpc::StatusCode::UNAVAILABLE);
+  EXPECT_EQ(status_of<server::ConflictError>("x").error_code(), grpc::StatusCode::ALREADY_EXISTS);
   EXPECT_EQ(status_of<std::runtime_error>("x").error_code(), grpc::StatusCode::INTERNAL);
 }
 
@@ -89,6 +90,30 @@ TEST(EventHub, NumbersContinueAfterARestartAndEndAtTheTerminalState) {
   ASSERT_EQ(batch.events.size(), 2u);
   EXPECT_EQ(batch.events[0].seq(), 2);
   EXPECT_TRUE(batch.ended);
+}
+
+TEST(EventHub, EndedJobsLeaveMemoryAndAreReadBackFromTheirFile) {
+  TempDir dir;
+  server::EventHub hub(dir.path());
+  for (int j = 0; j < 50; ++j) {
+    const std::string id = "j" + std::to_string(j);
+    hub.append_state(id, v1::Job::QUEUED, "submitted");
+    hub.append_log(id, "info", "line of " + id);
+    if (j % 2 == 0) hub.append_state(id, v1::Job::SUCCEEDED, "done");
+  }
+  // Only the 25 jobs that have not ended stay in memory.
+  EXPECT_EQ(hub.logs_in_memory(), 25u);
+  EXPECT_EQ(hub.last_seq("j4"), 3);
+  EXPECT_EQ(hub.logs_in_memory(), 25u) << "last_seq of an ended job needs no reload";
+  // A late watcher of an ended job gets all its events back from the file.
+  const auto batch = hub.read("j4", 0, std::chrono::milliseconds(0));
+  ASSERT_EQ(batch.events.size(), 3u);
+  EXPECT_EQ(batch.events[1].log().text(), "line of j4");
+  EXPECT_TRUE(batch.ended);
+  EXPECT_EQ(hub.logs_in_memory(), 25u);
+  EXPECT_EQ(hub.append_log("j4", "info", "after the end"), 0);
+  // The live ones go on numbering.
+  EXPECT_EQ(hub.append_state("j5", v1::Job::RUNNING, "running"), 3);
 }
 
 TEST(ChuteServiceImpl, SubmitWhileDrainingIsUnavailable) {
