@@ -146,6 +146,8 @@ void ChuteObservers::finish(const Simulation& sim, RunResults& res) const {
   for (std::size_t k = 0; k < lifetimes_.slabs().size(); ++k) {
     const auto& s = lifetimes_.slabs()[k];
     lr.slab_z.push_back(lifetimes_.slab_centre(k));
+    const std::vector<double> lin = s.linear.density();
+    lr.slab_linear_density.insert(lr.slab_linear_density.end(), lin.begin(), lin.end());
     const std::vector<double> dens = s.log.density();
     lr.slab_log_density.insert(lr.slab_log_density.end(), dens.begin(), dens.end());
     const double n = s.linear.total();

@@ -118,6 +118,7 @@ struct LifetimeResults {
   std::vector<double> linear_edges, linear_density;  // bulk
   std::vector<double> log_edges, log_density;        // bulk
   std::vector<double> slab_z;                        // centres of the birth-depth slabs
+  std::vector<double> slab_linear_density;           // slabs x linear bins, row-major
   std::vector<double> slab_log_density;              // slabs x log bins, row-major
   std::vector<double> slab_count, slab_mean_tau_star;
   LifetimeSummary bulk;

@@ -68,6 +68,9 @@ void write_contents(const std::string& file_path, const RunResults& r, const std
     write_dataset(g.get(), "tau_star_log_edges", c.log_edges, "t_col");
     write_dataset(g.get(), "tau_star_log_density", c.log_density, "1/t_col");
     write_dataset(g.get(), "slab_z", c.slab_z, "d");
+    write_matrix(g.get(), "slab_tau_star_density", c.slab_linear_density, c.slab_z.size(),
+                 c.linear_edges.empty() ? 0 : c.linear_edges.size() - 1,
+                 "1/t_col; row = birth-depth slab, bins tau_star_edges");
     write_matrix(g.get(), "slab_tau_star_log_density", c.slab_log_density, c.slab_z.size(),
                  c.log_edges.empty() ? 0 : c.log_edges.size() - 1, "1/t_col; row = birth-depth slab");
     write_dataset(g.get(), "slab_count", c.slab_count, "contacts");

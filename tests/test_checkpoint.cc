@@ -40,6 +40,7 @@ void expect_identical(const RunResults& a, const RunResults& b) {
   EXPECT_EQ(a.contacts.linear_density, b.contacts.linear_density);
   EXPECT_EQ(a.contacts.log_density, b.contacts.log_density);
   EXPECT_EQ(a.contacts.slab_log_density, b.contacts.slab_log_density);
+  EXPECT_EQ(a.contacts.slab_linear_density, b.contacts.slab_linear_density);
   EXPECT_EQ(a.contacts.bulk.count, b.contacts.bulk.count);
   EXPECT_EQ(a.contacts.bulk.mean_tau_star, b.contacts.bulk.mean_tau_star);
   EXPECT_EQ(a.contacts.censored, b.contacts.censored);

@@ -82,7 +82,14 @@ TEST(ChuteRunCli, TinyRunWritesSpecAndResults) {
   const std::string command = *python +
                               " -c 'import sys, h5py; f = h5py.File(sys.argv[1], \"r\"); "
                               "phi = f[\"/profiles/phi\"][:]; assert len(phi) > 0 and phi.max() > 0.1, phi; "
-                              "assert f.attrs[\"interrupted\"] == 0' '" +
+                              "assert f.attrs[\"interrupted\"] == 0; "
+                              // Per-slab P on the linear bins: one row per slab, each row a
+                              // density (integrating to at most 1, the part inside the bins).
+                              "c = f[\"/contacts\"]; e = c[\"tau_star_edges\"][:]; "
+                              "p = c[\"slab_tau_star_density\"][:]; n = c[\"slab_count\"][:]; "
+                              "assert p.shape == (len(c[\"slab_z\"]), len(e) - 1), p.shape; "
+                              "m = (p * (e[1:] - e[:-1])).sum(axis=1); "
+                              "assert all((m[n > 0] > 0.5) & (m[n > 0] <= 1 + 1e-9)), m' '" +
                               (out / "results.h5").string() + "'";
   EXPECT_EQ(std::system(command.c_str()), 0) << command;
 }
