@@ -125,7 +125,22 @@ TEST(ChuteRemoteCli, WatchReconnectsAcrossADaemonRestart) {
     seqs.push_back(std::stoll(line.substr(at + 7)));
   }
   EXPECT_GE(snapshots, 2) << "it reconnected";
-  for (std::size_t i = 0; i < seqs.size(); ++i) ASSERT_EQ(seqs[i], static_cast<std::int64_t>(i) + 1);
+  // What the protocol promises: increasing seqs, no duplicates, and every
+  // event in full except progress samples, which a watcher that fell far
+  // behind (as a loaded machine can make it) may skip. A watcher that
+  // connects after the end gets every event, so it is the reference.
+  for (std::size_t i = 1; i < seqs.size(); ++i) ASSERT_LT(seqs[i - 1], seqs[i]);
+  const auto all = watch_all(daemon->stub(), job.id());
+  std::size_t at = 0;
+  for (std::size_t i = 1; i < all.size(); ++i) {
+    const auto& e = all[i].event();
+    if (at < seqs.size() && seqs[at] == e.seq()) {
+      ++at;
+      continue;
+    }
+    EXPECT_TRUE(e.has_progress()) << "event " << e.seq() << " missing, and it is not a progress sample";
+  }
+  EXPECT_EQ(at, seqs.size()) << "the watcher printed events the daemon does not have";
   EXPECT_NE(lines_of(r.out).back().find("SUCCEEDED"), std::string::npos);
 }
 
