@@ -10,6 +10,7 @@ add_executable(chute
   stop_signal.cc
   # the commands that talk to chuted
   cancel_command.cc
+  client_config.cc
   fetch_command.cc
   job_follow.cc
   job_text.cc
@@ -22,6 +23,6 @@ add_executable(chute
   watch_command.cc
   watch_view.cc
 )
-target_link_libraries(chute PRIVATE chute_job chute_grpc chute_digest)
+target_link_libraries(chute PRIVATE chute_job chute_grpc chute_digest chute_loopback)
 target_compile_options(chute PRIVATE ${CHUTE_WARNINGS})
 target_compile_definitions(chute PRIVATE CHUTE_VERSION="${PROJECT_VERSION}")

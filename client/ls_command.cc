@@ -1,4 +1,5 @@
-// chute ls [--state S]... [--owner NAME]: every job, oldest first.
+// chute ls [--state S]... [--owner NAME]: the caller's jobs (an admin's:
+// everybody's), oldest first.
 #include <cstdio>
 
 #include "client/error_line.h"
@@ -29,7 +30,9 @@ int ls_command(const std::vector<std::string>& args) {
     return kExitUsage;
   }
   if (ro.help) {
-    std::fputs("usage: chute ls [--state STATE]... [--owner NAME] [REMOTE FLAGS]\n", stdout);
+    std::fputs("usage: chute ls [--state STATE]... [--owner NAME] [REMOTE FLAGS]\n"
+               "Your jobs, oldest first; with an admin token everybody's, or NAME's with --owner.\n",
+               stdout);
     std::fputs(kRemoteFlagsUsage, stdout);
     return kExitOk;
   }

@@ -1,5 +1,6 @@
-// What every command that talks to chuted shares: the --server, --json and
-// --timeout flags, the channel, per-call deadlines, and one-line errors.
+// What every command that talks to chuted shares: the --server, --token,
+// --tls-ca, --json and --timeout flags (and their variables and config
+// file), the channel, per-call deadlines and the token, and one-line errors.
 #pragma once
 
 #include <grpcpp/grpcpp.h>
@@ -14,15 +15,25 @@ namespace chute::cli {
 
 inline constexpr const char* kDefaultServer = "127.0.0.1:50551";
 
+// Each of server, token and tls_ca comes from its flag, else its variable
+// (CHUTE_SERVER, CHUTE_TOKEN, CHUTE_TLS_CA), else the config file
+// (client_config.h).
 struct RemoteOptions {
-  std::string server;            // --server, else $CHUTE_SERVER, else kDefaultServer
+  std::string server;            // --server, else kDefaultServer
+  std::string token;             // --token: sent as 'authorization: Bearer TOKEN'; "" sends none
+  std::string tls_ca;            // --tls-ca: PEM file of the CA; "" is plain TCP
+  std::string tls_ca_pem;        // its contents
+  std::string config_path;       // the config file read, if any (for messages)
   bool json = false;             // --json: machine-readable output on stdout
   double timeout_seconds = 10;   // --timeout: deadline of each unary call
   bool help = false;
   std::vector<std::string> rest;  // what the command itself parses
 };
 
-// Takes --server, --json, --timeout and --help out of `args`. Throws UsageError.
+// Takes --server, --token, --tls-ca, --json, --timeout and --help out of
+// `args`, then fills in the variables and the config file. Throws
+// UsageError: a bad flag, a bad config file, an unreadable CA file, or a
+// token that would go over plain TCP to a server other than loopback.
 RemoteOptions parse_remote_options(const std::vector<std::string>& args);
 extern const char* const kRemoteFlagsUsage;
 

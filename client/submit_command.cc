@@ -15,7 +15,8 @@ const char* const kUsage =
     "Submits each spec to chuted and prints one job id per line.\n"
     "  --wait   wait for the jobs to end; exit 0 if all SUCCEEDED, else 1\n"
     "  --watch  show each job live until it ends (implies --wait)\n"
-    "  --owner  who the jobs belong to (default $USER)\n";
+    "  --owner  submit on behalf of NAME (admin tokens only; default: you, the\n"
+    "           user chuted knows your token as)\n";
 }
 
 int submit_command(const std::vector<std::string>& args) {

@@ -55,14 +55,11 @@ std::string new_request_id() {
 }  // namespace
 
 int submit_and_follow(Remote& remote, const std::vector<v1::JobSpec>& specs, const SubmitFlags& flags) {
-  std::string owner = flags.owner;
-  if (owner.empty())
-    if (const char* user = std::getenv("USER")) owner = user;
   std::vector<std::string> ids;
   for (const auto& spec : specs) {
     v1::SubmitJobRequest req;
     req.set_request_id(new_request_id());
-    req.set_owner(owner);
+    req.set_owner(flags.owner);  // empty: chuted makes the caller the owner
     *req.mutable_spec() = spec;
     v1::SubmitJobResponse resp;
     grpc::Status status;

@@ -13,7 +13,7 @@ namespace chute::cli {
 struct SubmitFlags {
   bool wait = false;   // exit 0 only if every job SUCCEEDED
   bool watch = false;  // the live view of each job in turn
-  std::string owner;   // default $USER
+  std::string owner;   // "" (default): the user chuted knows the token as; else admins only
 };
 
 // A spec file read and parsed here, so that a bad file is reported before

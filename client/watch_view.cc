@@ -74,7 +74,9 @@ void WatchView::redraw() {
 }
 
 void WatchView::finish() {
-  if (json_) return;
+  // Nothing received (the watch was refused): nothing to sum up, so that the
+  // error stays the only line.
+  if (json_ || id_.empty()) return;
   if (!terminal_) {
     std::fprintf(out_, "%s | %s | %s\n", progress_text(progress_).c_str(), omega_text(omega_).c_str(),
                  lifetimes_text(histogram_).c_str());

@@ -13,20 +13,29 @@ target_include_directories(chute_digest PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(chute_digest PUBLIC OpenSSL::Crypto)
 target_compile_options(chute_digest PRIVATE ${CHUTE_WARNINGS})
 
+# Whether an address is loopback: the rule for tokens without TLS, shared by
+# chuted and `chute`.
+add_library(chute_loopback STATIC loopback_address.cc)
+target_include_directories(chute_loopback PUBLIC ${PROJECT_SOURCE_DIR})
+target_compile_options(chute_loopback PRIVATE ${CHUTE_WARNINGS})
+
 # The daemon's parts, a library so that tests can reach them.
 add_library(chute_server STATIC
+  authenticator.cc
   chute_service.cc
   chuted_server.cc
   event_hub.cc
   grpc_status.cc
   job_runner.cc
   job_store.cc
+  listen_credentials.cc
   live_stats.cc
   options.cc
   scheduler.cc
+  token_file.cc
 )
 target_include_directories(chute_server PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(chute_server PUBLIC chute_job chute_grpc chute_digest gRPC::grpc++_reflection
+target_link_libraries(chute_server PUBLIC chute_job chute_grpc chute_digest chute_loopback gRPC::grpc++_reflection
   PkgConfig::SQLITE3 spdlog::spdlog Threads::Threads)
 target_compile_options(chute_server PRIVATE ${CHUTE_WARNINGS})
 

@@ -24,7 +24,12 @@ constexpr int kMaxProgressBacklog = 32;
 
 ChuteServiceImpl::ChuteServiceImpl(const Options& options, fs::path jobs_dir, JobStore& store, EventHub& hub,
                                    Scheduler& scheduler)
-    : options_(options), jobs_dir_(std::move(jobs_dir)), store_(store), hub_(hub), scheduler_(scheduler) {}
+    : options_(options),
+      auth_(options),
+      jobs_dir_(std::move(jobs_dir)),
+      store_(store),
+      hub_(hub),
+      scheduler_(scheduler) {}
 
 v1::Job ChuteServiceImpl::find(const std::string& id) {
   if (id.empty()) throw BadRequestError("job_id is required");
@@ -34,9 +39,19 @@ v1::Job ChuteServiceImpl::find(const std::string& id) {
   return *job;
 }
 
-grpc::Status ChuteServiceImpl::SubmitJob(grpc::ServerContext*, const v1::SubmitJobRequest* req,
+v1::Job ChuteServiceImpl::find_for(const Caller& caller, const std::string& id) {
+  v1::Job job = find(id);
+  require_access(caller, job.owner(), "job " + id);
+  return job;
+}
+
+grpc::Status ChuteServiceImpl::SubmitJob(grpc::ServerContext* ctx, const v1::SubmitJobRequest* req,
                                          v1::SubmitJobResponse* resp) {
   return guarded([&] {
+    const Caller caller = auth_.authenticate(*ctx);
+    // The owner is who the token says, never what the request claims
+    // (except for an admin submitting on someone's behalf).
+    const std::string owner = owner_for_submit(caller, req->owner());
     if (draining_) throw DrainingError("chuted is shutting down; submit again later");
     if (req->request_id().empty()) throw BadRequestError("request_id is required");
     if (!req->has_spec()) throw BadRequestError("spec is required");
@@ -44,12 +59,14 @@ grpc::Status ChuteServiceImpl::SubmitJob(grpc::ServerContext*, const v1::SubmitJ
     const v1::JobSpec filled = job::filled_spec(req->spec());
     (void)job::to_run_config(filled);
     const std::string spec_json = job::job_spec_to_json(filled);
-    auto inserted = store_.insert(req->request_id(), req->owner(), filled.name(), spec_json, options_.queue_limit);
+    auto inserted = store_.insert(req->request_id(), owner, filled.name(), spec_json, options_.queue_limit);
     const std::string& id = inserted.job.id();
+    // A request_id is global: someone else's must not hand out their job.
+    if (!inserted.created) require_access(caller, inserted.job.owner(), "request_id " + req->request_id());
     // A retry must be the same request: a reused request_id with another
-    // spec (or from another owner) would otherwise silently get a job that
+    // spec (or for another owner) would otherwise silently get a job that
     // is not the one asked for.
-    if (!inserted.created && (inserted.job.owner() != req->owner() ||
+    if (!inserted.created && (inserted.job.owner() != owner ||
                               !google::protobuf::util::MessageDifferencer::Equals(inserted.job.spec(), filled)))
       throw ConflictError("request_id '" + req->request_id() +
                           "' was already used for a different job; use a new request_id");
@@ -60,7 +77,7 @@ grpc::Status ChuteServiceImpl::SubmitJob(grpc::ServerContext*, const v1::SubmitJ
         out << spec_json;
       }
       hub_.append_state(id, v1::Job::QUEUED, "submitted");
-      spdlog::info("job {}: queued ({}, owner '{}')", id, filled.name(), req->owner());
+      spdlog::info("job {}: queued ({}, owner '{}')", id, filled.name(), owner);
       scheduler_.wake();
     }
     inserted.job.set_last_seq(hub_.last_seq(id));
@@ -70,28 +87,29 @@ grpc::Status ChuteServiceImpl::SubmitJob(grpc::ServerContext*, const v1::SubmitJ
   });
 }
 
-grpc::Status ChuteServiceImpl::GetJob(grpc::ServerContext*, const v1::GetJobRequest* req, v1::Job* resp) {
+grpc::Status ChuteServiceImpl::GetJob(grpc::ServerContext* ctx, const v1::GetJobRequest* req, v1::Job* resp) {
   return guarded([&] {
-    *resp = find(req->job_id());
+    *resp = find_for(auth_.authenticate(*ctx), req->job_id());
     return grpc::Status::OK;
   });
 }
 
-grpc::Status ChuteServiceImpl::ListJobs(grpc::ServerContext*, const v1::ListJobsRequest* req,
+grpc::Status ChuteServiceImpl::ListJobs(grpc::ServerContext* ctx, const v1::ListJobsRequest* req,
                                         v1::ListJobsResponse* resp) {
   return guarded([&] {
+    const std::string owner = owner_for_list(auth_.authenticate(*ctx), req->owner());
     std::vector<v1::Job::State> states;
     for (int s : req->states()) states.push_back(static_cast<v1::Job::State>(s));
-    auto page = store_.list(states, req->owner(), req->page_token(), req->page_size());
+    auto page = store_.list(states, owner, req->page_token(), req->page_size());
     for (auto& j : page.jobs) *resp->add_jobs() = std::move(j);
     resp->set_next_page_token(page.next_token);
     return grpc::Status::OK;
   });
 }
 
-grpc::Status ChuteServiceImpl::CancelJob(grpc::ServerContext*, const v1::CancelJobRequest* req, v1::Job* resp) {
+grpc::Status ChuteServiceImpl::CancelJob(grpc::ServerContext* ctx, const v1::CancelJobRequest* req, v1::Job* resp) {
   return guarded([&] {
-    if (req->job_id().empty()) throw BadRequestError("job_id is required");
+    (void)find_for(auth_.authenticate(*ctx), req->job_id());
     *resp = scheduler_.cancel(req->job_id());
     resp->set_last_seq(hub_.last_seq(req->job_id()));
     return grpc::Status::OK;
@@ -103,7 +121,7 @@ grpc::Status ChuteServiceImpl::WatchJob(grpc::ServerContext* ctx, const v1::Watc
   return guarded([&] {
     const std::string& id = req->job_id();
     v1::WatchJobResponse first;
-    *first.mutable_snapshot() = find(id);
+    *first.mutable_snapshot() = find_for(auth_.authenticate(*ctx), id);
     // What existed when the watcher came is replayed in full (so a watcher
     // resuming with after_seq misses nothing); after that, a watcher that
     // has fallen behind the live job gets only the newest of the progress
@@ -136,10 +154,10 @@ grpc::Status ChuteServiceImpl::WatchJob(grpc::ServerContext* ctx, const v1::Watc
   });
 }
 
-grpc::Status ChuteServiceImpl::FetchResults(grpc::ServerContext*, const v1::FetchResultsRequest* req,
+grpc::Status ChuteServiceImpl::FetchResults(grpc::ServerContext* ctx, const v1::FetchResultsRequest* req,
                                             grpc::ServerWriter<v1::ResultChunk>* writer) {
   return guarded([&] {
-    const v1::Job job = find(req->job_id());
+    const v1::Job job = find_for(auth_.authenticate(*ctx), req->job_id());
     if (job.state() != v1::Job::SUCCEEDED)
       throw PreconditionError("job " + job.id() + " is " + state_name(job.state()) +
                               "; results exist once it has SUCCEEDED");

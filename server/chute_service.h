@@ -1,12 +1,14 @@
 // chute.v1.ChuteService: a thin adapter from RPCs to the store, the event
-// hub and the scheduler. Every method converts errors in one place
-// (to_grpc_status).
+// hub and the scheduler. Every method first asks the Authenticator who
+// calls and then whether they may touch the job, and converts errors in
+// one place (to_grpc_status).
 #pragma once
 
 #include <atomic>
 #include <filesystem>
 
 #include "chute/v1/chute_service.grpc.pb.h"
+#include "server/authenticator.h"
 #include "server/event_hub.h"
 #include "server/job_store.h"
 #include "server/options.h"
@@ -16,8 +18,11 @@ namespace chute::server {
 
 class ChuteServiceImpl final : public v1::ChuteService::Service {
  public:
+  // Builds the Authenticator from options (throws as it does).
   ChuteServiceImpl(const Options& options, std::filesystem::path jobs_dir, JobStore& store, EventHub& hub,
                    Scheduler& scheduler);
+
+  Authenticator& authenticator() { return auth_; }
 
   // From now on SubmitJob answers UNAVAILABLE and watch streams end.
   void set_draining() { draining_ = true; }
@@ -33,8 +38,11 @@ class ChuteServiceImpl final : public v1::ChuteService::Service {
 
  private:
   v1::Job find(const std::string& id);
+  // find(), then PermissionError unless the caller may act on the job.
+  v1::Job find_for(const Caller& caller, const std::string& id);
 
   const Options& options_;
+  Authenticator auth_;
   std::filesystem::path jobs_dir_;
   JobStore& store_;
   EventHub& hub_;

@@ -10,6 +10,8 @@
 #include <filesystem>
 #include <fstream>
 
+#include "server/listen_credentials.h"
+
 namespace chute::server {
 
 namespace fs = std::filesystem;
@@ -18,6 +20,8 @@ ChutedServer::ChutedServer(const Options& options) : options_(options) {}
 
 std::unique_ptr<ChutedServer> ChutedServer::BuildAndStart(const Options& options) {
   std::unique_ptr<ChutedServer> s(new ChutedServer(options));
+  // Before anything is opened: a refused address or bad TLS files leave no trace.
+  const auto credentials = listen_credentials(options);
   const fs::path data = options.data_dir;
   const fs::path jobs = data / "jobs";
   fs::create_directories(jobs);
@@ -31,7 +35,7 @@ std::unique_ptr<ChutedServer> ChutedServer::BuildAndStart(const Options& options
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   grpc::ServerBuilder builder;
   int port = 0;
-  builder.AddListeningPort(options.listen, grpc::InsecureServerCredentials(), &port);
+  builder.AddListeningPort(options.listen, credentials, &port);
   builder.RegisterService(s->service_.get());
   s->server_ = builder.BuildAndStart();
   if (!s->server_ || port == 0) throw std::runtime_error("cannot listen on " + options.listen);
@@ -44,16 +48,23 @@ std::unique_ptr<ChutedServer> ChutedServer::BuildAndStart(const Options& options
     std::ofstream(tmp) << s->address_ << "\n";
     fs::rename(tmp, data / kAddressFileName);
   }
-  spdlog::info("chuted listening on {} (data {}, {} worker(s), {} thread(s) per job)", s->address_,
-               options.data_dir, options.workers, options.threads_per_job);
+  spdlog::info("chuted listening on {} ({}, {}; data {}, {} worker(s), {} thread(s) per job)", s->address_,
+               options.tls_cert.empty() ? "plain TCP" : "TLS",
+               options.insecure_no_auth ? "NO AUTHENTICATION" : "tokens from " + options.token_file, options.data_dir,
+               options.workers, options.threads_per_job);
   return s;
 }
 
 ChutedServer::~ChutedServer() { drain(); }
 
+void ChutedServer::reload_tokens() {
+  if (service_) service_->authenticator().reload();
+}
+
 void ChutedServer::drain() {
   if (drained_) return;
   drained_ = true;
+  if (!server_) return;  // it never started (BuildAndStart threw): nothing runs, nothing to say
   spdlog::info("draining: no new jobs; running jobs checkpoint and go back to the queue");
   if (server_) server_->GetHealthCheckService()->SetServingStatus(false);
   if (service_) service_->set_draining();

@@ -19,7 +19,8 @@ class ChutedServer {
  public:
   // Opens DATA_DIR (creating it), requeues jobs a crash left RUNNING, starts
   // the workers and listens. Writes the address it listens on to
-  // DATA_DIR/chuted.addr. Throws std::runtime_error when it cannot.
+  // DATA_DIR/chuted.addr. Throws std::runtime_error when it cannot (a bad
+  // token file, TLS files or listen address included).
   static std::unique_ptr<ChutedServer> BuildAndStart(const Options& options);
   ~ChutedServer();
 
@@ -27,6 +28,8 @@ class ChutedServer {
   // Health NOT_SERVING, no new jobs, running jobs checkpointed and requeued,
   // then the server stops. Idempotent.
   void drain();
+  // SIGHUP: rereads the token file; a malformed one keeps the old tokens.
+  void reload_tokens();
 
  private:
   explicit ChutedServer(const Options& options);

@@ -31,6 +31,10 @@ grpc::Status to_grpc_status(std::exception_ptr error) {
     return {grpc::StatusCode::ALREADY_EXISTS, e.what()};
   } catch (const DrainingError& e) {
     return {grpc::StatusCode::UNAVAILABLE, e.what()};
+  } catch (const UnauthenticatedError& e) {
+    return {grpc::StatusCode::UNAUTHENTICATED, e.what()};
+  } catch (const PermissionError& e) {
+    return {grpc::StatusCode::PERMISSION_DENIED, e.what()};
   } catch (const std::exception& e) {
     spdlog::error("internal error: {}", e.what());
     return {grpc::StatusCode::INTERNAL, e.what()};

@@ -11,7 +11,8 @@ namespace chute::server {
 // std::current_exception()) into a status: spec errors -> INVALID_ARGUMENT
 // naming the field, NotFoundError -> NOT_FOUND, PreconditionError ->
 // FAILED_PRECONDITION, QueueFullError -> RESOURCE_EXHAUSTED, DrainingError ->
-// UNAVAILABLE, anything else -> INTERNAL.
+// UNAVAILABLE, UnauthenticatedError -> UNAUTHENTICATED, PermissionError ->
+// PERMISSION_DENIED, anything else -> INTERNAL.
 grpc::Status to_grpc_status(std::exception_ptr error);
 
 // Runs `body` (returning grpc::Status) and converts what it throws.

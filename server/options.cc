@@ -12,7 +12,9 @@ const char* const kChutedUsage =
     "              [--threads-per-job N] [--queue-limit N]\n"
     "              [--histogram-interval SECONDS] [--progress-interval SECONDS]\n"
     "              [--checkpoint-interval-tau TAU] [--log-level LEVEL]\n"
-    "              [--config FILE]\n"
+    "              [--token-file FILE | --insecure-no-auth]\n"
+    "              [--tls-cert FILE --tls-key FILE] [--config FILE]\n"
+    "       chuted --hash-token < TOKEN\n"
     "\n"
     "The chute job daemon: runs submitted jobs one per worker, serves\n"
     "chute.v1.ChuteService, grpc.health.v1 and reflection on --listen.\n"
@@ -21,7 +23,24 @@ const char* const kChutedUsage =
     "--progress-interval 0.5 --checkpoint-interval-tau 1 --log-level info.\n"
     "--config FILE reads flags from FILE, one per line (# comments).\n"
     "SIGTERM or SIGINT: stop taking jobs, checkpoint running ones, exit; they\n"
-    "continue at the next start.\n";
+    "continue at the next start.\n"
+    "\n"
+    "Identity: --token-file FILE lists who may call, one token a line,\n"
+    "  USER ROLE SHA256HEX    (# comments; ROLE is user or admin)\n"
+    "where SHA256HEX is the SHA-256 of the token, printed by\n"
+    "  printf %s \"$TOKEN\" | chuted --hash-token\n"
+    "(a trailing newline on stdin is not part of the token). Clients send\n"
+    "'authorization: Bearer TOKEN'; none or an unknown one: UNAUTHENTICATED.\n"
+    "A user sees and acts on their own jobs, an admin on all; another's job:\n"
+    "PERMISSION_DENIED. SIGHUP rereads the file (a malformed file keeps the\n"
+    "old tokens and logs an error); remove a line and SIGHUP to revoke a token.\n"
+    "A malformed file at startup is refused, naming the line. grpc.health.v1\n"
+    "and reflection need no token. --insecure-no-auth: no tokens, every caller\n"
+    "is the local user with the admin role (single-user machines only).\n"
+    "\n"
+    "TLS: --tls-cert FILE --tls-key FILE (PEM) serve TLS; clients pass the CA\n"
+    "with chute --tls-ca. Without TLS, chuted refuses to start with tokens\n"
+    "on an address other than loopback (127.0.0.0/8, ::1, localhost).\n";
 
 namespace {
 
@@ -73,6 +92,14 @@ void apply(Options& o, const std::vector<std::string>& args, int depth) {
       o.help = true;
       continue;
     }
+    if (flag == "--insecure-no-auth") {
+      o.insecure_no_auth = true;
+      continue;
+    }
+    if (flag == "--hash-token") {
+      o.hash_token = true;
+      continue;
+    }
     if (flag.rfind("--", 0) != 0) throw OptionsError("unexpected argument '" + flag + "'");
     const auto eq = flag.find('=');
     if (eq != std::string::npos) {
@@ -81,7 +108,8 @@ void apply(Options& o, const std::vector<std::string>& args, int depth) {
     }
     static const char* const kKnown[] = {"--listen", "--data-dir", "--workers", "--threads-per-job",
                                          "--queue-limit", "--histogram-interval", "--progress-interval",
-                                         "--checkpoint-interval-tau", "--log-level", "--config"};
+                                         "--checkpoint-interval-tau", "--log-level", "--config",
+                                         "--token-file", "--tls-cert", "--tls-key"};
     if (std::find(std::begin(kKnown), std::end(kKnown), flag) == std::end(kKnown))
       throw OptionsError("unknown flag " + flag + " (see chuted --help)");
     if (eq == std::string::npos) {
@@ -97,6 +125,9 @@ void apply(Options& o, const std::vector<std::string>& args, int depth) {
     else if (flag == "--progress-interval") o.progress_interval_seconds = to_positive(flag, value);
     else if (flag == "--checkpoint-interval-tau") o.checkpoint_interval_tau = to_positive(flag, value);
     else if (flag == "--log-level") o.log_level = value;
+    else if (flag == "--token-file") o.token_file = value;
+    else if (flag == "--tls-cert") o.tls_cert = value;
+    else if (flag == "--tls-key") o.tls_key = value;
     else if (flag == "--config") {
       if (depth > 0) throw OptionsError("--config inside a --config file");
       apply(o, read_flags_file(value), depth + 1);
@@ -104,6 +135,12 @@ void apply(Options& o, const std::vector<std::string>& args, int depth) {
   }
   if (o.listen.empty()) throw OptionsError("--listen is empty");
   if (o.data_dir.empty()) throw OptionsError("--data-dir is empty");
+  if (depth == 0) {
+    if (o.tls_cert.empty() != o.tls_key.empty())
+      throw OptionsError("--tls-cert and --tls-key go together: give both or neither");
+    if (o.insecure_no_auth && !o.token_file.empty())
+      throw OptionsError("--insecure-no-auth and --token-file exclude each other: give one");
+  }
 }
 
 }  // namespace

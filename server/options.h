@@ -20,6 +20,15 @@ struct Options {
   // (run.checkpoint_interval_tau = 0), so that a crash loses little.
   double checkpoint_interval_tau = 1.0;
   std::string log_level = "info";
+  // Identity: the token file (see token_file.h), reread on SIGHUP; or no
+  // authentication at all, every caller the one local user.
+  std::string token_file;
+  bool insecure_no_auth = false;
+  // TLS: the server's certificate chain and private key (PEM). Without
+  // them the service is plain TCP, allowed with tokens only on loopback.
+  std::string tls_cert;
+  std::string tls_key;
+  bool hash_token = false;  // --hash-token: print the SHA-256 of the token on stdin and exit
   bool help = false;
 };
 

@@ -32,5 +32,13 @@ class ConflictError : public std::runtime_error {
 class DrainingError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
+// No token, or one the token file does not hold.              -> UNAUTHENTICATED
+class UnauthenticatedError : public std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+// The caller may not act on this job (someone else's).        -> PERMISSION_DENIED
+class PermissionError : public std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
 
 }  // namespace chute::server

@@ -55,10 +55,13 @@ target_compile_definitions(test_lammps_io PRIVATE
 # chuted end to end: each test starts the real daemon on a free loopback
 # port with a temporary data directory.
 find_package(gRPC CONFIG REQUIRED)
-add_library(chute_chuted_harness STATIC chuted_harness.cc)
-target_link_libraries(chute_chuted_harness PUBLIC chute_test_support chute_grpc)
-target_compile_definitions(chute_chuted_harness PRIVATE CHUTED_BIN="$<TARGET_FILE:chuted>")
-foreach(service_test test_chuted test_chuted_recovery test_chute_remote_cli)
+# The TLS tests make a throw-away CA with the openssl program.
+find_program(OPENSSL_BIN openssl REQUIRED)
+add_library(chute_chuted_harness STATIC chuted_harness.cc test_certs.cc)
+target_link_libraries(chute_chuted_harness PUBLIC chute_test_support chute_grpc chute_digest)
+target_compile_definitions(chute_chuted_harness PRIVATE CHUTED_BIN="$<TARGET_FILE:chuted>"
+  OPENSSL_BIN="${OPENSSL_BIN}")
+foreach(service_test test_chuted test_chuted_recovery test_chute_remote_cli test_chute_auth_cli)
   chute_test(${service_test} PROCESSORS 2 ${service_test}.cc)
   target_link_libraries(${service_test} PRIVATE chute_chuted_harness chute_job chute_digest)
   target_compile_definitions(${service_test} PRIVATE CHUTE_BIN="$<TARGET_FILE:chute>")
@@ -67,3 +70,9 @@ endforeach()
 
 chute_test(test_service_adapter test_service_adapter.cc)
 target_link_libraries(test_service_adapter PRIVATE chute_server chute_test_support)
+
+# Identity: the token file, the Authenticator, and a real chuted with tokens.
+chute_test(test_chuted_auth PROCESSORS 2 test_chuted_auth.cc)
+target_link_libraries(test_chuted_auth PRIVATE chute_server chute_chuted_harness)
+target_compile_definitions(test_chuted_auth PRIVATE CHUTED_BIN="$<TARGET_FILE:chuted>")
+add_dependencies(test_chuted_auth chuted)

@@ -5,27 +5,121 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <grpcpp/support/client_interceptor.h>
+
+#include <algorithm>
 #include <atomic>
 #include <fstream>
+#include <sstream>
 #include <thread>
+
+#include "server/sha256.h"
 
 namespace chute::test_support {
 
 namespace fs = std::filesystem;
 
-Chuted::Chuted(const fs::path& data_dir, const std::vector<std::string>& flags) {
+namespace {
+
+// Adds the authorization metadata to every call of a channel, so that the
+// helpers below (which make their own contexts) carry a token too.
+class BearerInterceptor final : public grpc::experimental::Interceptor {
+ public:
+  explicit BearerInterceptor(std::string value) : value_(std::move(value)) {}
+  void Intercept(grpc::experimental::InterceptorBatchMethods* methods) override {
+    if (methods->QueryInterceptionHookPoint(grpc::experimental::InterceptionHookPoints::PRE_SEND_INITIAL_METADATA))
+      methods->GetSendInitialMetadata()->insert({"authorization", value_});
+    methods->Proceed();
+  }
+
+ private:
+  std::string value_;
+};
+
+class BearerFactory final : public grpc::experimental::ClientInterceptorFactoryInterface {
+ public:
+  explicit BearerFactory(std::string value) : value_(std::move(value)) {}
+  grpc::experimental::Interceptor* CreateClientInterceptor(grpc::experimental::ClientRpcInfo*) override {
+    return new BearerInterceptor(value_);
+  }
+
+ private:
+  std::string value_;
+};
+
+std::string read_text(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+bool has_flag(const std::vector<std::string>& flags, const std::string& flag) {
+  return std::find(flags.begin(), flags.end(), flag) != flags.end();
+}
+
+}  // namespace
+
+std::string token_file_text(const std::vector<TestUser>& users) {
+  std::string text = "# written by the test harness\n";
+  for (const auto& u : users) {
+    server::Sha256 h;
+    h.update(u.token);
+    text += u.name + " " + u.role + " " + h.hex() + "\n";
+  }
+  return text;
+}
+
+Chuted::Chuted(const fs::path& data_dir, const std::vector<std::string>& flags, const ChutedSecurity& security)
+    : data_dir_(data_dir), security_(security) {
   fs::remove(data_dir / "chuted.addr");
   std::vector<std::string> argv = {CHUTED_BIN, "--listen", "127.0.0.1:0", "--data-dir", data_dir.string(),
                                    "--log-level", "warn"};
+  if (!security.users.empty()) {
+    fs::create_directories(data_dir);
+    write_tokens(security.users);
+    argv.insert(argv.end(), {"--token-file", token_file().string()});
+  } else if (!has_flag(flags, "--token-file") && !has_flag(flags, "--insecure-no-auth")) {
+    argv.push_back("--insecure-no-auth");
+  }
+  if (!security.tls_cert.empty())
+    argv.insert(argv.end(), {"--tls-cert", security.tls_cert.string(), "--tls-key", security.tls_key.string()});
   argv.insert(argv.end(), flags.begin(), flags.end());
   process_ = std::make_unique<ChildProcess>(argv);
   if (!eventually([&] { return fs::exists(data_dir / "chuted.addr"); }, 30))
     throw std::runtime_error("chuted did not start: " + process_->wait(1).err);
   std::ifstream in(data_dir / "chuted.addr");
   std::getline(in, address_);
-  channel_ = grpc::CreateChannel(address_, grpc::InsecureChannelCredentials());
+  channel_ = grpc::CreateChannel(address_, credentials());
   stub_ = v1::ChuteService::NewStub(channel_);
 }
+
+std::shared_ptr<grpc::ChannelCredentials> Chuted::credentials() const {
+  if (security_.tls_ca.empty()) return grpc::InsecureChannelCredentials();
+  grpc::SslCredentialsOptions ssl;
+  ssl.pem_root_certs = read_text(security_.tls_ca);
+  return grpc::SslCredentials(ssl);
+}
+
+std::unique_ptr<v1::ChuteService::Stub> Chuted::stub_for(const std::string& token) const {
+  std::vector<std::unique_ptr<grpc::experimental::ClientInterceptorFactoryInterface>> interceptors;
+  interceptors.push_back(std::make_unique<BearerFactory>("Bearer " + token));
+  return v1::ChuteService::NewStub(grpc::experimental::CreateCustomChannelWithInterceptors(
+      address_, credentials(), grpc::ChannelArguments(), std::move(interceptors)));
+}
+
+void Chuted::write_tokens(const std::vector<TestUser>& users) const { write_token_file_text(token_file_text(users)); }
+
+void Chuted::write_token_file_text(const std::string& text) const {
+  // Written aside and renamed, so that a reload never reads half a file.
+  const fs::path tmp = token_file().string() + ".tmp";
+  std::ofstream(tmp, std::ios::binary | std::ios::trunc) << text;
+  fs::rename(tmp, token_file());
+}
+
+void Chuted::reload() { process_->send_signal(SIGHUP); }
+
+std::string Chuted::log() const { return process_->stderr_so_far(); }
 
 Chuted::~Chuted() = default;  // ChildProcess kills a daemon still running
 
@@ -66,7 +160,8 @@ grpc::Status submit(v1::ChuteService::Stub& stub, const v1::JobSpec& spec, v1::J
   v1::SubmitJobRequest req;
   req.set_request_id(request_id.empty() ? "test-" + std::to_string(getpid()) + "-" + std::to_string(++counter)
                                         : request_id);
-  req.set_owner("tester");
+  // No owner: chuted makes the caller (the token's user, or the local user
+  // without authentication) the owner.
   *req.mutable_spec() = spec;
   v1::SubmitJobResponse resp;
   auto ctx = deadline_context();

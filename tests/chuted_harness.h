@@ -1,5 +1,7 @@
 // A real chuted for integration tests: started on a free loopback port
-// with its own data directory, and a gRPC client for it.
+// with its own data directory, and a gRPC client for it. By default it runs
+// with --insecure-no-auth over plain TCP; ChutedSecurity gives it a token
+// file and TLS instead, and stub_for(token) clients that carry a token.
 #pragma once
 
 #include <grpcpp/grpcpp.h>
@@ -16,22 +18,65 @@
 
 namespace chute::test_support {
 
+// One line of a token file the harness writes.
+struct TestUser {
+  std::string name;
+  std::string role;  // "user" or "admin"
+  std::string token;
+};
+
+// The token file as chuted reads it: `NAME ROLE SHA256(TOKEN)` lines.
+std::string token_file_text(const std::vector<TestUser>& users);
+
+struct ChutedSecurity {
+  // Non-empty: DATA_DIR/tokens holds these users and chuted gets
+  // --token-file; empty: --insecure-no-auth (unless the flags name
+  // --token-file themselves).
+  std::vector<TestUser> users;
+  // Non-empty: chuted serves TLS with this certificate and key, and the
+  // harness's clients trust `tls_ca` (see tests/test_certs.h).
+  std::filesystem::path tls_cert, tls_key, tls_ca;
+};
+
+// Tokens for these users, plain TCP.
+inline ChutedSecurity with_tokens(std::vector<TestUser> users) {
+  ChutedSecurity s;
+  s.users = std::move(users);
+  return s;
+}
+
 class Chuted {
  public:
   // Starts CHUTED_BIN on 127.0.0.1:0 with `data_dir` and the extra flags
   // and waits until it listens (DATA_DIR/chuted.addr). Throws on failure.
-  Chuted(const std::filesystem::path& data_dir, const std::vector<std::string>& flags = {});
+  Chuted(const std::filesystem::path& data_dir, const std::vector<std::string>& flags = {},
+         const ChutedSecurity& security = {});
   ~Chuted();
 
   const std::string& address() const { return address_; }
+  // A client that sends no token.
   v1::ChuteService::Stub& stub() { return *stub_; }
   std::shared_ptr<grpc::Channel> channel() { return channel_; }
+  // A client every call of which carries `authorization: Bearer TOKEN`.
+  std::unique_ptr<v1::ChuteService::Stub> stub_for(const std::string& token) const;
+  // Rewrites the token file (the daemon sees it after reload()).
+  void write_tokens(const std::vector<TestUser>& users) const;
+  void write_token_file_text(const std::string& text) const;
+  std::filesystem::path token_file() const { return data_dir_ / "tokens"; }
+  // SIGHUP: the daemon rereads the token file.
+  void reload();
+  // What the daemon has logged so far (stderr).
+  std::string log() const;
   // SIGTERM and wait for the exit; returns what the process did.
   ProcessResult terminate(double timeout_seconds = 60);
   // SIGKILL: a crash.
   void kill9();
 
  private:
+  std::shared_ptr<grpc::ChannelCredentials> credentials() const;
+
+  std::filesystem::path data_dir_;
+  ChutedSecurity security_;
   std::unique_ptr<ChildProcess> process_;
   std::string address_;
   std::shared_ptr<grpc::Channel> channel_;

@@ -54,6 +54,8 @@ ChildProcess::~ChildProcess() {
   }
 }
 
+std::string ChildProcess::stderr_so_far() const { return read_file(capture_ / "stderr"); }
+
 void ChildProcess::send_signal(int sig) {
   if (pid_ > 0) kill(pid_, sig);
 }

@@ -119,6 +119,7 @@ TEST(EventHub, EndedJobsLeaveMemoryAndAreReadBackFromTheirFile) {
 TEST(ChuteServiceImpl, SubmitWhileDrainingIsUnavailable) {
   TempDir dir;
   server::Options options;
+  options.insecure_no_auth = true;  // a hand-made ServerContext carries no token
   server::JobStore store((dir / "jobs.db").string());
   server::EventHub hub(dir / "jobs");
   server::Scheduler scheduler(options, dir / "jobs", store, hub);  // never started

@@ -1,0 +1,18 @@
+// How chuted listens: TLS from --tls-cert/--tls-key, or plain TCP; and the
+// rule that tokens never travel over plain TCP beyond this machine.
+#pragma once
+
+#include <memory>
+
+#include <grpcpp/security/server_credentials.h>
+
+#include "server/options.h"
+
+namespace chute::server {
+
+// Throws std::runtime_error naming the flag: an unreadable certificate or
+// key, a key that does not belong to the certificate, or authentication
+// on a non-loopback --listen without TLS.
+std::shared_ptr<grpc::ServerCredentials> listen_credentials(const Options& options);
+
+}  // namespace chute::server
