@@ -48,9 +48,13 @@ FollowResult follow_job(Remote& remote, const std::string& job_id,
       return result;
     }
     const auto code = status.error_code();
-    const bool retry = status.ok() || code == grpc::StatusCode::UNAVAILABLE ||
+    // A failed TLS handshake (wrong CA, certificate for another host) fails
+    // the same way every time: say so now rather than after give_up_seconds.
+    const bool tls_refused = code == grpc::StatusCode::UNAVAILABLE &&
+                             status.error_message().find("andshake") != std::string::npos;
+    const bool retry = !tls_refused && (status.ok() || code == grpc::StatusCode::UNAVAILABLE ||
                        code == grpc::StatusCode::DEADLINE_EXCEEDED || code == grpc::StatusCode::CANCELLED ||
-                       code == grpc::StatusCode::INTERNAL || code == grpc::StatusCode::UNKNOWN;
+                       code == grpc::StatusCode::INTERNAL || code == grpc::StatusCode::UNKNOWN);
     const double waited = std::chrono::duration<double>(Clock::now() - last_contact).count();
     if (!retry || waited > give_up_seconds) {
       result.error = status.ok() ? grpc::Status(grpc::StatusCode::UNAVAILABLE, "stream ended early") : status;

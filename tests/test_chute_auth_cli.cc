@@ -209,6 +209,14 @@ TEST_F(ChuteTls, WithoutTheCaOrWithAWrongOneTheClientFailsWithAClearMessage) {
   EXPECT_NE(r.err.find("is --tls-ca " + certs_.other_ca.string() + " the CA that signed"), std::string::npos)
       << r.err;
 
+  // watch, which reconnects after a dropped stream, gives the same answer.
+  r = chute(dir_ / "config", {},
+            {"watch", "jnope", "--server", "127.0.0.1:" + port_, "--token", kAlice.token, "--tls-ca",
+             certs_.other_ca.string()});
+  EXPECT_EQ(r.exit_status, 1);
+  ASSERT_EQ(lines_of(r.err).size(), 1u) << r.err;
+  EXPECT_NE(r.err.find("the CA that signed"), std::string::npos) << r.err;
+
   r = ls("127.0.0.1:" + port_, {"--tls-ca", (dir_ / "nonexistent.pem").string()});
   EXPECT_EQ(r.exit_status, 2);
   EXPECT_NE(r.err.find("--tls-ca " + (dir_ / "nonexistent.pem").string() + ": cannot read"), std::string::npos)
