@@ -55,6 +55,7 @@ ChildProcess::~ChildProcess() {
 }
 
 std::string ChildProcess::stderr_so_far() const { return read_file(capture_ / "stderr"); }
+std::string ChildProcess::stdout_so_far() const { return read_file(capture_ / "stdout"); }
 
 void ChildProcess::send_signal(int sig) {
   if (pid_ > 0) kill(pid_, sig);

@@ -29,6 +29,7 @@ class ChildProcess {
   void send_signal(int sig);
   // What it has written to stderr so far (while it runs).
   std::string stderr_so_far() const;
+  std::string stdout_so_far() const;
   // Waits for it to end; after `timeout_seconds` kills it (timed_out).
   ProcessResult wait(double timeout_seconds = 120.0);
 

@@ -102,7 +102,9 @@ TEST(ChuteRemoteCli, WatchReconnectsAcrossADaemonRestart) {
   v1::Job job;
   ASSERT_TRUE(submit(daemon->stub(), slow_spec(20.0), &job).ok());
   ChildProcess watcher({CHUTE_BIN, "watch", job.id(), "--json", "--server", address});
-  // Restart once the watcher is well into the job.
+  // Restart once the watcher is well into the job (on a loaded machine the
+  // watcher can take longer to connect than the job to reach seq 5).
+  ASSERT_TRUE(eventually([&] { return watcher.stdout_so_far().find("\"snapshot\"") != std::string::npos; }));
   ASSERT_TRUE(eventually([&] {
     v1::GetJobRequest req;
     req.set_job_id(job.id());
