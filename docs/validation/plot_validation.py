@@ -1,11 +1,13 @@
 #!/usr/bin/env python3
 """Figures and numbers for docs/validation.md from chute results directories.
 
-usage: plot_validation.py OUT_PNG_DIR RESULTS_DIR...   (needs python3-h5py,
-python3-matplotlib from Debian). For each run it prints the steady-state
-time, h, n_c, <tau_c*>, tau_l*, tau*_max, the Bagnold fit of vx(z) and
-Omega(h/2); it draws P(tau_c*) (linear and log), vx(z) with the Bagnold
-curve, and Omega(z).
+usage: plot_validation.py [--tag TAG] OUT_PNG_DIR RESULTS_DIR...   (needs
+python3-h5py, python3-matplotlib from Debian). For each run it prints the
+steady-state time, h, n_c, <tau_c*>, tau_l*, tau*_max, the Bagnold fit of
+vx(z) and Omega(h/2); it draws P(tau_c*) (linear and log), vx(z) with the
+Bagnold curve, Omega(z), the approach to steady state, and (the paper's
+Fig. 5) Omega(z) against gdot(z) tau_l. Figures are named
+chute_validation[_TAG].png, chute_transient[_TAG].png, chute_omega[_TAG].png.
 """
 import sys
 
@@ -20,7 +22,7 @@ import numpy as np  # noqa: E402
 def load(path):
     f = h5py.File(f"{path}/results.h5", "r")
     p, c, r = f["profiles"], f["contacts"], f["rheology"]
-    run = {k: f.attrs[k] for k in ("steady_reached", "steady_time", "steps_equilibrate", "steps_sample", "dt")}
+    run = {k: f.attrs[k] for k in ("steady_reached", "steady_time", "steps_equilibrate", "steps_sample", "dt", "t_col")}
     run.update(path=path, name=path.rstrip("/").split("/")[-1])
     run.update({k: p[k][:] for k in ("z", "phi", "vx", "shear_rate", "sigma_xz", "omega")})
     run.update({k: c[k][:] for k in ("tau_star_edges", "tau_star_density", "tau_star_log_edges", "tau_star_log_density")})
@@ -43,7 +45,11 @@ def bagnold(run):
 
 
 def main():
-    out, paths = sys.argv[1], sys.argv[2:]
+    args = sys.argv[1:]
+    tag = ""
+    if args[:1] == ["--tag"]:
+        tag, args = "_" + args[1], args[2:]
+    out, paths = args[0], args[1:]
     runs = [load(p) for p in paths]
     fig, ax = plt.subplots(2, 2, figsize=(10, 8))
     for run in runs:
@@ -75,7 +81,7 @@ def main():
     for a_ in ax.flat:
         a_.legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(f"{out}/chute_validation.png", dpi=90)
+    fig.savefig(f"{out}/chute_validation{tag}.png", dpi=90)
 
     fig, ax = plt.subplots(figsize=(6, 3.5))
     for run in runs:
@@ -83,7 +89,21 @@ def main():
     ax.set(xlabel="t / tau", ylabel="mean vx / sqrt(gd)", title="approach to steady state")
     ax.legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(f"{out}/chute_transient.png", dpi=90)
+    fig.savefig(f"{out}/chute_transient{tag}.png", dpi=90)
+
+    # Omega against gdot tau_l (tau_l in tau) over the bulk of every run: the
+    # paper finds one curve for all kn, where gdot <tau_c> does not collapse.
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for run in runs:
+        r, c = run["rheology"], run["contacts"]
+        h, t_col = r["h"], run["t_col"]
+        m = (run["z"] >= 0.2 * h) & (run["z"] <= 0.8 * h) & (run["shear_rate"] > 0)
+        x = run["shear_rate"][m] * c["tau_l_star"] * t_col
+        ax.loglog(x, np.abs(run["omega"][m]), "o", ms=4, label=run["name"])
+    ax.set(xlabel="gdot(z) tau_l", ylabel="|Omega(z)|", title="Omega against gdot tau_l, bulk slabs")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(f"{out}/chute_omega{tag}.png", dpi=90)
 
 
 if __name__ == "__main__":
