@@ -148,6 +148,13 @@ class Runner {
 
 void Runner::record() {
   const double ke = sim_.kinetic_energy() / n_flowing_;
+  // The cheapest sign that the simulation blew up; nothing after it would
+  // mean anything.
+  if (!std::isfinite(ke))
+    throw std::runtime_error("the kinetic energy became non-finite at t = " + std::to_string(sim_.time()) +
+                             " tau (step " + std::to_string(sim_.step_count()) +
+                             "): the simulation blew up (the step is unstable for these contact "
+                             "parameters and run.dt_tau)");
   timeseries_.t.push_back(sim_.time());
   timeseries_.ke_per_particle.push_back(ke);
   timeseries_.vx_mean.push_back(mean_vx(sim_.particles()));

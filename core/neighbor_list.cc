@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <string>
 
 #include "core/thread_team.h"
 #include "core/units.h"
@@ -54,6 +55,19 @@ bool NeighborList::needs_rebuild(const Particles& p, const Box& box) const {
 
 void NeighborList::bin(const Particles& p, const Box& box) {
   const std::size_t n = p.size();
+  // A blown-up simulation (a step unstable for its contact parameters)
+  // flings spheres more than a box length in one step, or to non-finite
+  // positions; casting those to cell indices would write out of bounds,
+  // so the run ends here with an error instead. (NaN fails every test.)
+  constexpr double kFarZ = 1e9;  // d; no pile is this high
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3& x = p.x[i];
+    if (!(x.x >= 0.0 && x.x <= box.lx && x.y >= 0.0 && x.y <= box.ly && std::abs(x.z) < kFarZ))
+      throw std::runtime_error("sphere " + std::to_string(i) + " is at (" + std::to_string(x.x) + ", " +
+                               std::to_string(x.y) + ", " + std::to_string(x.z) +
+                               ") d, outside the box: the simulation blew up (the step is unstable for "
+                               "these contact parameters and run.dt_tau)");
+  }
   // Periodic directions: an integer number of cells no smaller than the cutoff.
   nx_ = std::max(1, static_cast<int>(std::floor(box.lx / cutoff_)));
   ny_ = std::max(1, static_cast<int>(std::floor(box.ly / cutoff_)));

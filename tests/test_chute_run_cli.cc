@@ -55,6 +55,18 @@ std::optional<std::string> python_with_h5py() {
   return std::nullopt;
 }
 
+TEST(ChuteRunCli, ASimulationThatBlowsUpFailsWithAReason) {
+  // Before the neighbour list refused spheres outside the box, this spec
+  // crashed the process (SIGSEGV) at the first list build after it blew up.
+  const TempDir dir;
+  const auto result = run_process({CHUTE_BIN, "run", write_spec(dir, chute::test_support::blow_up_spec()).string(),
+                                   "--out", (dir / "out").string()});
+  EXPECT_EQ(result.signal, 0);
+  EXPECT_EQ(result.exit_status, 1) << result.err;
+  EXPECT_NE(result.err.find("blew up"), std::string::npos) << result.err;
+  EXPECT_FALSE(fs::exists(dir / "out" / "results.h5"));
+}
+
 TEST(ChuteRunCli, TinyRunWritesSpecAndResults) {
   const TempDir dir;
   const fs::path out = dir / "results" / "tiny";  // parents are created

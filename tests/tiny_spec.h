@@ -22,4 +22,19 @@ inline chute::v1::JobSpec tiny_spec() {
   return spec;
 }
 
+// A spec that passes validation but blows up: an uncapped (friction 1e6),
+// very stiff tangential dashpot integrated explicitly is unstable at the
+// automatic step, and spheres fly out of the box within the first tau
+// once the pile has settled on the base.
+inline chute::v1::JobSpec blow_up_spec() {
+  auto spec = tiny_spec();
+  spec.set_name("blow-up");
+  spec.mutable_geometry()->set_flowing_particles(300);
+  spec.mutable_contact()->set_friction(1e6);
+  spec.mutable_contact()->set_gamma_t_per_tau(1e7);
+  spec.mutable_run()->set_equilibrate_tau(1.0);
+  spec.mutable_run()->set_sample_tau(1.0);
+  return spec;
+}
+
 }  // namespace chute::test_support
