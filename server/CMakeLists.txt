@@ -25,12 +25,17 @@ add_library(chute_server STATIC
   chute_service.cc
   chuted_server.cc
   event_hub.cc
+  fair_share.cc
   grpc_status.cc
   job_runner.cc
   job_store.cc
   listen_credentials.cc
   live_stats.cc
+  metrics.cc
+  metrics_http.cc
   options.cc
+  retention.cc
+  rpc_metrics.cc
   scheduler.cc
   token_file.cc
 )

@@ -3,9 +3,11 @@
 #include <google/protobuf/util/message_differencer.h>
 #include <spdlog/spdlog.h>
 
+#include <cstdio>
 #include <fstream>
 
 #include "server/grpc_status.h"
+#include "server/job/job_cost.h"
 #include "server/job/job_spec_json.h"
 #include "server/job/spec_convert.h"
 #include "server/job_runner.h"
@@ -45,6 +47,32 @@ v1::Job ChuteServiceImpl::find_for(const Caller& caller, const std::string& id) 
   return job;
 }
 
+void ChuteServiceImpl::check_cost(const job::JobCost& cost) const {
+  if (cost.particle_steps <= static_cast<double>(options_.max_job_particle_steps)) return;
+  char text[256];
+  std::snprintf(text, sizeof text,
+                "the job costs %.4g particle-steps (%lld flowing spheres x %lld steps), above the limit of "
+                "%.4g (--max-job-particle-steps)",
+                cost.particle_steps, static_cast<long long>(cost.flowing_particles),
+                static_cast<long long>(cost.steps), static_cast<double>(options_.max_job_particle_steps));
+  throw LimitError(text);
+}
+
+void ChuteServiceImpl::check_free_disk() const {
+  if (options_.min_free_disk_mb <= 0) return;
+  // The jobs directory, or the nearest parent that exists yet.
+  fs::path where = jobs_dir_;
+  while (where.has_parent_path() && where != where.parent_path() && !fs::exists(where)) where = where.parent_path();
+  std::error_code ec;
+  const auto space = fs::space(where, ec);
+  if (ec) throw std::runtime_error(jobs_dir_.string() + ": cannot tell the free disk space: " + ec.message());
+  const auto free_mb = static_cast<std::int64_t>(space.available / (1024 * 1024));
+  if (free_mb < options_.min_free_disk_mb)
+    throw LimitError("the data directory's disk has " + std::to_string(free_mb) + " MB free, under the limit of " +
+                     std::to_string(options_.min_free_disk_mb) +
+                     " MB (--min-free-disk-mb); no new jobs until space is freed");
+}
+
 grpc::Status ChuteServiceImpl::SubmitJob(grpc::ServerContext* ctx, const v1::SubmitJobRequest* req,
                                          v1::SubmitJobResponse* resp) {
   return guarded([&] {
@@ -55,11 +83,17 @@ grpc::Status ChuteServiceImpl::SubmitJob(grpc::ServerContext* ctx, const v1::Sub
     if (draining_) throw DrainingError("chuted is shutting down; submit again later");
     if (req->request_id().empty()) throw BadRequestError("request_id is required");
     if (!req->has_spec()) throw BadRequestError("spec is required");
-    // Validate everything before anything is stored.
+    // The admin's limits and the spec's validity before anything is stored.
+    const auto spec_bytes = static_cast<std::int64_t>(req->spec().ByteSizeLong());
+    if (spec_bytes > options_.max_spec_bytes)
+      throw LimitError("spec is " + std::to_string(spec_bytes) + " bytes, above the limit of " +
+                       std::to_string(options_.max_spec_bytes) + " (--max-spec-bytes)");
     const v1::JobSpec filled = job::filled_spec(req->spec());
-    (void)job::to_run_config(filled);
+    check_cost(job::job_cost(job::to_run_config(filled)));
+    check_free_disk();
     const std::string spec_json = job::job_spec_to_json(filled);
-    auto inserted = store_.insert(req->request_id(), owner, filled.name(), spec_json, options_.queue_limit);
+    auto inserted = store_.insert(req->request_id(), owner, filled.name(), spec_json, options_.queue_limit,
+                                  options_.max_queued_per_user, req->priority());
     const std::string& id = inserted.job.id();
     // A request_id is global: someone else's must not hand out their job.
     if (!inserted.created) require_access(caller, inserted.job.owner(), "request_id " + req->request_id());
@@ -77,7 +111,7 @@ grpc::Status ChuteServiceImpl::SubmitJob(grpc::ServerContext* ctx, const v1::Sub
         out << spec_json;
       }
       hub_.append_state(id, v1::Job::QUEUED, "submitted");
-      spdlog::info("job {}: queued ({}, owner '{}')", id, filled.name(), owner);
+      spdlog::info("job={} user={} queued (name '{}', priority {})", id, owner, filled.name(), req->priority());
       scheduler_.wake();
     }
     inserted.job.set_last_seq(hub_.last_seq(id));
@@ -128,6 +162,8 @@ grpc::Status ChuteServiceImpl::WatchJob(grpc::ServerContext* ctx, const v1::Watc
     // samples that piled up while its writes were in flight.
     const std::int64_t replay_until = first.snapshot().last_seq();
     if (!writer->Write(first)) return grpc::Status::OK;
+    // Its events went with its files.
+    if (first.snapshot().removed_time_unix_ms() > 0) return grpc::Status::OK;
     std::int64_t after = std::max<std::int64_t>(req->after_seq(), 0);
     for (;;) {
       if (ctx->IsCancelled()) return grpc::Status::CANCELLED;
@@ -161,6 +197,10 @@ grpc::Status ChuteServiceImpl::FetchResults(grpc::ServerContext* ctx, const v1::
     if (job.state() != v1::Job::SUCCEEDED)
       throw PreconditionError("job " + job.id() + " is " + state_name(job.state()) +
                               "; results exist once it has SUCCEEDED");
+    if (job.removed_time_unix_ms() > 0)
+      throw NotFoundError("the results of job " + job.id() +
+                          " were removed after the retention time (--retention-hours, "
+                          "--unfetched-retention-hours)");
     // The terminal event follows the store's state by moments; wait for it
     // so that events.jsonl is complete.
     const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(5);
@@ -197,6 +237,8 @@ grpc::Status ChuteServiceImpl::FetchResults(grpc::ServerContext* ctx, const v1::
         if (!writer->Write(chunk)) return grpc::Status::OK;
       }
     }
+    // Every file went out: the retention time after a fetch starts now.
+    store_.mark_fetched(job.id());
     return grpc::Status::OK;
   });
 }

@@ -10,6 +10,7 @@
 #include "chute/v1/chute_service.grpc.pb.h"
 #include "server/authenticator.h"
 #include "server/event_hub.h"
+#include "server/job/job_cost.h"
 #include "server/job_store.h"
 #include "server/options.h"
 #include "server/scheduler.h"
@@ -40,6 +41,9 @@ class ChuteServiceImpl final : public v1::ChuteService::Service {
   v1::Job find(const std::string& id);
   // find(), then PermissionError unless the caller may act on the job.
   v1::Job find_for(const Caller& caller, const std::string& id);
+  // Throw LimitError naming the limit and the job's figure.
+  void check_cost(const job::JobCost& cost) const;
+  void check_free_disk() const;
 
   const Options& options_;
   Authenticator auth_;

@@ -11,12 +11,34 @@
 #include <fstream>
 
 #include "server/listen_credentials.h"
+#include "server/rpc_metrics.h"
 
 namespace chute::server {
 
 namespace fs = std::filesystem;
 
 ChutedServer::ChutedServer(const Options& options) : options_(options) {}
+
+namespace {
+
+void write_address_file(const fs::path& data, const char* name, const std::string& address) {
+  const fs::path tmp = data / (std::string(name) + ".tmp");
+  std::ofstream(tmp) << address << "\n";
+  fs::rename(tmp, data / name);
+}
+
+}  // namespace
+
+Metrics::StoreFigures ChutedServer::store_figures() {
+  Metrics::StoreFigures f;
+  f.jobs_by_state = store_->count_by_state();
+  f.queued_by_owner = store_->count_by_owner(v1::Job::QUEUED);
+  f.running_by_owner = store_->count_by_owner(v1::Job::RUNNING);
+  std::error_code ec;
+  const auto space = fs::space(options_.data_dir, ec);
+  if (!ec) f.free_disk_bytes = static_cast<double>(space.available);
+  return f;
+}
 
 std::unique_ptr<ChutedServer> ChutedServer::BuildAndStart(const Options& options) {
   std::unique_ptr<ChutedServer> s(new ChutedServer(options));
@@ -27,9 +49,16 @@ std::unique_ptr<ChutedServer> ChutedServer::BuildAndStart(const Options& options
   fs::create_directories(jobs);
   s->store_ = std::make_unique<JobStore>((data / "jobs.db").string());
   s->hub_ = std::make_unique<EventHub>(jobs);
-  s->scheduler_ = std::make_unique<Scheduler>(s->options_, jobs, *s->store_, *s->hub_);
+  s->scheduler_ = std::make_unique<Scheduler>(s->options_, jobs, *s->store_, *s->hub_, &s->metrics_);
   s->service_ = std::make_unique<ChuteServiceImpl>(s->options_, jobs, *s->store_, *s->hub_, *s->scheduler_);
+  s->retention_ = std::make_unique<Retention>(s->options_, jobs, *s->store_, *s->hub_);
   s->scheduler_->recover();
+  if (!options.metrics_listen.empty()) {
+    ChutedServer* self = s.get();
+    s->metrics_http_ = std::make_unique<MetricsHttpServer>(
+        options.metrics_listen, [self] { return self->metrics_.render(self->store_figures()); });
+    write_address_file(data, kMetricsAddressFileName, s->metrics_http_->address());
+  }
 
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
@@ -37,21 +66,22 @@ std::unique_ptr<ChutedServer> ChutedServer::BuildAndStart(const Options& options
   int port = 0;
   builder.AddListeningPort(options.listen, credentials, &port);
   builder.RegisterService(s->service_.get());
+  std::vector<std::unique_ptr<grpc::experimental::ServerInterceptorFactoryInterface>> interceptors;
+  interceptors.push_back(std::make_unique<RpcMetricsFactory>(s->metrics_));
+  builder.experimental().SetInterceptorCreators(std::move(interceptors));
   s->server_ = builder.BuildAndStart();
   if (!s->server_ || port == 0) throw std::runtime_error("cannot listen on " + options.listen);
   const auto colon = options.listen.rfind(':');
   s->address_ = options.listen.substr(0, colon) + ":" + std::to_string(port);
   s->server_->GetHealthCheckService()->SetServingStatus(true);
   s->scheduler_->start();
-  {
-    const fs::path tmp = data / (std::string(kAddressFileName) + ".tmp");
-    std::ofstream(tmp) << s->address_ << "\n";
-    fs::rename(tmp, data / kAddressFileName);
-  }
-  spdlog::info("chuted listening on {} ({}, {}; data {}, {} worker(s), {} thread(s) per job)", s->address_,
+  s->retention_->start();
+  write_address_file(data, kAddressFileName, s->address_);
+  spdlog::info("chuted listening on {} ({}, {}; data {}, {} worker(s), {} thread(s) per job{}{})", s->address_,
                options.tls_cert.empty() ? "plain TCP" : "TLS",
                options.insecure_no_auth ? "NO AUTHENTICATION" : "tokens from " + options.token_file, options.data_dir,
-               options.workers, options.threads_per_job);
+               options.workers, options.threads_per_job, s->metrics_http_ ? ", metrics on " : "",
+               s->metrics_http_ ? s->metrics_http_->address() : "");
   return s;
 }
 
@@ -69,10 +99,13 @@ void ChutedServer::drain() {
   if (server_) server_->GetHealthCheckService()->SetServingStatus(false);
   if (service_) service_->set_draining();
   if (scheduler_) scheduler_->drain();
+  if (retention_) retention_->stop();
   if (hub_) hub_->wake_all();
   if (server_) server_->Shutdown(std::chrono::system_clock::now() + std::chrono::seconds(2));
+  if (metrics_http_) metrics_http_->stop();
   std::error_code ignored;
   fs::remove(fs::path(options_.data_dir) / kAddressFileName, ignored);
+  fs::remove(fs::path(options_.data_dir) / kMetricsAddressFileName, ignored);
   spdlog::info("stopped");
 }
 

@@ -1,5 +1,7 @@
 // The whole daemon behind one BuildAndStart: job store, event hub, workers,
-// the gRPC server with ChuteService, grpc.health.v1 and reflection.
+// the retention sweeper, the gRPC server with ChuteService, grpc.health.v1
+// and reflection (every RPC counted in the metrics), and with
+// --metrics-listen the Prometheus endpoint.
 #pragma once
 
 #include <memory>
@@ -10,7 +12,10 @@
 #include "server/chute_service.h"
 #include "server/event_hub.h"
 #include "server/job_store.h"
+#include "server/metrics.h"
+#include "server/metrics_http.h"
 #include "server/options.h"
+#include "server/retention.h"
 #include "server/scheduler.h"
 
 namespace chute::server {
@@ -34,10 +39,15 @@ class ChutedServer {
  private:
   explicit ChutedServer(const Options& options);
 
+  Metrics::StoreFigures store_figures();
+
   Options options_;
+  Metrics metrics_;
   std::unique_ptr<JobStore> store_;
   std::unique_ptr<EventHub> hub_;
   std::unique_ptr<Scheduler> scheduler_;
+  std::unique_ptr<Retention> retention_;
+  std::unique_ptr<MetricsHttpServer> metrics_http_;
   std::unique_ptr<ChuteServiceImpl> service_;
   std::unique_ptr<grpc::Server> server_;
   std::string address_;
@@ -45,5 +55,7 @@ class ChutedServer {
 };
 
 inline constexpr const char* kAddressFileName = "chuted.addr";
+// With --metrics-listen: the address of GET /metrics, as chuted.addr.
+inline constexpr const char* kMetricsAddressFileName = "metrics.addr";
 
 }  // namespace chute::server

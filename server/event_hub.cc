@@ -24,15 +24,17 @@ struct EventHub::Log {
 EventHub::EventHub(std::filesystem::path jobs_dir) : jobs_dir_(std::move(jobs_dir)) {}
 EventHub::~EventHub() = default;
 
-std::shared_ptr<EventHub::Log> EventHub::log(const std::string& job_id) {
+std::shared_ptr<EventHub::Log> EventHub::log(const std::string& job_id, bool create) {
   std::lock_guard lock(mutex_);
+  if (auto it = logs_.find(job_id); it != logs_.end()) return it->second;
+  const auto path = jobs_dir_ / job_id / kEventsFileName;
+  // Not kept: the job may get its file later, from a writer.
+  if (!create && !std::filesystem::exists(path)) return std::make_shared<Log>();
   auto& slot = logs_[job_id];
-  if (slot) return slot;
   slot = std::make_shared<Log>();
   // Reload what an earlier run of the daemon wrote. A torn last line (a
   // crash mid-write) is dropped; numbering continues after the last whole
   // event.
-  const auto path = jobs_dir_ / job_id / kEventsFileName;
   std::ifstream in(path);
   std::string line;
   google::protobuf::util::JsonParseOptions opts;
@@ -46,7 +48,7 @@ std::shared_ptr<EventHub::Log> EventHub::log(const std::string& job_id) {
     slot->events.push_back(std::move(e));
   }
   in.close();
-  if (in.bad()) spdlog::warn("{}: unreadable", path.string());
+  if (in.bad()) spdlog::warn("job={} {}: unreadable", job_id, path.string());
   if (slot->ended) return slot;  // read only from now on
   std::error_code ec;
   std::filesystem::create_directories(path.parent_path(), ec);
@@ -67,7 +69,7 @@ std::shared_ptr<EventHub::Log> EventHub::log(const std::string& job_id) {
     std::filesystem::rename(tmp, path, ec);
   }
   slot->file = std::fopen(path.c_str(), "ab");
-  if (!slot->file) spdlog::error("{}: cannot open for appending", path.string());
+  if (!slot->file) spdlog::error("job={} {}: cannot open for appending", job_id, path.string());
   return slot;
 }
 
@@ -87,13 +89,13 @@ void EventHub::release(const std::string& job_id, std::shared_ptr<Log>& held) {
 }
 
 std::int64_t EventHub::append(const std::string& job_id, v1::JobEvent event) {
-  auto l = log(job_id);
-  const std::int64_t seq = append_to(*l, std::move(event));
+  auto l = log(job_id, true);
+  const std::int64_t seq = append_to(*l, job_id, std::move(event));
   release(job_id, l);
   return seq;
 }
 
-std::int64_t EventHub::append_to(Log& l, v1::JobEvent event) {
+std::int64_t EventHub::append_to(Log& l, const std::string& job_id, v1::JobEvent event) {
   std::lock_guard lock(l.mutex);
   if (l.ended) return 0;
   event.set_seq(static_cast<std::int64_t>(l.events.size()) + 1);
@@ -105,8 +107,10 @@ std::int64_t EventHub::append_to(Log& l, v1::JobEvent event) {
     po.preserve_proto_field_names = true;
     (void)google::protobuf::util::MessageToJsonString(event, &json, po);
     json += '\n';
-    std::fwrite(json.data(), 1, json.size(), l.file);
-    std::fflush(l.file);
+    // The event stays in memory for watchers either way; a full disk
+    // costs the file its tail, which a restart then drops as torn.
+    if (std::fwrite(json.data(), 1, json.size(), l.file) != json.size() || std::fflush(l.file) != 0)
+      spdlog::error("job={} cannot append to {}", job_id, kEventsFileName);
   }
   const std::int64_t seq = event.seq();
   l.events.push_back(std::move(event));
@@ -136,7 +140,7 @@ std::int64_t EventHub::append_log(const std::string& job_id, const std::string& 
 
 EventHub::Batch EventHub::read(const std::string& job_id, std::int64_t after_seq,
                                std::chrono::milliseconds wait) {
-  auto l = log(job_id);
+  auto l = log(job_id, false);
   Batch b;
   {
     std::unique_lock lock(l->mutex);
@@ -157,7 +161,7 @@ std::int64_t EventHub::last_seq(const std::string& job_id) {
     const auto it = ended_last_seq_.find(job_id);
     if (it != ended_last_seq_.end() && !logs_.count(job_id)) return it->second;
   }
-  auto l = log(job_id);
+  auto l = log(job_id, false);
   std::int64_t seq = 0;
   {
     std::lock_guard lock(l->mutex);
@@ -170,6 +174,22 @@ std::int64_t EventHub::last_seq(const std::string& job_id) {
 std::size_t EventHub::logs_in_memory() {
   std::lock_guard lock(mutex_);
   return logs_.size();
+}
+
+void EventHub::forget(const std::string& job_id) {
+  std::shared_ptr<Log> gone;
+  {
+    std::lock_guard lock(mutex_);
+    ended_last_seq_.erase(job_id);
+    if (auto it = logs_.find(job_id); it != logs_.end()) {
+      gone = std::move(it->second);
+      logs_.erase(it);
+    }
+  }
+  if (gone) {
+    std::lock_guard inner(gone->mutex);
+    gone->changed.notify_all();
+  }
 }
 
 void EventHub::wake_all() {

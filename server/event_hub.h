@@ -47,11 +47,17 @@ class EventHub {
   void wake_all();
   // Jobs whose events are in memory now (for tests of the eviction).
   std::size_t logs_in_memory();
+  // Drops what is kept in memory of the job (its files were removed).
+  // Readers (read, last_seq) never create a job's files: a job without
+  // them has no events.
+  void forget(const std::string& job_id);
 
  private:
   struct Log;
-  std::shared_ptr<Log> log(const std::string& job_id);
-  std::int64_t append_to(Log& l, v1::JobEvent event);
+  // `create`: a writer's, loading or creating the job's events file. A
+  // reader's finds no events of a job that has no file.
+  std::shared_ptr<Log> log(const std::string& job_id, bool create);
+  std::int64_t append_to(Log& l, const std::string& job_id, v1::JobEvent event);
   // Drops an ended log from memory when `held` is its only user besides
   // the map; remembers its last seq.
   void release(const std::string& job_id, std::shared_ptr<Log>& held);

@@ -29,6 +29,8 @@ grpc::Status to_grpc_status(std::exception_ptr error) {
     return {grpc::StatusCode::RESOURCE_EXHAUSTED, e.what()};
   } catch (const ConflictError& e) {
     return {grpc::StatusCode::ALREADY_EXISTS, e.what()};
+  } catch (const LimitError& e) {
+    return {grpc::StatusCode::RESOURCE_EXHAUSTED, e.what()};
   } catch (const DrainingError& e) {
     return {grpc::StatusCode::UNAVAILABLE, e.what()};
   } catch (const UnauthenticatedError& e) {

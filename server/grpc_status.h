@@ -10,9 +10,9 @@ namespace chute::server {
 // Converts the exception being handled (call from a catch block, or pass
 // std::current_exception()) into a status: spec errors -> INVALID_ARGUMENT
 // naming the field, NotFoundError -> NOT_FOUND, PreconditionError ->
-// FAILED_PRECONDITION, QueueFullError -> RESOURCE_EXHAUSTED, DrainingError ->
-// UNAVAILABLE, UnauthenticatedError -> UNAUTHENTICATED, PermissionError ->
-// PERMISSION_DENIED, anything else -> INTERNAL.
+// FAILED_PRECONDITION, QueueFullError and LimitError -> RESOURCE_EXHAUSTED,
+// DrainingError -> UNAVAILABLE, UnauthenticatedError -> UNAUTHENTICATED,
+// PermissionError -> PERMISSION_DENIED, anything else -> INTERNAL.
 grpc::Status to_grpc_status(std::exception_ptr error);
 
 // Runs `body` (returning grpc::Status) and converts what it throws.

@@ -22,11 +22,16 @@ namespace {
 // once a second.
 class ProgressPublisher {
  public:
-  ProgressPublisher(const std::string& id, const Options& o, EventHub& hub, JobStore& store)
-      : id_(id), options_(o), hub_(hub), store_(store) {}
+  ProgressPublisher(const std::string& id, const Options& o, EventHub& hub, JobStore& store, Metrics* metrics,
+                    const std::string& owner)
+      : id_(id), options_(o), hub_(hub), store_(store), metrics_(metrics), owner_(owner) {}
 
   void operator()(const Progress& p) {
     const auto now = std::chrono::steady_clock::now();
+    if (metrics_) {
+      metrics_->job_progress(id_, owner_, p.steps_per_second, last_step_ >= 0 ? p.step - last_step_ : 0);
+      last_step_ = p.step;
+    }
     v1::JobEvent e;
     *e.mutable_progress() = to_proto(p);
     *live_.mutable_progress() = e.progress();
@@ -52,6 +57,10 @@ class ProgressPublisher {
     }
   }
 
+  // A resumed run starts at its checkpoint's step, which its first report
+  // only tells: the steps before are not counted again.
+  void resuming() { last_step_ = -1; }
+
   void finish(const RunResults& r) {
     v1::JobEvent h, w;
     *h.mutable_histogram() = final_histogram(r);
@@ -73,6 +82,9 @@ class ProgressPublisher {
   const Options& options_;
   EventHub& hub_;
   JobStore& store_;
+  Metrics* metrics_;
+  std::string owner_;
+  std::int64_t last_step_ = 0;  // of the last report, for chuted_steps_total
   v1::LiveStats live_;
   std::optional<Clock::time_point> last_histogram_, last_store_;
 };
@@ -90,7 +102,8 @@ void write_text(const fs::path& path, const std::string& text) {
 }  // namespace
 
 JobOutcome run_job(const std::string& job_id, const fs::path& dir, const std::string& spec_json,
-                   const Options& options, const std::atomic<bool>& stop, EventHub& hub, JobStore& store) {
+                   const Options& options, const std::atomic<bool>& stop, EventHub& hub, JobStore& store,
+                   Metrics* metrics, const std::string& owner) {
   JobOutcome out;
   try {
     fs::create_directories(dir);
@@ -110,18 +123,19 @@ JobOutcome run_job(const std::string& job_id, const fs::path& dir, const std::st
     control.dump_path = (dir / "trajectory.lammpstrj").string();
     control.final_data_path = (dir / "final.data").string();
 
-    ProgressPublisher publish(job_id, options, hub, store);
+    ProgressPublisher publish(job_id, options, hub, store, metrics, owner);
     const ProgressCallback callback = [&publish](const Progress& p) { publish(p); };
     RunResults results;
     bool resumed = false;
     if (fs::exists(control.checkpoint_path)) {
       try {
         hub.append_log(job_id, "info", "resuming from " + std::string(kJobCheckpointFile));
+        publish.resuming();
         results = resume_chute(config, callback, control);
         resumed = true;
       } catch (const std::exception& e) {
         // An unusable checkpoint costs the time it saved, not the job.
-        spdlog::warn("job {}: cannot resume ({}); starting over", job_id, e.what());
+        spdlog::warn("job={} user={} cannot resume ({}); starting over", job_id, owner, e.what());
         hub.append_log(job_id, "warn", std::string("cannot resume, starting over: ") + e.what());
         fs::remove(control.checkpoint_path);
       }

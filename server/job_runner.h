@@ -11,6 +11,7 @@
 #include "chute/v1/chute_service.pb.h"
 #include "server/event_hub.h"
 #include "server/job_store.h"
+#include "server/metrics.h"
 #include "server/options.h"
 
 namespace chute::server {
@@ -26,9 +27,12 @@ inline constexpr const char* kJobSpecFile = "spec.json";
 inline constexpr const char* kJobResultsFile = "results.h5";
 inline constexpr const char* kJobCheckpointFile = "checkpoint.h5";
 
-// Never throws: a failure is an outcome. `stop` stops the run after the
-// current step (a checkpoint is written first).
+// Never throws: a failure is an outcome (a bad spec, a simulation that
+// blew up, a write error), which ends this job only. `stop` stops the run
+// after the current step (a checkpoint is written first). With `metrics`,
+// the job's stepping rate is reported there, labelled with `owner`.
 JobOutcome run_job(const std::string& job_id, const std::filesystem::path& dir, const std::string& spec_json,
-                   const Options& options, const std::atomic<bool>& stop, EventHub& hub, JobStore& store);
+                   const Options& options, const std::atomic<bool>& stop, EventHub& hub, JobStore& store,
+                   Metrics* metrics = nullptr, const std::string& owner = "");
 
 }  // namespace chute::server

@@ -2,6 +2,7 @@
 
 #include <sqlite3.h>
 
+#include <algorithm>
 #include <chrono>
 #include <random>
 #include <stdexcept>
@@ -82,7 +83,8 @@ std::string new_job_id() {
 }
 
 constexpr const char* kColumns =
-    "id, request_id, owner, name, state, reason, create_ms, start_ms, end_ms, spec_json, live, rowid";
+    "id, request_id, owner, name, state, reason, create_ms, start_ms, end_ms, spec_json, live, rowid,"
+    " priority, fetch_ms, removed_ms";
 
 }  // namespace
 
@@ -104,6 +106,17 @@ JobStore::JobStore(const std::string& path) {
       " start_ms INTEGER NOT NULL DEFAULT 0, end_ms INTEGER NOT NULL DEFAULT 0,"
       " live BLOB)");
   exec("CREATE INDEX IF NOT EXISTS jobs_state ON jobs(state)");
+  // Columns added since the first version; a database written by an older
+  // chuted gets them with their defaults.
+  std::vector<std::string> have;
+  {
+    Stmt q(db_, "PRAGMA table_info(jobs)");
+    while (q.step()) have.push_back(q.text(1));
+  }
+  for (const char* column : {"priority", "fetch_ms", "removed_ms"})
+    if (std::find(have.begin(), have.end(), column) == have.end())
+      exec((std::string("ALTER TABLE jobs ADD COLUMN ") + column + " INTEGER NOT NULL DEFAULT 0").c_str());
+  exec("CREATE INDEX IF NOT EXISTS jobs_state_owner ON jobs(state, owner)");
 }
 
 JobStore::~JobStore() { sqlite3_close(db_); }
@@ -131,12 +144,15 @@ v1::Job JobStore::row_to_job(void* stmt, bool with_spec) {
   j.set_end_time_unix_ms(sqlite3_column_int64(s, 8));
   if (with_spec) *j.mutable_spec() = job::parse_job_spec_json(text_col(s, 9));
   j.mutable_live()->ParseFromString(text_col(s, 10));
+  j.set_priority(sqlite3_column_int(s, 12));
+  j.set_fetch_time_unix_ms(sqlite3_column_int64(s, 13));
+  j.set_removed_time_unix_ms(sqlite3_column_int64(s, 14));
   return j;
 }
 
 JobStore::Inserted JobStore::insert(const std::string& request_id, const std::string& owner,
                                     const std::string& name, const std::string& spec_json,
-                                    int queue_limit) {
+                                    int queue_limit, int max_queued_per_user, int priority) {
   std::lock_guard lock(mutex_);
   {
     Stmt q(db_, (std::string("SELECT ") + kColumns + " FROM jobs WHERE request_id = ?").c_str());
@@ -148,14 +164,24 @@ JobStore::Inserted JobStore::insert(const std::string& request_id, const std::st
     c.bind(1, std::int64_t{v1::Job::QUEUED});
     c.step();
     if (c.int64(0) >= queue_limit)
-      throw QueueFullError("the queue is full (" + std::to_string(queue_limit) + " jobs queued)");
+      throw QueueFullError("the queue is full: " + std::to_string(c.int64(0)) +
+                           " jobs queued (--queue-limit " + std::to_string(queue_limit) + ")");
+  }
+  if (max_queued_per_user > 0) {
+    Stmt c(db_, "SELECT COUNT(*) FROM jobs WHERE state = ? AND owner = ?");
+    c.bind(1, std::int64_t{v1::Job::QUEUED}).bind(2, owner);
+    c.step();
+    if (c.int64(0) >= max_queued_per_user)
+      throw QueueFullError("owner '" + owner + "' has " + std::to_string(c.int64(0)) +
+                           " jobs queued already (--max-queued-per-user " +
+                           std::to_string(max_queued_per_user) + ")");
   }
   const std::string id = new_job_id();
   Stmt ins(db_,
-           "INSERT INTO jobs (id, request_id, owner, name, spec_json, state, reason, create_ms)"
-           " VALUES (?, ?, ?, ?, ?, ?, 'submitted', ?)");
+           "INSERT INTO jobs (id, request_id, owner, name, spec_json, state, reason, create_ms, priority)"
+           " VALUES (?, ?, ?, ?, ?, ?, 'submitted', ?, ?)");
   ins.bind(1, id).bind(2, request_id).bind(3, owner).bind(4, name).bind(5, spec_json);
-  ins.bind(6, std::int64_t{v1::Job::QUEUED}).bind(7, now_unix_ms());
+  ins.bind(6, std::int64_t{v1::Job::QUEUED}).bind(7, now_unix_ms()).bind(8, std::int64_t{priority});
   ins.step();
   Stmt q(db_, (std::string("SELECT ") + kColumns + " FROM jobs WHERE id = ?").c_str());
   q.bind(1, id);
@@ -247,6 +273,59 @@ std::optional<std::string> JobStore::oldest_queued() {
   q.bind(1, std::int64_t{v1::Job::QUEUED});
   if (!q.step()) return std::nullopt;
   return q.text(0);
+}
+
+std::optional<std::string> JobStore::next_queued_of(const std::string& owner) {
+  std::lock_guard lock(mutex_);
+  Stmt q(db_, "SELECT id FROM jobs WHERE state = ? AND owner = ? ORDER BY priority DESC, rowid LIMIT 1");
+  q.bind(1, std::int64_t{v1::Job::QUEUED}).bind(2, owner);
+  if (!q.step()) return std::nullopt;
+  return q.text(0);
+}
+
+std::map<std::string, int> JobStore::count_by_owner(v1::Job::State state) {
+  std::lock_guard lock(mutex_);
+  Stmt q(db_, "SELECT owner, COUNT(*) FROM jobs WHERE state = ? GROUP BY owner");
+  q.bind(1, std::int64_t{state});
+  std::map<std::string, int> out;
+  while (q.step()) out[q.text(0)] = static_cast<int>(q.int64(1));
+  return out;
+}
+
+std::map<v1::Job::State, int> JobStore::count_by_state() {
+  std::lock_guard lock(mutex_);
+  Stmt q(db_, "SELECT state, COUNT(*) FROM jobs GROUP BY state");
+  std::map<v1::Job::State, int> out;
+  while (q.step()) out[static_cast<v1::Job::State>(q.int64(0))] = static_cast<int>(q.int64(1));
+  return out;
+}
+
+void JobStore::mark_fetched(const std::string& id) {
+  std::lock_guard lock(mutex_);
+  Stmt u(db_, "UPDATE jobs SET fetch_ms = ? WHERE id = ? AND fetch_ms = 0");
+  u.bind(1, now_unix_ms()).bind(2, id);
+  u.step();
+}
+
+std::vector<std::string> JobStore::due_for_removal(std::int64_t now_ms, std::int64_t after_fetch_ms,
+                                                   std::int64_t unfetched_ms) {
+  std::lock_guard lock(mutex_);
+  Stmt q(db_,
+         "SELECT id FROM jobs WHERE state IN (?, ?, ?) AND removed_ms = 0 AND"
+         " ((fetch_ms > 0 AND fetch_ms <= ?) OR (fetch_ms = 0 AND end_ms <= ?)) ORDER BY rowid");
+  q.bind(1, std::int64_t{v1::Job::SUCCEEDED}).bind(2, std::int64_t{v1::Job::FAILED});
+  q.bind(3, std::int64_t{v1::Job::CANCELLED});
+  q.bind(4, now_ms - after_fetch_ms).bind(5, now_ms - unfetched_ms);
+  std::vector<std::string> ids;
+  while (q.step()) ids.push_back(q.text(0));
+  return ids;
+}
+
+void JobStore::mark_removed(const std::string& id) {
+  std::lock_guard lock(mutex_);
+  Stmt u(db_, "UPDATE jobs SET removed_ms = ? WHERE id = ?");
+  u.bind(1, now_unix_ms()).bind(2, id);
+  u.step();
 }
 
 std::vector<std::string> JobStore::ids_in_state(v1::Job::State state) {

@@ -1,11 +1,14 @@
 // Every job the daemon knows, in SQLite (WAL) at DATA_DIR/jobs.db: id,
 // request_id (unique), owner, name, the filled spec as JSON, state, reason,
-// timestamps and the latest live statistics. The store is the truth about a
+// priority, timestamps (submit, start, end, first fetch, files removed) and
+// the latest live statistics. A database of an earlier version gets the
+// columns it lacks when opened. The store is the truth about a
 // job's state; state changes are compare-and-set so that a cancel and a
 // worker cannot both win. Thread-safe.
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <mutex>
 #include <optional>
 #include <string>
@@ -32,9 +35,11 @@ class JobStore {
     bool created = false;
   };
   // A new QUEUED job, or the existing one with this request_id. Throws
-  // QueueFullError when `queue_limit` jobs are queued already.
+  // QueueFullError, naming the limit, when `queue_limit` jobs are queued
+  // already, or `max_queued_per_user` (0: no limit) of this owner's.
   Inserted insert(const std::string& request_id, const std::string& owner,
-                  const std::string& name, const std::string& spec_json, int queue_limit);
+                  const std::string& name, const std::string& spec_json, int queue_limit,
+                  int max_queued_per_user = 0, int priority = 0);
 
   // Without `with_spec` the spec is left empty.
   std::optional<v1::Job> get(const std::string& id, bool with_spec = true);
@@ -54,9 +59,23 @@ class JobStore {
                   v1::Job::State to, const std::string& reason);
 
   std::optional<std::string> oldest_queued();
+  // The owner's next job: highest priority, oldest among equals.
+  std::optional<std::string> next_queued_of(const std::string& owner);
+  // Jobs by owner in one state (owners without any left out), by owner name.
+  std::map<std::string, int> count_by_owner(v1::Job::State state);
+  std::map<v1::Job::State, int> count_by_state();
   std::vector<std::string> ids_in_state(v1::Job::State state);
   int count_in_state(v1::Job::State state);
   void set_live(const std::string& id, const v1::LiveStats& live);
+
+  // Records the first complete fetch of a job's results.
+  void mark_fetched(const std::string& id);
+  // Finished jobs whose files are still there and due for removal at
+  // `now_ms`: fetched at least `after_fetch_ms` ago, or never fetched and
+  // ended at least `unfetched_ms` ago.
+  std::vector<std::string> due_for_removal(std::int64_t now_ms, std::int64_t after_fetch_ms,
+                                           std::int64_t unfetched_ms);
+  void mark_removed(const std::string& id);
 
  private:
   void exec(const char* sql);

@@ -1,6 +1,7 @@
 #include "server/options.h"
 
 #include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <iterator>
 #include <sstream>
@@ -10,6 +11,10 @@ namespace chute::server {
 const char* const kChutedUsage =
     "usage: chuted [--listen HOST:PORT] [--data-dir DIR] [--workers N]\n"
     "              [--threads-per-job N] [--queue-limit N]\n"
+    "              [--max-queued-per-user N] [--max-running-per-user N]\n"
+    "              [--max-spec-bytes N] [--max-job-particle-steps N]\n"
+    "              [--retention-hours H] [--unfetched-retention-hours H]\n"
+    "              [--min-free-disk-mb N] [--metrics-listen HOST:PORT]\n"
     "              [--histogram-interval SECONDS] [--progress-interval SECONDS]\n"
     "              [--checkpoint-interval-tau TAU] [--log-level LEVEL]\n"
     "              [--token-file FILE | --insecure-no-auth]\n"
@@ -18,9 +23,17 @@ const char* const kChutedUsage =
     "\n"
     "The chute job daemon: runs submitted jobs one per worker, serves\n"
     "chute.v1.ChuteService, grpc.health.v1 and reflection on --listen.\n"
+    "Owners take turns for the workers; within an owner's queue a higher\n"
+    "priority runs first.\n"
     "Defaults: --listen 127.0.0.1:50551 --data-dir chuted-data --workers 1\n"
-    "--threads-per-job 1 --queue-limit 1000 --histogram-interval 5\n"
+    "--threads-per-job 1 --queue-limit 1000 --max-queued-per-user 500\n"
+    "--max-running-per-user 0 (no limit) --max-spec-bytes 65536\n"
+    "--max-job-particle-steps 1e12 --retention-hours 168 (after the first\n"
+    "fetch) --unfetched-retention-hours 720 (after the end, never fetched)\n"
+    "--min-free-disk-mb 1024 --metrics-listen '' (off) --histogram-interval 5\n"
     "--progress-interval 0.5 --checkpoint-interval-tau 1 --log-level info.\n"
+    "--metrics-listen serves Prometheus text on GET /metrics (port 0 picks a\n"
+    "free one, written to DATA_DIR/metrics.addr).\n"
     "--config FILE reads flags from FILE, one per line (# comments).\n"
     "SIGTERM or SIGINT: stop taking jobs, checkpoint running ones, exit; they\n"
     "continue at the next start.\n"
@@ -70,6 +83,33 @@ double to_positive(const std::string& flag, const std::string& v) {
   return x;
 }
 
+double to_nonnegative(const std::string& flag, const std::string& v) {
+  std::size_t used = 0;
+  double x = -1;
+  try {
+    x = std::stod(v, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used != v.size() || v.empty() || !(x >= 0.0) || x > 1e12)
+    throw OptionsError(flag + " " + v + ": expected a number >= 0");
+  return x;
+}
+
+// A count that may be written 1e12.
+std::int64_t to_count(const std::string& flag, const std::string& v, std::int64_t lo) {
+  std::size_t used = 0;
+  double x = -1;
+  try {
+    x = std::stod(v, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used != v.size() || v.empty() || !(x == std::floor(x)) || x < static_cast<double>(lo) || x > 9e18)
+    throw OptionsError(flag + " " + v + ": expected an integer >= " + std::to_string(lo));
+  return static_cast<std::int64_t>(x);
+}
+
 std::vector<std::string> read_flags_file(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw OptionsError("--config " + path + ": cannot read");
@@ -109,7 +149,11 @@ void apply(Options& o, const std::vector<std::string>& args, int depth) {
     static const char* const kKnown[] = {"--listen", "--data-dir", "--workers", "--threads-per-job",
                                          "--queue-limit", "--histogram-interval", "--progress-interval",
                                          "--checkpoint-interval-tau", "--log-level", "--config",
-                                         "--token-file", "--tls-cert", "--tls-key"};
+                                         "--token-file", "--tls-cert", "--tls-key",
+                                         "--max-queued-per-user", "--max-running-per-user",
+                                         "--max-spec-bytes", "--max-job-particle-steps", "--retention-hours",
+                                         "--unfetched-retention-hours", "--min-free-disk-mb",
+                                         "--metrics-listen"};
     if (std::find(std::begin(kKnown), std::end(kKnown), flag) == std::end(kKnown))
       throw OptionsError("unknown flag " + flag + " (see chuted --help)");
     if (eq == std::string::npos) {
@@ -121,6 +165,14 @@ void apply(Options& o, const std::vector<std::string>& args, int depth) {
     else if (flag == "--workers") o.workers = to_int(flag, value, 1);
     else if (flag == "--threads-per-job") o.threads_per_job = to_int(flag, value, 1);
     else if (flag == "--queue-limit") o.queue_limit = to_int(flag, value, 1);
+    else if (flag == "--max-queued-per-user") o.max_queued_per_user = to_int(flag, value, 0);
+    else if (flag == "--max-running-per-user") o.max_running_per_user = to_int(flag, value, 0);
+    else if (flag == "--max-spec-bytes") o.max_spec_bytes = to_count(flag, value, 1);
+    else if (flag == "--max-job-particle-steps") o.max_job_particle_steps = to_count(flag, value, 1);
+    else if (flag == "--retention-hours") o.retention_hours = to_nonnegative(flag, value);
+    else if (flag == "--unfetched-retention-hours") o.unfetched_retention_hours = to_nonnegative(flag, value);
+    else if (flag == "--min-free-disk-mb") o.min_free_disk_mb = to_count(flag, value, 0);
+    else if (flag == "--metrics-listen") o.metrics_listen = value;
     else if (flag == "--histogram-interval") o.histogram_interval_seconds = to_positive(flag, value);
     else if (flag == "--progress-interval") o.progress_interval_seconds = to_positive(flag, value);
     else if (flag == "--checkpoint-interval-tau") o.checkpoint_interval_tau = to_positive(flag, value);

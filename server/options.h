@@ -2,6 +2,7 @@
 // flags file) before anything starts.
 #pragma once
 
+#include <cstdint>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -14,6 +15,23 @@ struct Options {
   int workers = 1;             // jobs run at once
   int threads_per_job = 1;     // OpenMP threads of each job (overrides run.threads)
   int queue_limit = 1000;      // queued jobs; beyond: RESOURCE_EXHAUSTED
+  // Per owner (the job's stored owner): queued jobs beyond which a submit
+  // is refused, and jobs run at once (the rest wait in the queue); 0: no
+  // limit.
+  int max_queued_per_user = 500;
+  int max_running_per_user = 0;
+  // Admin limits on what a job may ask for: the size of its spec (protobuf
+  // bytes as submitted) and its cost, flowing spheres x total steps.
+  std::int64_t max_spec_bytes = 64 * 1024;
+  std::int64_t max_job_particle_steps = 1'000'000'000'000;
+  // A finished job's files are removed this long after its results were
+  // first fetched, or after it ended when they never are (FAILED and
+  // CANCELLED jobs have none to fetch).
+  double retention_hours = 7 * 24;
+  double unfetched_retention_hours = 30 * 24;
+  // Submits are refused while DATA_DIR's file system has less free space.
+  std::int64_t min_free_disk_mb = 1024;
+  std::string metrics_listen;  // host:port of GET /metrics; empty: none
   double histogram_interval_seconds = 5.0;  // wall time between histogram and Omega events
   double progress_interval_seconds = 0.5;   // wall time between progress events
   // Simulated time between checkpoints for jobs whose spec asks for none

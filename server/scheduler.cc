@@ -2,13 +2,17 @@
 
 #include <spdlog/spdlog.h>
 
+#include <chrono>
+
+#include "server/fair_share.h"
 #include "server/job_runner.h"
 #include "server/service_errors.h"
 
 namespace chute::server {
 
-Scheduler::Scheduler(const Options& options, std::filesystem::path jobs_dir, JobStore& store, EventHub& hub)
-    : options_(options), jobs_dir_(std::move(jobs_dir)), store_(store), hub_(hub) {}
+Scheduler::Scheduler(const Options& options, std::filesystem::path jobs_dir, JobStore& store, EventHub& hub,
+                     Metrics* metrics)
+    : options_(options), jobs_dir_(std::move(jobs_dir)), store_(store), hub_(hub), metrics_(metrics) {}
 
 Scheduler::~Scheduler() { drain(); }
 
@@ -16,7 +20,8 @@ void Scheduler::recover() {
   for (const auto& id : store_.ids_in_state(v1::Job::RUNNING)) {
     const std::string reason = "requeued after the daemon stopped while it ran";
     if (store_.transition(id, {v1::Job::RUNNING}, v1::Job::QUEUED, reason)) {
-      spdlog::info("job {}: {}", id, reason);
+      const auto job = store_.get(id, false);
+      spdlog::info("job={} user={} {}", id, job ? job->owner() : "", reason);
       hub_.append_state(id, v1::Job::QUEUED, reason);
     }
   }
@@ -58,31 +63,48 @@ void Scheduler::drain() {
   workers_.clear();
 }
 
+std::optional<Scheduler::Taken> Scheduler::take_next() {
+  const auto queued = store_.count_by_owner(v1::Job::QUEUED);
+  if (queued.empty()) return std::nullopt;
+  const auto owner = next_owner(queued, store_.count_by_owner(v1::Job::RUNNING), last_served_,
+                                options_.max_running_per_user);
+  if (!owner) return std::nullopt;  // every owner with queued jobs is at the running limit
+  const auto id = store_.next_queued_of(*owner);
+  if (!id) return std::nullopt;
+  const auto job = store_.get(*id, false);
+  if (!job || !store_.transition(*id, {v1::Job::QUEUED}, v1::Job::RUNNING, "running")) return std::nullopt;
+  last_served_ = *owner;
+  return Taken{*id, *owner, job->create_time_unix_ms(), job->start_time_unix_ms() == 0};
+}
+
 void Scheduler::work() {
   for (;;) {
-    std::string id;
+    Taken taken;
     std::shared_ptr<Running> running;
     {
       std::unique_lock lock(mutex_);
       if (draining_) return;
-      const auto next = store_.oldest_queued();
+      auto next = take_next();
       if (!next) {
-        // Woken by a submit; the timeout is a safety net only.
+        // Woken by a submit or by a job's end (which may free an owner
+        // at the running limit); the timeout is a safety net only.
         wake_.wait_for(lock, std::chrono::seconds(2));
         continue;
       }
-      if (!store_.transition(*next, {v1::Job::QUEUED}, v1::Job::RUNNING, "running")) continue;
-      id = *next;
+      taken = std::move(*next);
       running = std::make_shared<Running>();
-      running_[id] = running;
+      running_[taken.id] = running;
     }
+    const std::string& id = taken.id;
+    const auto started = std::chrono::steady_clock::now();
+    if (metrics_ && taken.first_start) metrics_->observe_wait(static_cast<double>(now_unix_ms() - taken.create_ms) / 1e3);
     hub_.append_state(id, v1::Job::RUNNING, "running");
-    spdlog::info("job {}: running", id);
+    spdlog::info("job={} user={} running", id, taken.owner);
     std::string spec_json;
     JobOutcome outcome;
     try {
       spec_json = store_.spec_json(id);
-      outcome = run_job(id, jobs_dir_ / id, spec_json, options_, running->stop, hub_, store_);
+      outcome = run_job(id, jobs_dir_ / id, spec_json, options_, running->stop, hub_, store_, metrics_, taken.owner);
     } catch (const std::exception& e) {
       outcome.failed = true;
       outcome.reason = e.what();
@@ -112,8 +134,17 @@ void Scheduler::work() {
       // terminal event finds the job finished in GetJob and FetchResults.
       store_.transition(id, {v1::Job::RUNNING}, to, reason);
       hub_.append_state(id, to, reason);
+      // Another worker may be waiting for this owner's running count to drop.
+      wake_.notify_all();
     }
-    spdlog::info("job {}: {} ({})", id, state_name(to), reason);
+    if (metrics_) {
+      metrics_->job_stopped(id);
+      metrics_->observe_run(to, std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count());
+    }
+    if (to == v1::Job::FAILED)
+      spdlog::warn("job={} user={} FAILED ({})", id, taken.owner, reason);
+    else
+      spdlog::info("job={} user={} {} ({})", id, taken.owner, state_name(to), reason);
   }
 }
 

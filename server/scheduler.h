@@ -1,5 +1,8 @@
-// The worker threads: each takes the oldest QUEUED job (compare-and-set to
-// RUNNING in the store), runs it with run_job and records the outcome.
+// The worker threads: each takes the next QUEUED job (owners take turns,
+// fair_share.h; within an owner's queue the highest priority, then the
+// oldest), sets it RUNNING in the store (compare-and-set), runs it with
+// run_job and records the outcome. An owner running --max-running-per-user
+// jobs waits for one of them to end.
 // Cancelling a queued job ends it at once; cancelling a running one sets its
 // stop flag. drain() stops taking jobs and stops the running ones, which
 // checkpoint and go back to QUEUED to continue at the next start.
@@ -11,19 +14,22 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include "server/event_hub.h"
 #include "server/job_store.h"
+#include "server/metrics.h"
 #include "server/options.h"
 
 namespace chute::server {
 
 class Scheduler {
  public:
-  Scheduler(const Options& options, std::filesystem::path jobs_dir, JobStore& store, EventHub& hub);
+  Scheduler(const Options& options, std::filesystem::path jobs_dir, JobStore& store, EventHub& hub,
+            Metrics* metrics = nullptr);
   ~Scheduler();  // drains
 
   // Puts jobs left RUNNING by a crash back in the queue. Call before start.
@@ -42,12 +48,21 @@ class Scheduler {
     bool cancelled = false;  // under mutex_
   };
   void work();
+  // Under mutex_: the next job to run, set RUNNING; nullopt when none may.
+  struct Taken {
+    std::string id, owner;
+    std::int64_t create_ms = 0;
+    bool first_start = false;
+  };
+  std::optional<Taken> take_next();
 
   const Options& options_;
   std::filesystem::path jobs_dir_;
   JobStore& store_;
   EventHub& hub_;
+  Metrics* metrics_;
   std::mutex mutex_;
+  std::string last_served_;  // owner of the job started last
   std::condition_variable wake_;
   bool draining_ = false;
   std::map<std::string, std::shared_ptr<Running>> running_;

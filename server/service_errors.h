@@ -20,12 +20,16 @@ class PreconditionError : public std::runtime_error {
 class BadRequestError : public std::invalid_argument {
   using std::invalid_argument::invalid_argument;
 };
-// The queue holds --queue-limit jobs already.                  -> RESOURCE_EXHAUSTED
+// The queue (or the owner's share of it) is full.              -> RESOURCE_EXHAUSTED
 class QueueFullError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 // A request_id already names a job with another spec or owner.  -> ALREADY_EXISTS
 class ConflictError : public std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+// A job beyond an admin limit: spec size, job cost, free disk.  -> RESOURCE_EXHAUSTED
+class LimitError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 // The daemon is shutting down.                                 -> UNAVAILABLE

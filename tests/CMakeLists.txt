@@ -61,7 +61,8 @@ add_library(chute_chuted_harness STATIC chuted_harness.cc test_certs.cc)
 target_link_libraries(chute_chuted_harness PUBLIC chute_test_support chute_grpc chute_digest)
 target_compile_definitions(chute_chuted_harness PRIVATE CHUTED_BIN="$<TARGET_FILE:chuted>"
   OPENSSL_BIN="${OPENSSL_BIN}")
-foreach(service_test test_chuted test_chuted_recovery test_chute_remote_cli test_chute_auth_cli)
+foreach(service_test test_chuted test_chuted_recovery test_chute_remote_cli test_chute_auth_cli
+        test_chuted_scheduling test_chuted_limits test_chuted_safety test_chuted_metrics)
   chute_test(${service_test} PROCESSORS 2 ${service_test}.cc)
   target_link_libraries(${service_test} PRIVATE chute_chuted_harness chute_job chute_digest)
   target_compile_definitions(${service_test} PRIVATE CHUTE_BIN="$<TARGET_FILE:chute>")

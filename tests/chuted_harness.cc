@@ -1,8 +1,10 @@
 #include "tests/chuted_harness.h"
 
+#include <arpa/inet.h>
 #include <netinet/in.h>
 #include <signal.h>
 #include <sys/socket.h>
+#include <sys/time.h>
 #include <unistd.h>
 
 #include <grpcpp/support/client_interceptor.h>
@@ -154,12 +156,19 @@ std::unique_ptr<grpc::ClientContext> deadline_context(double seconds) {
   return ctx;
 }
 
+namespace {
+
+std::string fresh_request_id() {
+  static std::atomic<int> counter{0};
+  return "test-" + std::to_string(getpid()) + "-" + std::to_string(++counter);
+}
+
+}  // namespace
+
 grpc::Status submit(v1::ChuteService::Stub& stub, const v1::JobSpec& spec, v1::Job* job,
                     const std::string& request_id) {
-  static std::atomic<int> counter{0};
   v1::SubmitJobRequest req;
-  req.set_request_id(request_id.empty() ? "test-" + std::to_string(getpid()) + "-" + std::to_string(++counter)
-                                        : request_id);
+  req.set_request_id(request_id.empty() ? fresh_request_id() : request_id);
   // No owner: chuted makes the caller (the token's user, or the local user
   // without authentication) the owner.
   *req.mutable_spec() = spec;
@@ -168,6 +177,43 @@ grpc::Status submit(v1::ChuteService::Stub& stub, const v1::JobSpec& spec, v1::J
   const auto status = stub.SubmitJob(ctx.get(), req, &resp);
   if (job) *job = resp.job();
   return status;
+}
+
+grpc::Status submit_as(v1::ChuteService::Stub& stub, const v1::JobSpec& spec, const std::string& owner,
+                       v1::Job* job, int priority) {
+  v1::SubmitJobRequest req;
+  req.set_request_id(fresh_request_id());
+  req.set_owner(owner);
+  req.set_priority(priority);
+  *req.mutable_spec() = spec;
+  v1::SubmitJobResponse resp;
+  auto ctx = deadline_context();
+  const auto status = stub.SubmitJob(ctx.get(), req, &resp);
+  if (job) *job = resp.job();
+  return status;
+}
+
+std::string http_get(const std::string& host_port, const std::string& path) {
+  const auto colon = host_port.rfind(':');
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_port = htons(static_cast<std::uint16_t>(std::stoi(host_port.substr(colon + 1))));
+  if (inet_pton(AF_INET, host_port.substr(0, colon).c_str(), &addr.sin_addr) != 1) return "";
+  const int fd = socket(AF_INET, SOCK_STREAM, 0);
+  if (fd < 0) return "";
+  timeval tv{10, 0};
+  setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
+  std::string out;
+  if (connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) == 0) {
+    const std::string request = "GET " + path + " HTTP/1.0\r\nHost: " + host_port + "\r\n\r\n";
+    if (send(fd, request.data(), request.size(), MSG_NOSIGNAL) == static_cast<ssize_t>(request.size())) {
+      char buf[4096];
+      ssize_t n;
+      while ((n = recv(fd, buf, sizeof buf, 0)) > 0) out.append(buf, static_cast<std::size_t>(n));
+    }
+  }
+  close(fd);
+  return out;
 }
 
 std::vector<v1::WatchJobResponse> watch_all(v1::ChuteService::Stub& stub, const std::string& id,

@@ -93,6 +93,13 @@ std::unique_ptr<grpc::ClientContext> deadline_context(double seconds = 10);
 // Submits and returns the job (asserting nothing); a fresh request_id each time.
 grpc::Status submit(v1::ChuteService::Stub& stub, const v1::JobSpec& spec, v1::Job* job,
                     const std::string& request_id = "");
+// The same as `owner` (the job's stored owner, what fair scheduling and
+// the per-user limits key on) with a priority.
+grpc::Status submit_as(v1::ChuteService::Stub& stub, const v1::JobSpec& spec, const std::string& owner,
+                       v1::Job* job, int priority = 0);
+// GET `path` from HOST:PORT over HTTP/1.0; returns the whole response,
+// status line and headers included ("" when it cannot connect).
+std::string http_get(const std::string& host_port, const std::string& path);
 // Watches from after_seq to the terminal event (or the deadline); returns
 // every message, the snapshot first.
 std::vector<v1::WatchJobResponse> watch_all(v1::ChuteService::Stub& stub, const std::string& id,

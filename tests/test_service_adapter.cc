@@ -1,15 +1,19 @@
 // The daemon's parts without a process: the one error-to-status mapping,
-// the store's compare-and-set states and idempotent inserts, the event
-// hub's numbering across a restart, and the service while draining.
+// the store's compare-and-set states, idempotent inserts, per-owner limits
+// and schema migration, the fair-share turns, the event hub's numbering
+// across a restart, and the service while draining.
 #include <gtest/gtest.h>
 
 #include <grpcpp/server_context.h>
+#include <sqlite3.h>
 
 #include <fstream>
+#include <map>
 
 #include "core/validation_error.h"
 #include "server/chute_service.h"
 #include "server/event_hub.h"
+#include "server/fair_share.h"
 #include "server/grpc_status.h"
 #include "server/job/spec_error.h"
 #include "server/job_store.h"
@@ -46,6 +50,7 @@ TEST(GrpcStatus, EveryErrorHasItsCode) {
   EXPECT_EQ(status_of<server::NotFoundError>("x").error_code(), grpc::StatusCode::NOT_FOUND);
   EXPECT_EQ(status_of<server::PreconditionError>("x").error_code(), grpc::StatusCode::FAILED_PRECONDITION);
   EXPECT_EQ(status_of<server::QueueFullError>("x").error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_EQ(status_of<server::LimitError>("x").error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
   EXPECT_EQ(status_of<server::DrainingError>("x").error_code(), grpc::StatusCode::UNAVAILABLE);
   EXPECT_EQ(status_of<server::ConflictError>("x").error_code(), grpc::StatusCode::ALREADY_EXISTS);
   EXPECT_EQ(status_of<std::runtime_error>("x").error_code(), grpc::StatusCode::INTERNAL);
@@ -71,6 +76,71 @@ TEST(JobStore, InsertIsIdempotentAndStatesAreCompareAndSet) {
   // The queue limit counts queued jobs only.
   store.insert("r2", "alice", "b", "{}", 1);
   EXPECT_THROW(store.insert("r3", "alice", "c", "{}", 1), server::QueueFullError);
+}
+
+TEST(JobStore, ADatabaseOfTheFirstVersionGetsTheNewColumns) {
+  TempDir dir;
+  const std::string path = (dir / "jobs.db").string();
+  {
+    // The schema and a row as the first chuted wrote them.
+    sqlite3* db = nullptr;
+    ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
+    const char* sql =
+        "CREATE TABLE jobs (id TEXT PRIMARY KEY, request_id TEXT NOT NULL UNIQUE, owner TEXT NOT NULL,"
+        " name TEXT NOT NULL, spec_json TEXT NOT NULL, state INTEGER NOT NULL,"
+        " reason TEXT NOT NULL DEFAULT '', create_ms INTEGER NOT NULL,"
+        " start_ms INTEGER NOT NULL DEFAULT 0, end_ms INTEGER NOT NULL DEFAULT 0, live BLOB);"
+        "INSERT INTO jobs (id, request_id, owner, name, spec_json, state, create_ms)"
+        " VALUES ('jold', 'r-old', 'alice', 'old', '{}', 1, 1000);";
+    ASSERT_EQ(sqlite3_exec(db, sql, nullptr, nullptr, nullptr), SQLITE_OK);
+    sqlite3_close(db);
+  }
+  server::JobStore store(path);
+  const auto old = store.get("jold", false);
+  ASSERT_TRUE(old);
+  EXPECT_EQ(old->owner(), "alice");
+  EXPECT_EQ(old->priority(), 0);
+  EXPECT_EQ(old->removed_time_unix_ms(), 0);
+  const auto added = store.insert("r-new", "alice", "new", "{}", 10, 0, 7);
+  EXPECT_EQ(added.job.priority(), 7);
+  // Higher priority first within the owner's queue.
+  EXPECT_EQ(store.next_queued_of("alice"), added.job.id());
+  EXPECT_EQ(store.count_by_owner(v1::Job::QUEUED).at("alice"), 2);
+}
+
+TEST(JobStore, PerOwnerQueueLimitNamesTheOwnerAndTheLimit) {
+  TempDir dir;
+  server::JobStore store((dir / "jobs.db").string());
+  store.insert("a1", "alice", "a", "{}", 10, 2);
+  store.insert("a2", "alice", "a", "{}", 10, 2);
+  try {
+    store.insert("a3", "alice", "a", "{}", 10, 2);
+    ADD_FAILURE() << "no QueueFullError";
+  } catch (const server::QueueFullError& e) {
+    EXPECT_NE(std::string(e.what()).find("'alice' has 2 jobs queued already (--max-queued-per-user 2)"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_NO_THROW(store.insert("b1", "bob", "b", "{}", 10, 2));
+  // A repeated request_id is no new job, whatever the limits.
+  EXPECT_FALSE(store.insert("a1", "alice", "a", "{}", 10, 2).created);
+}
+
+TEST(FairShare, OwnersTakeTurnsAfterTheLastServedSkippingThoseAtTheirLimit) {
+  const std::map<std::string, int> queued = {{"alice", 49}, {"bob", 1}, {"carol", 3}};
+  EXPECT_EQ(server::next_owner(queued, {}, "", 0), "alice");
+  EXPECT_EQ(server::next_owner(queued, {}, "alice", 0), "bob");
+  EXPECT_EQ(server::next_owner(queued, {}, "bob", 0), "carol");
+  EXPECT_EQ(server::next_owner(queued, {}, "carol", 0), "alice");  // wraps
+  EXPECT_EQ(server::next_owner(queued, {}, "dave", 0), "alice");   // an owner with none queued now
+  EXPECT_EQ(server::next_owner({{"alice", 49}}, {}, "alice", 0), "alice");
+  // alice runs 2 of at most 2: bob, then carol, then bob again.
+  const std::map<std::string, int> running = {{"alice", 2}, {"bob", 1}};
+  EXPECT_EQ(server::next_owner(queued, running, "", 2), "bob");
+  EXPECT_EQ(server::next_owner(queued, running, "bob", 2), "carol");
+  EXPECT_EQ(server::next_owner(queued, running, "carol", 2), "bob");
+  EXPECT_EQ(server::next_owner({{"alice", 49}}, running, "", 2), std::nullopt);
+  EXPECT_EQ(server::next_owner({{"alice", 49}}, running, "", 0), "alice");  // 0: no limit
 }
 
 TEST(EventHub, NumbersContinueAfterARestartAndEndAtTheTerminalState) {
@@ -146,6 +216,21 @@ TEST(Options, FlagsAndAFlagsFileLaterFlagsWin) {
   EXPECT_EQ(o.histogram_interval_seconds, 0.5);
   EXPECT_EQ(o.threads_per_job, 1);
   EXPECT_THROW(server::parse_options({"--bogus"}), server::OptionsError);
+  const auto limits = server::parse_options({"--max-queued-per-user", "20", "--max-running-per-user", "2",
+                                             "--max-job-particle-steps", "2.5e9", "--max-spec-bytes", "4096",
+                                             "--retention-hours", "0.5", "--unfetched-retention-hours", "0",
+                                             "--min-free-disk-mb", "0", "--metrics-listen", "127.0.0.1:9464"});
+  EXPECT_EQ(limits.max_queued_per_user, 20);
+  EXPECT_EQ(limits.max_running_per_user, 2);
+  EXPECT_EQ(limits.max_job_particle_steps, 2'500'000'000);
+  EXPECT_EQ(limits.max_spec_bytes, 4096);
+  EXPECT_EQ(limits.retention_hours, 0.5);
+  EXPECT_EQ(limits.unfetched_retention_hours, 0.0);
+  EXPECT_EQ(limits.min_free_disk_mb, 0);
+  EXPECT_EQ(limits.metrics_listen, "127.0.0.1:9464");
+  EXPECT_THROW(server::parse_options({"--max-job-particle-steps", "1.5"}), server::OptionsError);
+  EXPECT_THROW(server::parse_options({"--retention-hours", "-1"}), server::OptionsError);
+  EXPECT_THROW(server::parse_options({"--max-queued-per-user", "-1"}), server::OptionsError);
   EXPECT_THROW(server::parse_options({"--workers", "0"}), server::OptionsError);
   EXPECT_THROW(server::parse_options({"--config", (dir / "missing").string()}), server::OptionsError);
 }
