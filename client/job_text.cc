@@ -98,6 +98,8 @@ std::string job_details(const v1::Job& job) {
   std::string s = "job " + job.id() + "  " + (job.name().empty() ? "(unnamed)" : job.name()) + "\n";
   s += "state: " + v1::Job::State_Name(job.state()) + (job.reason().empty() ? "" : " (" + job.reason() + ")") + "\n";
   if (!job.owner().empty()) s += "owner: " + job.owner() + "\n";
+  if (job.priority() != 0) s += "priority: " + std::to_string(job.priority()) + "\n";
+  if (job.removed_time_unix_ms() > 0) s += "files: removed after the retention time\n";
   if (job.live().has_progress()) s += "progress: " + progress_text(job.live().progress()) + "\n";
   if (job.live().has_omega()) s += omega_text(job.live().omega()) + "\n";
   if (job.live().has_histogram()) s += lifetimes_text(job.live().histogram()) + "\n";

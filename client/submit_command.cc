@@ -1,4 +1,4 @@
-// chute submit SPEC.json... [--wait] [--watch] [--owner NAME]
+// chute submit SPEC.json... [--wait] [--watch] [--owner NAME] [--priority N]
 #include <cstdio>
 
 #include "client/error_line.h"
@@ -11,12 +11,13 @@ namespace chute::cli {
 
 namespace {
 const char* const kUsage =
-    "usage: chute submit SPEC.json... [--wait] [--watch] [--owner NAME] [REMOTE FLAGS]\n"
+    "usage: chute submit SPEC.json... [--wait] [--watch] [--owner NAME] [--priority N] [REMOTE FLAGS]\n"
     "Submits each spec to chuted and prints one job id per line.\n"
     "  --wait   wait for the jobs to end; exit 0 if all SUCCEEDED, else 1\n"
     "  --watch  show each job live until it ends (implies --wait)\n"
     "  --owner  submit on behalf of NAME (admin tokens only; default: you, the\n"
-    "           user chuted knows your token as)\n";
+    "           user chuted knows your token as)\n"
+    "  --priority N  order within the owner's own queue, higher first (default 0)\n";
 }
 
 int submit_command(const std::vector<std::string>& args) {
@@ -30,6 +31,7 @@ int submit_command(const std::vector<std::string>& args) {
       if (a == "--wait") flags.wait = true;
       else if (a == "--watch") flags.watch = true;
       else if (a == "--owner" && i + 1 < ro.rest.size()) flags.owner = ro.rest[++i];
+      else if (a == "--priority" && i + 1 < ro.rest.size()) flags.priority = parse_priority(ro.rest[++i]);
       else if (a.rfind("--", 0) == 0) throw UsageError("submit: unknown flag " + a);
       else paths.push_back(a);
     }

@@ -14,6 +14,7 @@
 #include "client/error_line.h"
 #include "client/exit_status.h"
 #include "client/job_follow.h"
+#include "client/run_options.h"
 #include "client/watch_view.h"
 #include "server/job/job_spec_json.h"
 
@@ -54,12 +55,25 @@ std::string new_request_id() {
 
 }  // namespace
 
+int parse_priority(const std::string& text) {
+  std::size_t used = 0;
+  int p = 0;
+  try {
+    p = std::stoi(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used != text.size() || text.empty()) throw UsageError("--priority " + text + ": expected an integer");
+  return p;
+}
+
 int submit_and_follow(Remote& remote, const std::vector<v1::JobSpec>& specs, const SubmitFlags& flags) {
   std::vector<std::string> ids;
   for (const auto& spec : specs) {
     v1::SubmitJobRequest req;
     req.set_request_id(new_request_id());
     req.set_owner(flags.owner);  // empty: chuted makes the caller the owner
+    req.set_priority(flags.priority);
     *req.mutable_spec() = spec;
     v1::SubmitJobResponse resp;
     grpc::Status status;

@@ -14,7 +14,11 @@ struct SubmitFlags {
   bool wait = false;   // exit 0 only if every job SUCCEEDED
   bool watch = false;  // the live view of each job in turn
   std::string owner;   // "" (default): the user chuted knows the token as; else admins only
+  int priority = 0;    // within the owner's own queue: higher runs first
 };
+
+// --priority N, for submit and sweep. Throws UsageError.
+int parse_priority(const std::string& text);
 
 // A spec file read and parsed here, so that a bad file is reported before
 // anything is sent; a relative geometry.initial_state_lammps_data is made

@@ -17,7 +17,8 @@ namespace chute::cli {
 namespace {
 
 const char* const kUsage =
-    "usage: chute sweep SPEC.json --set FIELD=V1,V2,... [--set ...] [--wait] [--watch] [REMOTE FLAGS]\n"
+    "usage: chute sweep SPEC.json --set FIELD=V1,V2,... [--set ...] [--wait] [--watch]\n"
+    "                   [--owner NAME] [--priority N] [REMOTE FLAGS]\n"
     "Submits one job per combination of the values (the grid of all --set),\n"
     "FIELD a spec field path such as contact.kn_mg_per_d or angle_deg; each\n"
     "job is named NAME-FIELD=V-... after the spec's name and its values.\n";
@@ -112,6 +113,7 @@ int sweep_command(const std::vector<std::string>& args) {
       if (a == "--wait") flags.wait = true;
       else if (a == "--watch") flags.watch = true;
       else if (a == "--owner" && i + 1 < ro.rest.size()) flags.owner = ro.rest[++i];
+      else if (a == "--priority" && i + 1 < ro.rest.size()) flags.priority = parse_priority(ro.rest[++i]);
       else if (a == "--set" && i + 1 < ro.rest.size()) {
         const std::string& kv = ro.rest[++i];
         const auto eq = kv.find('=');
