@@ -63,9 +63,27 @@ void Scheduler::drain() {
   workers_.clear();
 }
 
+bool Scheduler::disk_low() {
+  if (options_.min_free_disk_mb <= 0) return false;
+  std::error_code ec;
+  const auto space = std::filesystem::space(jobs_dir_, ec);
+  const bool low = !ec && static_cast<std::int64_t>(space.available / (1024 * 1024)) < options_.min_free_disk_mb;
+  if (low != disk_low_) {
+    if (low)
+      spdlog::warn("free disk under --min-free-disk-mb {} MB: queued jobs wait until space is freed",
+                   options_.min_free_disk_mb);
+    else
+      spdlog::info("free disk above --min-free-disk-mb again: queued jobs run");
+  }
+  disk_low_ = low;
+  return low;
+}
+
 std::optional<Scheduler::Taken> Scheduler::take_next() {
   const auto queued = store_.count_by_owner(v1::Job::QUEUED);
   if (queued.empty()) return std::nullopt;
+  // A job started on a full disk would only fail writing its checkpoints.
+  if (disk_low()) return std::nullopt;
   const auto owner = next_owner(queued, store_.count_by_owner(v1::Job::RUNNING), last_served_,
                                 options_.max_running_per_user);
   if (!owner) return std::nullopt;  // every owner with queued jobs is at the running limit

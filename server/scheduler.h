@@ -2,7 +2,8 @@
 // fair_share.h; within an owner's queue the highest priority, then the
 // oldest), sets it RUNNING in the store (compare-and-set), runs it with
 // run_job and records the outcome. An owner running --max-running-per-user
-// jobs waits for one of them to end.
+// jobs waits for one of them to end; every queued job waits while the disk
+// has less than --min-free-disk-mb free.
 // Cancelling a queued job ends it at once; cancelling a running one sets its
 // stop flag. drain() stops taking jobs and stops the running ones, which
 // checkpoint and go back to QUEUED to continue at the next start.
@@ -55,6 +56,8 @@ class Scheduler {
     bool first_start = false;
   };
   std::optional<Taken> take_next();
+  // Under mutex_: DATA_DIR's disk has less than --min-free-disk-mb free.
+  bool disk_low();
 
   const Options& options_;
   std::filesystem::path jobs_dir_;
@@ -63,6 +66,7 @@ class Scheduler {
   Metrics* metrics_;
   std::mutex mutex_;
   std::string last_served_;  // owner of the job started last
+  bool disk_low_ = false;    // as last found, to log changes only
   std::condition_variable wake_;
   bool draining_ = false;
   std::map<std::string, std::shared_ptr<Running>> running_;

@@ -1,12 +1,13 @@
 // The admin's limits on what a job may ask for, end to end: the size of its
 // spec, its cost (flowing spheres x steps) and the free disk space under
-// which no new job is taken. Each refusal is RESOURCE_EXHAUSTED naming the
-// limit and the job's figure.
+// which no new job is taken (nor a queued one started). Each refusal is
+// RESOURCE_EXHAUSTED naming the limit and the job's figure.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <filesystem>
 #include <string>
+#include <thread>
 
 #include "server/job/spec_convert.h"
 #include "tests/chuted_harness.h"
@@ -64,24 +65,35 @@ TEST(ChutedLimits, CostNamesTheLimitAndTheJobsParticleSteps) {
   EXPECT_EQ(wait_terminal(d.stub(), job.id()).state(), v1::Job::SUCCEEDED);
 }
 
-TEST(ChutedLimits, LowFreeDiskRefusesNewJobs) {
+TEST(ChutedLimits, LowFreeDiskRefusesNewJobsAndHoldsQueuedOnes) {
   TempDir dir;
+  v1::Job queued;
+  {
+    Chuted d(dir.path(), {"--workers", "1"});
+    v1::Job running;
+    ASSERT_TRUE(submit(d.stub(), slow_spec(), &running).ok());
+    ASSERT_TRUE(submit(d.stub(), quick_spec(), &queued).ok());
+    ASSERT_EQ(d.terminate().exit_status, 0);  // both queued now
+  }
   const auto free_mb = static_cast<long long>(std::filesystem::space(dir.path()).available / (1024 * 1024));
   // A threshold above what the temporary directory's disk has free.
   const long long threshold = free_mb + 1000000;
-  Chuted d(dir.path(), {"--min-free-disk-mb", std::to_string(threshold)});
+  Chuted d(dir.path(), {"--workers", "1", "--min-free-disk-mb", std::to_string(threshold)});
   const auto status = submit(d.stub(), quick_spec(), nullptr);
   EXPECT_EQ(status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
   EXPECT_TRUE(contains(status.error_message(), "--min-free-disk-mb")) << status.error_message();
   EXPECT_TRUE(contains(status.error_message(), "limit of " + std::to_string(threshold) + " MB"))
       << status.error_message();
-  // Nothing was stored.
+  // Nothing was stored, and the jobs queued before wait.
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
   v1::ListJobsRequest req;
   v1::ListJobsResponse resp;
   auto ctx = deadline_context();
   ASSERT_TRUE(d.stub().ListJobs(ctx.get(), req, &resp).ok());
-  EXPECT_EQ(resp.jobs_size(), 0);
-  EXPECT_TRUE(std::filesystem::is_empty(dir / "jobs"));
+  ASSERT_EQ(resp.jobs_size(), 2);
+  for (const auto& job : resp.jobs()) EXPECT_EQ(job.state(), v1::Job::QUEUED) << job.id();
+  EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir / "jobs"), std::filesystem::directory_iterator()),
+            2);
 }
 
 }  // namespace
