@@ -1,13 +1,17 @@
 // chuted's fair scheduling, end to end: owners take turns for the workers,
 // a priority orders an owner's own queue (and survives a restart), and the
-// per-owner and global queue limits and the per-owner running limit hold.
+// per-owner and global queue limits and the per-owner running limit hold;
+// `chute submit` sends the owner and priority.
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <filesystem>
+#include <fstream>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "server/job/job_spec_json.h"
 #include "tests/chuted_harness.h"
 #include "tests/service_specs.h"
 #include "tests/temp_dir.h"
@@ -16,6 +20,7 @@ namespace chute {
 namespace {
 
 using namespace test_support;
+namespace fs = std::filesystem;
 
 v1::Job get_job(v1::ChuteService::Stub& stub, const std::string& id) {
   v1::GetJobRequest req;
@@ -149,6 +154,26 @@ TEST(ChutedScheduling, RunningLimitPerOwnerLeavesAWorkerForOthers) {
   cancel(d.stub(), a1.id());
   EXPECT_TRUE(eventually([&] { return state_of(d.stub(), a2.id()) == v1::Job::RUNNING; }, 10));
   EXPECT_EQ(state_of(d.stub(), b1.id()), v1::Job::RUNNING);
+}
+
+TEST(ChutedScheduling, ChuteSubmitSendsOwnerAndPriority) {
+  TempDir dir;
+  Chuted d(dir / "data");
+  const fs::path spec = dir / "quick.json";
+  std::ofstream(spec) << job::job_spec_to_json(quick_spec());
+  auto r = run_process({CHUTE_BIN, "submit", spec.string(), "--owner", "carol", "--priority", "3", "--wait",
+                        "--server", d.address()});
+  ASSERT_EQ(r.exit_status, 0) << r.err;
+  const auto lines = lines_of(r.out);
+  ASSERT_EQ(lines.size(), 1u);
+  const v1::Job job = get_job(d.stub(), lines[0]);
+  EXPECT_EQ(job.owner(), "carol");
+  EXPECT_EQ(job.priority(), 3);
+  r = run_process({CHUTE_BIN, "status", lines[0], "--server", d.address()});
+  EXPECT_NE(r.out.find("priority: 3"), std::string::npos) << r.out;
+  r = run_process({CHUTE_BIN, "submit", spec.string(), "--priority", "high", "--server", d.address()});
+  EXPECT_EQ(r.exit_status, 2);
+  EXPECT_NE(r.err.find("--priority high"), std::string::npos) << r.err;
 }
 
 }  // namespace
