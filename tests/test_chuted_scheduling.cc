@@ -137,6 +137,35 @@ TEST(ChutedScheduling, QueueLimitsPerOwnerAndGlobalNameTheLimit) {
   EXPECT_NE(status.error_message().find("3 jobs queued"), std::string::npos) << status.error_message();
 }
 
+TEST(ChutedScheduling, LimitsKeyOnTheOwnerTheTokenNames) {
+  const TestUser alice{"alice", "user", "alice-5e1f"}, bob{"bob", "user", "bob-77c2"};
+  TempDir dir;
+  Chuted d(dir.path(), {"--workers", "1", "--max-queued-per-user", "1"}, with_tokens({alice, bob}));
+  auto as_alice = d.stub_for(alice.token);
+  auto as_bob = d.stub_for(bob.token);
+  v1::Job running, queued;
+  ASSERT_TRUE(submit(*as_alice, slow_spec(), &running).ok());
+  EXPECT_EQ(running.owner(), "alice");
+  ASSERT_TRUE(eventually([&] { return state_of(*as_alice, running.id()) == v1::Job::RUNNING; }));
+  ASSERT_TRUE(submit(*as_alice, slow_spec(), &queued).ok());
+  const auto status = submit(*as_alice, slow_spec(), nullptr);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_NE(status.error_message().find("'alice' has 1 jobs queued already"), std::string::npos)
+      << status.error_message();
+  // bob's share is his own; and his one job goes before alice's queued one.
+  v1::Job his;
+  ASSERT_TRUE(submit(*as_bob, quick_spec(), &his).ok());
+  EXPECT_EQ(his.owner(), "bob");
+  v1::CancelJobRequest req;
+  req.set_job_id(running.id());
+  v1::Job ignored;
+  auto ctx = deadline_context();
+  ASSERT_TRUE(as_alice->CancelJob(ctx.get(), req, &ignored).ok());
+  EXPECT_EQ(wait_terminal(*as_bob, his.id()).state(), v1::Job::SUCCEEDED);
+  EXPECT_TRUE(eventually([&] { return state_of(*as_alice, queued.id()) == v1::Job::RUNNING; }, 10));
+  EXPECT_LE(get_job(*as_bob, his.id()).end_time_unix_ms(), get_job(*as_alice, queued.id()).start_time_unix_ms());
+}
+
 TEST(ChutedScheduling, RunningLimitPerOwnerLeavesAWorkerForOthers) {
   TempDir dir;
   Chuted d(dir.path(), {"--workers", "2", "--max-running-per-user", "1"});
