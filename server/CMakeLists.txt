@@ -24,6 +24,7 @@ add_library(chute_server STATIC
   authenticator.cc
   chute_service.cc
   chuted_server.cc
+  data_dir_lock.cc
   event_hub.cc
   fair_share.cc
   grpc_status.cc

@@ -47,6 +47,8 @@ std::unique_ptr<ChutedServer> ChutedServer::BuildAndStart(const Options& options
   const fs::path data = options.data_dir;
   const fs::path jobs = data / "jobs";
   fs::create_directories(jobs);
+  // Before anything reads or changes the directory's jobs.
+  s->lock_ = std::make_unique<DataDirLock>(data);
   s->store_ = std::make_unique<JobStore>((data / "jobs.db").string());
   s->hub_ = std::make_unique<EventHub>(jobs);
   s->scheduler_ = std::make_unique<Scheduler>(s->options_, jobs, *s->store_, *s->hub_, &s->metrics_);
@@ -103,9 +105,13 @@ void ChutedServer::drain() {
   if (hub_) hub_->wake_all();
   if (server_) server_->Shutdown(std::chrono::system_clock::now() + std::chrono::seconds(2));
   if (metrics_http_) metrics_http_->stop();
-  std::error_code ignored;
-  fs::remove(fs::path(options_.data_dir) / kAddressFileName, ignored);
-  fs::remove(fs::path(options_.data_dir) / kMetricsAddressFileName, ignored);
+  // Only a daemon that got the lock wrote these (one refused by it must not
+  // remove the running daemon's).
+  if (lock_) {
+    std::error_code ignored;
+    fs::remove(fs::path(options_.data_dir) / kAddressFileName, ignored);
+    fs::remove(fs::path(options_.data_dir) / kMetricsAddressFileName, ignored);
+  }
   spdlog::info("stopped");
 }
 

@@ -10,6 +10,7 @@
 #include <grpcpp/server.h>
 
 #include "server/chute_service.h"
+#include "server/data_dir_lock.h"
 #include "server/event_hub.h"
 #include "server/job_store.h"
 #include "server/metrics.h"
@@ -22,7 +23,7 @@ namespace chute::server {
 
 class ChutedServer {
  public:
-  // Opens DATA_DIR (creating it), requeues jobs a crash left RUNNING, starts
+  // Opens DATA_DIR (creating it) and locks it (DataDirLock), requeues jobs a crash left RUNNING, starts
   // the workers and listens. Writes the address it listens on to
   // DATA_DIR/chuted.addr. Throws std::runtime_error when it cannot (a bad
   // token file, TLS files or listen address included).
@@ -42,6 +43,8 @@ class ChutedServer {
   Metrics::StoreFigures store_figures();
 
   Options options_;
+  // First member, so released last, after the store is closed.
+  std::unique_ptr<DataDirLock> lock_;
   Metrics metrics_;
   std::unique_ptr<JobStore> store_;
   std::unique_ptr<EventHub> hub_;
