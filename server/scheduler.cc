@@ -17,6 +17,10 @@ Scheduler::Scheduler(const Options& options, std::filesystem::path jobs_dir, Job
 Scheduler::~Scheduler() { drain(); }
 
 void Scheduler::recover() {
+  // A crash between SubmitJob storing a job and logging its QUEUED event
+  // left the job without it (and unclaimable, see work()); log it now.
+  for (const auto& id : store_.ids_in_state(v1::Job::QUEUED))
+    if (hub_.last_seq(id) == 0) hub_.append_state(id, v1::Job::QUEUED, "submitted");
   for (const auto& id : store_.ids_in_state(v1::Job::RUNNING)) {
     const std::string reason = "requeued after the daemon stopped while it ran";
     if (store_.transition(id, {v1::Job::RUNNING}, v1::Job::QUEUED, reason)) {
@@ -88,7 +92,10 @@ std::optional<Scheduler::Taken> Scheduler::take_next() {
                                 options_.max_running_per_user);
   if (!owner) return std::nullopt;  // every owner with queued jobs is at the running limit
   const auto id = store_.next_queued_of(*owner);
-  if (!id) return std::nullopt;
+  // A job is claimed only once its QUEUED event is logged, so that its
+  // events never begin with RUNNING: SubmitJob stores the job first and
+  // logs the event a moment later (then wakes the workers).
+  if (!id || hub_.last_seq(*id) == 0) return std::nullopt;
   const auto job = store_.get(*id, false);
   if (!job || !store_.transition(*id, {v1::Job::QUEUED}, v1::Job::RUNNING, "running")) return std::nullopt;
   last_served_ = *owner;

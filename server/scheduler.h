@@ -33,7 +33,8 @@ class Scheduler {
             Metrics* metrics = nullptr);
   ~Scheduler();  // drains
 
-  // Puts jobs left RUNNING by a crash back in the queue. Call before start.
+  // Puts jobs left RUNNING by a crash back in the queue, and logs the QUEUED
+  // event of a job whose submit the crash cut short. Call before start.
   void recover();
   void start();
   void wake();  // a job was queued
