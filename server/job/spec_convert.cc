@@ -1,6 +1,7 @@
 #include "server/job/spec_convert.h"
 
 #include <cstdint>
+#include <filesystem>
 #include <string>
 
 #include "core/lammps_data.h"
@@ -51,6 +52,12 @@ void convert_geometry(const JobSpec::Geometry& g, RunConfig& config) {
                             "[1, number of atom types]");
     config.frozen_type = g.lammps_frozen_type();
   }
+  // Only a regular file: a device such as /dev/zero never ends and a FIFO
+  // blocks, and the daemon reads this path while it answers a submit.
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(config.initial_state_path, ec))
+    throw ValidationError("geometry.initial_state_lammps_data", config.initial_state_path,
+                          "a regular file holding a LAMMPS data file");
   LammpsData data;
   try {
     data = read_lammps_data(config.initial_state_path, config.frozen_type);
