@@ -62,12 +62,15 @@ target_link_libraries(chute_chuted_harness PUBLIC chute_test_support chute_grpc 
 target_compile_definitions(chute_chuted_harness PRIVATE CHUTED_BIN="$<TARGET_FILE:chuted>"
   OPENSSL_BIN="${OPENSSL_BIN}")
 foreach(service_test test_chuted test_chuted_recovery test_chute_remote_cli test_chute_auth_cli
-        test_chuted_scheduling test_chuted_limits test_chuted_safety test_chuted_metrics)
+        test_chuted_scheduling test_chuted_limits test_chuted_safety test_chuted_metrics
+        test_chuted_crash test_chuted_fuzz test_chuted_watchers)
   chute_test(${service_test} PROCESSORS 2 ${service_test}.cc)
   target_link_libraries(${service_test} PRIVATE chute_chuted_harness chute_job chute_digest)
   target_compile_definitions(${service_test} PRIVATE CHUTE_BIN="$<TARGET_FILE:chute>")
   add_dependencies(${service_test} chute chuted)
 endforeach()
+# The crash test starts a second daemon by hand.
+target_compile_definitions(test_chuted_crash PRIVATE CHUTED_BIN="$<TARGET_FILE:chuted>")
 
 chute_test(test_service_adapter test_service_adapter.cc)
 target_link_libraries(test_service_adapter PRIVATE chute_server chute_test_support)
