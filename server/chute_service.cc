@@ -22,6 +22,18 @@ namespace {
 // Progress samples a live watcher may have waiting before it gets only the
 // newest (16 s worth at the default interval).
 constexpr int kMaxProgressBacklog = 32;
+
+// The longest request_id, owner and spec.name. Every job of a ListJobs page
+// carries them, and a full page (1000 jobs) must stay well under gRPC's
+// 4 MB message limit, else a few huge ones would break ListJobs for all.
+constexpr std::size_t kMaxIdBytes = 256;
+constexpr std::size_t kMaxNameBytes = 1024;
+
+void check_length(const char* field, const std::string& value, std::size_t max) {
+  if (value.size() > max)
+    throw BadRequestError(std::string(field) + " is " + std::to_string(value.size()) +
+                          " bytes long: allowed at most " + std::to_string(max));
+}
 }  // namespace
 
 ChuteServiceImpl::ChuteServiceImpl(const Options& options, fs::path jobs_dir, JobStore& store, EventHub& hub,
@@ -88,6 +100,9 @@ grpc::Status ChuteServiceImpl::SubmitJob(grpc::ServerContext* ctx, const v1::Sub
     if (spec_bytes > options_.max_spec_bytes)
       throw LimitError("spec is " + std::to_string(spec_bytes) + " bytes, above the limit of " +
                        std::to_string(options_.max_spec_bytes) + " (--max-spec-bytes)");
+    check_length("request_id", req->request_id(), kMaxIdBytes);
+    check_length("owner", req->owner(), kMaxIdBytes);
+    check_length("spec.name", req->spec().name(), kMaxNameBytes);
     const v1::JobSpec filled = job::filled_spec(req->spec());
     check_cost(job::job_cost(job::to_run_config(filled)));
     check_free_disk();
