@@ -96,6 +96,7 @@ struct Ledger {
   std::mutex mutex;
   std::map<std::string, v1::JobSpec> pending;        // request_id: sent, no OK seen
   std::map<std::string, std::string> accepted;       // request_id -> job id
+  std::map<std::string, v1::JobSpec> specs;          // request_id -> its spec, every one sent
   std::map<std::string, v1::Job::State> finished;    // job id -> terminal state a client saw
   std::set<std::string> cancel_asked;                // job ids
   std::vector<std::string> problems;                 // anything a client found wrong
@@ -162,6 +163,7 @@ void client(int index, int round, std::uint64_t seed, const std::string& address
       {
         std::lock_guard lock(ledger.mutex);
         ledger.pending[request_id] = spec;
+        ledger.specs[request_id] = spec;
       }
       v1::Job job;
       grpc::Status s;
@@ -307,10 +309,13 @@ TEST(ChutedCrash, RandomKillsUnderLoadLoseNothing) {
     // And a request_id that was answered gives the same job again.
     if (!accepted.empty()) {
       const auto& [request_id, id] = *std::next(accepted.begin(), static_cast<long>(rng() % accepted.size()));
-      v1::Job again;
       v1::SubmitJobRequest req;
       req.set_request_id(request_id);
-      *req.mutable_spec() = quick_spec();
+      req.set_owner("tester");
+      {
+        std::lock_guard lock(ledger.mutex);
+        *req.mutable_spec() = ledger.specs.at(request_id);
+      }
       v1::SubmitJobResponse resp;
       auto ctx = deadline_context();
       ASSERT_TRUE(d.stub().SubmitJob(ctx.get(), req, &resp).ok());

@@ -359,9 +359,11 @@ TEST(ChutedFuzz, HostileRequestsGetProperCodesAndTheDaemonStaysUp) {
                        s.error_message().substr(0, 200));
   };
   // Codes a well-formed request may get: it is answered on its merits.
-  // RESOURCE_EXHAUSTED: gRPC's 4 MB limit on a message.
-  const std::initializer_list<Code> kAnswered = {Code::OK, Code::INVALID_ARGUMENT, Code::NOT_FOUND,
-                                                 Code::FAILED_PRECONDITION, Code::RESOURCE_EXHAUSTED};
+  // RESOURCE_EXHAUSTED: gRPC's 4 MB limit on a message; ALREADY_EXISTS: a
+  // hostile request_id used before with another spec.
+  const std::initializer_list<Code> kAnswered = {Code::OK,           Code::INVALID_ARGUMENT,
+                                                 Code::NOT_FOUND,    Code::FAILED_PRECONDITION,
+                                                 Code::RESOURCE_EXHAUSTED, Code::ALREADY_EXISTS};
   auto hostile_id = [&] {
     if (chance(rng, 0.1)) return chance(rng, 0.5) ? done.id() : cancelled.id();
     return hostile_string(rng);
@@ -473,7 +475,7 @@ TEST(ChutedFuzz, HostileRequestsGetProperCodesAndTheDaemonStaysUp) {
       what = method + " with " + std::to_string(payload.size()) + " bytes";
       check("raw bytes", what, raw_call(generic, method, payload),
             {Code::INTERNAL, Code::INVALID_ARGUMENT, Code::UNIMPLEMENTED, Code::OK, Code::NOT_FOUND,
-             Code::RESOURCE_EXHAUSTED});
+             Code::RESOURCE_EXHAUSTED, Code::ALREADY_EXISTS});
     }
     health_check();
   }
