@@ -85,6 +85,20 @@ void ChuteServiceImpl::check_free_disk() const {
                      " MB (--min-free-disk-mb); no new jobs until space is freed");
 }
 
+void ChuteServiceImpl::ensure_terminal_event(const v1::Job& job, std::chrono::milliseconds wait) {
+  if (!is_terminal(job.state())) return;
+  const auto until = std::chrono::steady_clock::now() + wait;
+  while (!hub_.read(job.id(), hub_.last_seq(job.id()), std::chrono::milliseconds(100)).ended)
+    if (std::chrono::steady_clock::now() >= until) {
+      // Appending after the terminal event is a no-op, so a worker that
+      // was only slow loses nothing.
+      spdlog::warn("job {}: {} without its terminal event (a crash came in between); logging it", job.id(),
+                   state_name(job.state()));
+      hub_.append_state(job.id(), job.state(), job.reason());
+      return;
+    }
+}
+
 grpc::Status ChuteServiceImpl::SubmitJob(grpc::ServerContext* ctx, const v1::SubmitJobRequest* req,
                                          v1::SubmitJobResponse* resp) {
   return guarded([&] {
@@ -179,6 +193,7 @@ grpc::Status ChuteServiceImpl::WatchJob(grpc::ServerContext* ctx, const v1::Watc
     if (!writer->Write(first)) return grpc::Status::OK;
     // Its events went with its files.
     if (first.snapshot().removed_time_unix_ms() > 0) return grpc::Status::OK;
+    ensure_terminal_event(first.snapshot(), std::chrono::seconds(1));
     std::int64_t after = std::max<std::int64_t>(req->after_seq(), 0);
     for (;;) {
       if (ctx->IsCancelled()) return grpc::Status::CANCELLED;
@@ -216,12 +231,8 @@ grpc::Status ChuteServiceImpl::FetchResults(grpc::ServerContext* ctx, const v1::
       throw NotFoundError("the results of job " + job.id() +
                           " were removed after the retention time (--retention-hours, "
                           "--unfetched-retention-hours)");
-    // The terminal event follows the store's state by moments; wait for it
-    // so that events.jsonl is complete.
-    const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(5);
-    while (!hub_.read(job.id(), hub_.last_seq(job.id()), std::chrono::milliseconds(100)).ended &&
-           std::chrono::steady_clock::now() < until) {
-    }
+    // So that events.jsonl is complete.
+    ensure_terminal_event(job, std::chrono::seconds(5));
     const fs::path dir = jobs_dir_ / job.id();
     for (const char* name : {kJobSpecFile, kJobResultsFile, kEventsFileName}) {
       const fs::path path = dir / name;

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <atomic>
+#include <chrono>
 #include <filesystem>
 
 #include "chute/v1/chute_service.grpc.pb.h"
@@ -44,6 +45,11 @@ class ChuteServiceImpl final : public v1::ChuteService::Service {
   // Throw LimitError naming the limit and the job's figure.
   void check_cost(const job::JobCost& cost) const;
   void check_free_disk() const;
+  // The store records a job's end first, its terminal event follows by
+  // moments; a crash in between leaves a finished job whose events never
+  // end (and its watchers waiting for ever). For a `job` finished in the
+  // store, waits up to `wait` for the event, then logs it from the store.
+  void ensure_terminal_event(const v1::Job& job, std::chrono::milliseconds wait);
 
   const Options& options_;
   Authenticator auth_;

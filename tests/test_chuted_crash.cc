@@ -441,6 +441,51 @@ TEST(ChutedCrash, RandomKillsUnderLoadLoseNothing) {
   RecordProperty("jobs", static_cast<int>(ids.size()));
 }
 
+// A crash between the store recording that a job ended and its terminal
+// event reaching events.jsonl (the worker does one, then the other) leaves
+// exactly this: a SUCCEEDED job whose events stop short. Made here by
+// cutting that last line, since a kill lands in the gap only by rare luck.
+// Its watchers must still get the terminal event and end, and its fetched
+// events.jsonl end with it.
+TEST(ChutedCrash, JobEndedInTheStoreButNotInItsEventsStillEndsForWatchers) {
+  TempDir dir;
+  const fs::path data = dir / "data";
+  v1::Job job;
+  {
+    Chuted d(data);
+    ASSERT_TRUE(submit(d.stub(), quick_spec(), &job).ok());
+    ASSERT_EQ(wait_terminal(d.stub(), job.id()).state(), v1::Job::SUCCEEDED);
+    ASSERT_EQ(d.terminate().exit_status, 0);
+  }
+  const fs::path events = data / "jobs" / job.id() / "events.jsonl";
+  std::vector<std::string> lines;
+  {
+    std::ifstream in(events);
+    for (std::string line; std::getline(in, line);) lines.push_back(line);
+  }
+  ASSERT_GE(lines.size(), 2u);
+  ASSERT_NE(lines.back().find("SUCCEEDED"), std::string::npos) << lines.back();
+  lines.pop_back();
+  {
+    std::ofstream out(events, std::ios::trunc);
+    for (const auto& line : lines) out << line << "\n";
+  }
+
+  Chuted d(data);
+  grpc::Status status;
+  const auto messages = watch_all(d.stub(), job.id(), 0, 20, &status);
+  ASSERT_TRUE(status.ok()) << "the watch did not end: " << status.error_message();
+  ASSERT_TRUE(messages.back().has_event() && messages.back().event().has_state());
+  EXPECT_EQ(messages.back().event().state().state(), v1::Job::SUCCEEDED);
+  EXPECT_EQ(messages.back().event().seq(), static_cast<std::int64_t>(lines.size()) + 1);
+  std::map<std::string, std::string> files;
+  std::string problem;
+  ASSERT_TRUE(fetch_checked(d.stub(), job.id(), &files, &problem).ok());
+  EXPECT_TRUE(problem.empty()) << problem;
+  EXPECT_NE(files["events.jsonl"].rfind("SUCCEEDED"), std::string::npos);
+  EXPECT_GT(files["events.jsonl"].rfind("SUCCEEDED"), files["events.jsonl"].rfind("\n", files["events.jsonl"].size() - 2));
+}
+
 // "No job runs twice at once" across daemons: a second chuted on the same
 // data directory would requeue the first one's running job and run it too.
 TEST(ChutedCrash, SecondDaemonOnTheSameDataDirectoryRefusesToStart) {
