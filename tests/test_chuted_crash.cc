@@ -497,7 +497,8 @@ TEST(ChutedCrash, SecondDaemonOnTheSameDataDirectoryRefusesToStart) {
   ASSERT_TRUE(eventually([&] { return get_job(first->stub(), job.id(), &before).ok() && before.state() == v1::Job::RUNNING; }));
 
   const auto second = run_process(
-      {CHUTED_BIN, "--listen", "127.0.0.1:0", "--data-dir", data.string(), "--log-level", "warn"}, 15);
+      {CHUTED_BIN, "--listen", "127.0.0.1:0", "--data-dir", data.string(), "--log-level", "warn", "--insecure-no-auth"},
+      15);
   EXPECT_FALSE(second.timed_out) << "a second chuted ran on the same data directory";
   EXPECT_EQ(second.exit_status, 1) << second.out << second.err;
   EXPECT_NE((second.out + second.err).find("in use by another chuted"), std::string::npos) << second.out << second.err;

@@ -271,8 +271,10 @@ std::string garbage(Rng& rng) {
 const char* const kMethods[] = {"SubmitJob", "GetJob", "ListJobs", "CancelJob", "WatchJob", "FetchResults"};
 
 // A raw call: `payload` as the request of `method`; its status.
-grpc::Status raw_call(grpc::GenericStub& stub, const std::string& method, const std::string& payload) {
+grpc::Status raw_call(grpc::GenericStub& stub, const std::string& token, const std::string& method,
+                      const std::string& payload) {
   grpc::ClientContext ctx;
+  ctx.AddMetadata("authorization", "Bearer " + token);
   ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(10));
   grpc::Slice slice(payload);
   grpc::ByteBuffer request(&slice, 1), response;
@@ -328,20 +330,25 @@ TEST(ChutedFuzz, HostileRequestsGetProperCodesAndTheDaemonStaysUp) {
   fs::create_directories(cwd);
   const fs::path test_cwd = fs::current_path();
   fs::current_path(cwd);
-  Chuted d(data, {"--workers", "1"});
+  // As deployed: with tokens. Every request carries a user's token but
+  // those of one kind, which carry hostile ones.
+  const std::string token = "fuzz-token-0123456789abcdef";
+  Chuted d(data, {"--workers", "1"}, with_tokens({{"fuzzer", "user", token}}));
+  const auto user_stub = d.stub_for(token);
+  v1::ChuteService::Stub& user = *user_stub;
   fs::current_path(test_cwd);
   // A finished and a cancelled job, for the calls that need a real id.
   v1::Job done, cancelled;
-  ASSERT_TRUE(submit(d.stub(), quick_spec(), &done).ok());
-  ASSERT_EQ(wait_terminal(d.stub(), done.id()).state(), v1::Job::SUCCEEDED);
-  ASSERT_TRUE(submit(d.stub(), slow_spec(), &cancelled).ok());
+  ASSERT_TRUE(submit(user, quick_spec(), &done).ok());
+  ASSERT_EQ(wait_terminal(user, done.id()).state(), v1::Job::SUCCEEDED);
+  ASSERT_TRUE(submit(user, slow_spec(), &cancelled).ok());
   {
     v1::CancelJobRequest req;
     req.set_job_id(cancelled.id());
     v1::Job j;
     auto ctx = deadline_context();
-    ASSERT_TRUE(d.stub().CancelJob(ctx.get(), req, &j).ok());
-    ASSERT_EQ(wait_terminal(d.stub(), cancelled.id()).state(), v1::Job::CANCELLED);
+    ASSERT_TRUE(user.CancelJob(ctx.get(), req, &j).ok());
+    ASSERT_EQ(wait_terminal(user, cancelled.id()).state(), v1::Job::CANCELLED);
   }
   const auto before = tree(dir.path(), data);
 
@@ -360,10 +367,15 @@ TEST(ChutedFuzz, HostileRequestsGetProperCodesAndTheDaemonStaysUp) {
   };
   // Codes a well-formed request may get: it is answered on its merits.
   // RESOURCE_EXHAUSTED: gRPC's 4 MB limit on a message; ALREADY_EXISTS: a
-  // hostile request_id used before with another spec.
-  const std::initializer_list<Code> kAnswered = {Code::OK,           Code::INVALID_ARGUMENT,
-                                                 Code::NOT_FOUND,    Code::FAILED_PRECONDITION,
-                                                 Code::RESOURCE_EXHAUSTED, Code::ALREADY_EXISTS};
+  // hostile request_id used before with another spec; PERMISSION_DENIED:
+  // an owner that is not the token's user.
+  const std::initializer_list<Code> kAnswered = {Code::OK,
+                                                 Code::INVALID_ARGUMENT,
+                                                 Code::NOT_FOUND,
+                                                 Code::FAILED_PRECONDITION,
+                                                 Code::RESOURCE_EXHAUSTED,
+                                                 Code::ALREADY_EXISTS,
+                                                 Code::PERMISSION_DENIED};
   auto hostile_id = [&] {
     if (chance(rng, 0.1)) return chance(rng, 0.5) ? done.id() : cancelled.id();
     return hostile_string(rng);
@@ -380,7 +392,7 @@ TEST(ChutedFuzz, HostileRequestsGetProperCodesAndTheDaemonStaysUp) {
   auto do_submit = [&](const v1::SubmitJobRequest& req, const std::string& what) {
     v1::SubmitJobResponse resp;
     auto ctx = deadline_context(10);
-    const auto s = d.stub().SubmitJob(ctx.get(), req, &resp);
+    const auto s = user.SubmitJob(ctx.get(), req, &resp);
     check("SubmitJob", what, s, kAnswered);
     if (s.ok() && resp.created()) {
       // Whatever was accepted must not hold the worker: cancel it.
@@ -389,7 +401,7 @@ TEST(ChutedFuzz, HostileRequestsGetProperCodesAndTheDaemonStaysUp) {
       cancel.set_job_id(resp.job().id());
       v1::Job j;
       auto c = deadline_context();
-      check("CancelJob(accepted)", resp.job().id(), d.stub().CancelJob(c.get(), cancel, &j), {Code::OK});
+      check("CancelJob(accepted)", resp.job().id(), user.CancelJob(c.get(), cancel, &j), {Code::OK});
     }
   };
   bool alive = true;
@@ -434,38 +446,54 @@ TEST(ChutedFuzz, HostileRequestsGetProperCodesAndTheDaemonStaysUp) {
       what = req.job_id().substr(0, 40);
       v1::Job job;
       auto ctx = deadline_context(10);
-      check("GetJob", what, d.stub().GetJob(ctx.get(), req, &job), kAnswered);
+      check("GetJob", what, user.GetJob(ctx.get(), req, &job), kAnswered);
     } else if (kind < 55) {
       v1::CancelJobRequest req;
       req.set_job_id(hostile_id());
       what = req.job_id().substr(0, 40);
       v1::Job job;
       auto ctx = deadline_context(10);
-      check("CancelJob", what, d.stub().CancelJob(ctx.get(), req, &job), kAnswered);
+      check("CancelJob", what, user.CancelJob(ctx.get(), req, &job), kAnswered);
     } else if (kind < 62) {
       v1::WatchJobRequest req;
       req.set_job_id(hostile_id());
       req.set_after_seq(chance(rng, 0.5) ? hostile_int(rng) : 0);
       what = req.job_id().substr(0, 40) + " after " + std::to_string(req.after_seq());
       grpc::Status s;
-      watch_all(d.stub(), req.job_id(), req.after_seq(), 10, &s);
+      watch_all(user, req.job_id(), req.after_seq(), 10, &s);
       check("WatchJob", what, s, kAnswered);
     } else if (kind < 67) {
       v1::FetchResultsRequest req;
       req.set_job_id(hostile_id());
       what = req.job_id().substr(0, 40);
       auto ctx = deadline_context(10);
-      auto reader = d.stub().FetchResults(ctx.get(), req);
+      auto reader = user.FetchResults(ctx.get(), req);
       v1::ResultChunk chunk;
       while (reader->Read(&chunk)) {
       }
       check("FetchResults", what, reader->Finish(), kAnswered);
-    } else if (kind < 77) {
+    } else if (kind < 74) {
       v1::ListJobsRequest req;
       for (int m = uniform(rng, 1, 3); m > 0; --m) mutate(req, rng, what);
       v1::ListJobsResponse resp;
       auto ctx = deadline_context(10);
-      check("ListJobs", what, d.stub().ListJobs(ctx.get(), req, &resp), kAnswered);
+      check("ListJobs", what, user.ListJobs(ctx.get(), req, &resp), kAnswered);
+    } else if (kind < 77) {
+      // A hostile token (printable, as gRPC metadata must be): refused
+      // before anything else.
+      const std::string tokens[] = {"", "Bearer", "Bearer ", "Basic Zm9vOmJhcg==", "Bearer " + token + "x",
+                                    "Bearer ../../x", "bearer " + token, "Bearer " + std::string(4000, 'A'),
+                                    "Bearer " + token.substr(0, token.size() - 1)};
+      const std::string& bad = tokens[uniform(rng, 0, std::size(tokens) - 1)];
+      what = "authorization: " + bad.substr(0, 40) + " (" + std::to_string(bad.size()) + " bytes)";
+      v1::GetJobRequest req;
+      req.set_job_id(done.id());
+      v1::Job job;
+      auto ctx = deadline_context(10);
+      if (!bad.empty()) ctx->AddMetadata("authorization", bad);
+      // RESOURCE_EXHAUSTED: gRPC's own limit on the size of headers.
+      check("GetJob(bad token)", what, d.stub().GetJob(ctx.get(), req, &job),
+            {Code::UNAUTHENTICATED, Code::RESOURCE_EXHAUSTED});
     } else {
       // Not a message at all, to a method of the service or to none.
       const bool unknown = chance(rng, 0.1);
@@ -473,9 +501,9 @@ TEST(ChutedFuzz, HostileRequestsGetProperCodesAndTheDaemonStaysUp) {
                                  (unknown ? "NoSuchMethod" : kMethods[uniform(rng, 0, std::size(kMethods) - 1)]);
       const std::string payload = garbage(rng);
       what = method + " with " + std::to_string(payload.size()) + " bytes";
-      check("raw bytes", what, raw_call(generic, method, payload),
+      check("raw bytes", what, raw_call(generic, token, method, payload),
             {Code::INTERNAL, Code::INVALID_ARGUMENT, Code::UNIMPLEMENTED, Code::OK, Code::NOT_FOUND,
-             Code::RESOURCE_EXHAUSTED, Code::ALREADY_EXISTS});
+             Code::RESOURCE_EXHAUSTED, Code::ALREADY_EXISTS, Code::PERMISSION_DENIED});
     }
     health_check();
   }
@@ -498,14 +526,14 @@ TEST(ChutedFuzz, HostileRequestsGetProperCodesAndTheDaemonStaysUp) {
   for (v1::ListJobsRequest req;;) {
     v1::ListJobsResponse resp;
     auto ctx = deadline_context();
-    const auto s = d.stub().ListJobs(ctx.get(), req, &resp);
+    const auto s = user.ListJobs(ctx.get(), req, &resp);
     ASSERT_TRUE(s.ok()) << "ListJobs after the fuzzing: " << s.error_code() << " " << s.error_message();
     if (resp.next_page_token().empty()) break;
     req.set_page_token(resp.next_page_token());
   }
   v1::Job last;
-  ASSERT_TRUE(submit(d.stub(), quick_spec(), &last).ok());
-  EXPECT_EQ(wait_terminal(d.stub(), last.id()).state(), v1::Job::SUCCEEDED);
+  ASSERT_TRUE(submit(user, quick_spec(), &last).ok());
+  EXPECT_EQ(wait_terminal(user, last.id()).state(), v1::Job::SUCCEEDED);
   const auto r = d.terminate();
   EXPECT_EQ(r.exit_status, 0) << r.err.substr(0, 2000);
 
