@@ -296,7 +296,7 @@ TEST(ChutedCrash, RandomKillsUnderLoadLoseNothing) {
     for (const auto& [request_id, spec] : pending) {
       v1::SubmitJobRequest req;
       req.set_request_id(request_id);
-      req.set_owner("tester");
+      // No owner, as submit() sends: the daemon takes the caller's.
       *req.mutable_spec() = spec;
       v1::SubmitJobResponse resp;
       auto ctx = deadline_context();
@@ -311,14 +311,15 @@ TEST(ChutedCrash, RandomKillsUnderLoadLoseNothing) {
       const auto& [request_id, id] = *std::next(accepted.begin(), static_cast<long>(rng() % accepted.size()));
       v1::SubmitJobRequest req;
       req.set_request_id(request_id);
-      req.set_owner("tester");
+      // No owner, as submit() sends: the daemon takes the caller's.
       {
         std::lock_guard lock(ledger.mutex);
         *req.mutable_spec() = ledger.specs.at(request_id);
       }
       v1::SubmitJobResponse resp;
       auto ctx = deadline_context();
-      ASSERT_TRUE(d.stub().SubmitJob(ctx.get(), req, &resp).ok());
+      const auto s = d.stub().SubmitJob(ctx.get(), req, &resp);
+      ASSERT_TRUE(s.ok()) << request_id << ": " << s.error_code() << " " << s.error_message();
       EXPECT_FALSE(resp.created());
       EXPECT_EQ(resp.job().id(), id);
     }
