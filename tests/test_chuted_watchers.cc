@@ -297,8 +297,8 @@ TEST(ChutedWatchers, TwoHundredWatchersCostTheJobLittle) {
   // The goal is under 5%, and the printed figure is what the README
   // reports. On the 2-core machines this runs on, shared with other work,
   // one window's rate wanders by 10-20% (load, not watchers: the
-  // off-windows wander as much), and six runs on the development machine
-  // gave -8, -6, -3, 5, 9 and 14%; a 5% bound would fail by chance. The bound here
+  // off-windows wander as much), and seven runs on the development machine
+  // gave -8, -6, -3, 3, 5, 9 and 14%; a 5% bound would fail by chance. The bound here
   // catches what matters, watchers that really slow a job (a job waiting on
   // its watchers would lose far more), without failing at random.
   EXPECT_LT(overhead, 0.20) << "the watchers slowed the job by " << 100 * overhead << "%";
