@@ -13,7 +13,7 @@ struct Options {
   std::string listen = "127.0.0.1:50551";  // host:port; port 0 picks a free one
   std::string data_dir = "chuted-data";    // jobs.db, jobs/<id>/, chuted.addr, chuted.lock
   int workers = 1;             // jobs run at once
-  int threads_per_job = 1;     // OpenMP threads of each job (overrides run.threads)
+  int threads_per_job = 1;     // threads of each job (overrides run.threads)
   int queue_limit = 1000;      // queued jobs; beyond: RESOURCE_EXHAUSTED
   // Per owner (the job's stored owner): queued jobs beyond which a submit
   // is refused, and jobs run at once (the rest wait in the queue); 0: no
