@@ -83,6 +83,11 @@ void print_summary(const RunResults& r, const fs::path& dir) {
                  "beta = %.4g +- %.2g, Omega(h/2) = %.3g, gdot(h/2) tau_l = %.3g\n",
                  rh.fit.z_lo, rh.fit.z_hi, rh.fit.kappa, rh.fit.kappa_err, rh.fit.beta,
                  rh.fit.beta_err, rh.omega_mid, rh.gdot_tau_l_mid);
+  else
+    std::fprintf(stderr,
+                 "chute: fit sigma = kappa gdot^2 + beta gdot over z in [%.1f, %.1f]: the profile does not "
+                 "separate kappa from beta (kappa = %.3g +- %.2g); no Omega\n",
+                 rh.fit.z_lo, rh.fit.z_hi, rh.fit.kappa, rh.fit.kappa_err);
   std::fprintf(stderr, "chute: observables took %.1f%% of the stepping time\n",
                r.stepping_seconds > 0.0 ? 100.0 * r.observer_seconds / r.stepping_seconds : 0.0);
 }

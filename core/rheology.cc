@@ -121,10 +121,13 @@ RheologyFit fit_rheology(const std::vector<double>& z_all, const std::vector<dou
   fit.beta = p[2];
   fit.beta_err = std::sqrt(std::max(0.0, cov(2, 2)));
   fit.residual_rms = std::sqrt(cost / fit.points);
-  // A kappa that ran off to zero (a purely linear law fits) or errors that
-  // are not finite mean the two terms cannot be told apart: no fit.
+  // A kappa that ran off to zero (a purely linear law fits), errors that
+  // are not finite, or a kappa not even known to within 100% (a thin or
+  // noisy profile, where beta then comes out with either sign) mean the two
+  // terms cannot be told apart: no fit. A beta consistent with zero is a
+  // fit (Bagnold flow, Omega ~ 0).
   fit.ok = std::isfinite(fit.kappa) && fit.kappa > 1e-12 && std::isfinite(fit.beta) &&
-           std::isfinite(fit.kappa_err) && std::isfinite(fit.beta_err);
+           std::isfinite(fit.kappa_err) && std::isfinite(fit.beta_err) && fit.kappa_err < fit.kappa;
   return fit;
 }
 
