@@ -113,7 +113,7 @@ JobStore::JobStore(const std::string& path) {
     Stmt q(db_, "PRAGMA table_info(jobs)");
     while (q.step()) have.push_back(q.text(1));
   }
-  for (const char* column : {"priority", "fetch_ms", "removed_ms"})
+  for (const char* column : {"priority", "fetch_ms", "removed_ms", "cancel_requested"})
     if (std::find(have.begin(), have.end(), column) == have.end())
       exec((std::string("ALTER TABLE jobs ADD COLUMN ") + column + " INTEGER NOT NULL DEFAULT 0").c_str());
   exec("CREATE INDEX IF NOT EXISTS jobs_state_owner ON jobs(state, owner)");
@@ -265,6 +265,21 @@ bool JobStore::transition(const std::string& id, std::initializer_list<v1::Job::
   for (auto s : from) u.bind(i++, std::int64_t{s});
   u.step();
   return sqlite3_changes(db_) == 1;
+}
+
+bool JobStore::request_cancel(const std::string& id) {
+  std::lock_guard lock(mutex_);
+  Stmt u(db_, "UPDATE jobs SET cancel_requested = 1 WHERE id = ? AND state = ?");
+  u.bind(1, id).bind(2, std::int64_t{v1::Job::RUNNING});
+  u.step();
+  return sqlite3_changes(db_) == 1;
+}
+
+bool JobStore::cancel_requested(const std::string& id) {
+  std::lock_guard lock(mutex_);
+  Stmt q(db_, "SELECT cancel_requested FROM jobs WHERE id = ?");
+  q.bind(1, id);
+  return q.step() && q.int64(0) != 0;
 }
 
 std::optional<std::string> JobStore::oldest_queued() {

@@ -1,7 +1,8 @@
 // Every job the daemon knows, in SQLite (WAL) at DATA_DIR/jobs.db: id,
 // request_id (unique), owner, name, the filled spec as JSON, state, reason,
-// priority, timestamps (submit, start, end, first fetch, files removed) and
-// the latest live statistics. A database of an earlier version gets the
+// priority, timestamps (submit, start, end, first fetch, files removed),
+// whether a cancel was accepted while it ran, and the latest live
+// statistics. A database of an earlier version gets the
 // columns it lacks when opened. The store is the truth about a
 // job's state; state changes are compare-and-set so that a cancel and a
 // worker cannot both win. Thread-safe.
@@ -57,6 +58,13 @@ class JobStore {
   // start time, a terminal state the end time.
   bool transition(const std::string& id, std::initializer_list<v1::Job::State> from,
                   v1::Job::State to, const std::string& reason);
+
+  // Records, durably, that a cancel was accepted for the job, if it is
+  // RUNNING (check and write in one statement); false otherwise. The
+  // worker that ends the job, or the recovery after a crash, makes it
+  // CANCELLED: an accepted cancel is never lost to a crash.
+  bool request_cancel(const std::string& id);
+  bool cancel_requested(const std::string& id);
 
   std::optional<std::string> oldest_queued();
   // The owner's next job: highest priority, oldest among equals.

@@ -22,11 +22,20 @@ void Scheduler::recover() {
   for (const auto& id : store_.ids_in_state(v1::Job::QUEUED))
     if (hub_.last_seq(id) == 0) hub_.append_state(id, v1::Job::QUEUED, "submitted");
   for (const auto& id : store_.ids_in_state(v1::Job::RUNNING)) {
-    const std::string reason = "requeued after the daemon stopped while it ran";
-    if (store_.transition(id, {v1::Job::RUNNING}, v1::Job::QUEUED, reason)) {
+    // CancelJob answered OK for it, but the crash came before its worker
+    // had stopped it: the cancel holds, the job does not run again.
+    const bool cancelled = store_.cancel_requested(id);
+    const auto to = cancelled ? v1::Job::CANCELLED : v1::Job::QUEUED;
+    const std::string reason = cancelled ? "cancelled (the daemon restarted before the job stopped)"
+                                         : "requeued after the daemon stopped while it ran";
+    if (store_.transition(id, {v1::Job::RUNNING}, to, reason)) {
       const auto job = store_.get(id, false);
       spdlog::info("job={} user={} {}", id, job ? job->owner() : "", reason);
-      hub_.append_state(id, v1::Job::QUEUED, reason);
+      if (cancelled) {
+        std::error_code ignored;
+        std::filesystem::remove(jobs_dir_ / id / kJobCheckpointFile, ignored);
+      }
+      hub_.append_state(id, to, reason);
     }
   }
 }
@@ -44,7 +53,12 @@ v1::Job Scheduler::cancel(const std::string& id) {
   {
     std::lock_guard lock(mutex_);
     if (auto it = running_.find(id); it != running_.end()) {
-      it->second->cancelled = true;
+      // In the store before the answer, so that a crash from here on
+      // cannot lose it (see recover()); the flag only after it, so that a
+      // failed write stops nothing and the caller gets the error. The job
+      // is RUNNING in the store while it is in running_ (both change
+      // under mutex_).
+      store_.request_cancel(id);
       it->second->stop = true;
     } else if (store_.transition(id, {v1::Job::QUEUED}, v1::Job::CANCELLED, "cancelled while queued")) {
       hub_.append_state(id, v1::Job::CANCELLED, "cancelled while queued");
@@ -139,14 +153,25 @@ void Scheduler::work() {
     {
       std::lock_guard lock(mutex_);
       running_.erase(id);
-      if (outcome.failed) {
-        to = v1::Job::FAILED;
-        reason = outcome.reason;
-      } else if (outcome.stopped && running->cancelled) {
+      // One rule for a cancel that meets the job's end: a cancel accepted
+      // (CancelJob answered OK, the store has cancel_requested) before the
+      // worker records the outcome wins, whatever the run did: the job
+      // ends CANCELLED, even if it had just finished (its results stay on
+      // disk but are not served) or failed. A cancel after that finds the
+      // job terminal and changes nothing. cancel() and this block both run
+      // under mutex_, so the one is wholly before the other; the store
+      // tells which, as it tells recover() after a crash.
+      const bool cancelled = store_.cancel_requested(id);
+      if (cancelled) {
         to = v1::Job::CANCELLED;
         reason = "cancelled while running";
+        if (outcome.failed) reason += " (it had just failed: " + outcome.reason + ")";
+        else if (!outcome.stopped) reason += " (it had just finished)";
         std::error_code ignored;
         std::filesystem::remove(jobs_dir_ / id / kJobCheckpointFile, ignored);
+      } else if (outcome.failed) {
+        to = v1::Job::FAILED;
+        reason = outcome.reason;
       } else if (outcome.stopped) {
         to = v1::Job::QUEUED;
         reason = "the daemon stopped; continues from its checkpoint at the next start";

@@ -4,8 +4,9 @@
 // run_job and records the outcome. An owner running --max-running-per-user
 // jobs waits for one of them to end; every queued job waits while the disk
 // has less than --min-free-disk-mb free.
-// Cancelling a queued job ends it at once; cancelling a running one sets its
-// stop flag. drain() stops taking jobs and stops the running ones, which
+// Cancelling a queued job ends it at once; cancelling a running one records
+// the cancel in the store (so that a crash cannot lose it: recover() ends
+// such a job CANCELLED) and then sets its stop flag. drain() stops taking jobs and stops the running ones, which
 // checkpoint and go back to QUEUED to continue at the next start.
 #pragma once
 
@@ -33,21 +34,25 @@ class Scheduler {
             Metrics* metrics = nullptr);
   ~Scheduler();  // drains
 
-  // Puts jobs left RUNNING by a crash back in the queue, and logs the QUEUED
-  // event of a job whose submit the crash cut short. Call before start.
+  // Puts jobs left RUNNING by a crash back in the queue (or ends them
+  // CANCELLED when a cancel had been accepted for them), and logs the
+  // QUEUED event of a job whose submit the crash cut short. Call before
+  // start.
   void recover();
   void start();
   void wake();  // a job was queued
   // Throws NotFoundError. Returns the job as it is after the request (a
-  // running job is still RUNNING until its worker has stopped it).
+  // running job is still RUNNING until its worker has stopped it, but the
+  // cancel is in the store by then).
   v1::Job cancel(const std::string& id);
   // Returns once every worker has stopped.
   void drain();
 
  private:
+  // Whether the job was cancelled is the store's cancel_requested, not
+  // kept here.
   struct Running {
     std::atomic<bool> stop{false};
-    bool cancelled = false;  // under mutex_
   };
   void work();
   // Under mutex_: the next job to run, set RUNNING; nullopt when none may.

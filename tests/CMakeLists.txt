@@ -69,6 +69,9 @@ foreach(service_test test_chuted test_chuted_recovery test_chute_remote_cli test
   target_compile_definitions(${service_test} PRIVATE CHUTE_BIN="$<TARGET_FILE:chute>")
   add_dependencies(${service_test} chute chuted)
 endforeach()
+# The recovery test reads the store a killed daemon left.
+target_link_libraries(test_chuted_recovery PRIVATE chute_server)
+
 # The crash test starts a second daemon by hand.
 target_compile_definitions(test_chuted_crash PRIVATE CHUTED_BIN="$<TARGET_FILE:chuted>")
 

@@ -1,12 +1,16 @@
 // chuted stopped by SIGTERM or killed with SIGKILL while jobs run and
 // queue: at the next start on the same data directory every job finishes,
 // and the interrupted one, resumed from its checkpoint, gives exactly the
-// results of an uninterrupted run.
+// results of an uninterrupted run. A cancel accepted for a running job
+// holds across a kill that comes before the job has stopped.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <filesystem>
+#include <thread>
 
 #include "core/results_file.h"
+#include "server/job_store.h"
 #include "tests/chuted_harness.h"
 #include "tests/service_specs.h"
 #include "tests/temp_dir.h"
@@ -109,6 +113,69 @@ TEST_P(Recovery, EveryJobSucceedsAndTheResumedOneMatchesAnUninterruptedRun) {
 
 INSTANTIATE_TEST_SUITE_P(Chuted, Recovery, ::testing::Values(true, false),
                          [](const auto& info) { return info.param ? "Kill9" : "Sigterm"; });
+
+// CancelJob on a RUNNING job answers OK once the cancel is in the store;
+// the worker stops the job (a checkpoint, then CANCELLED) a moment later.
+// A kill in between used to requeue the job, which then ran to SUCCEEDED.
+// The kill comes right after the answer; the store, read after it, tells
+// whether it came before the worker had stored CANCELLED (the window this
+// test is about), so the test tries a few times to hit it. Either way the
+// job ends CANCELLED and never runs again.
+TEST(Chuted, ACancelAcceptedForARunningJobHoldsWhenTheDaemonIsKilledBeforeTheJobStops) {
+  constexpr int kTries = 5;
+  int hit = 0;
+  for (int attempt = 0; attempt < kTries && hit == 0; ++attempt) {
+    TempDir dir;
+    const fs::path data = dir / "data";
+    std::string id;
+    {
+      Chuted d(data);
+      v1::Job job;
+      ASSERT_TRUE(submit(d.stub(), slow_spec(), &job).ok());
+      id = job.id();
+      ASSERT_TRUE(eventually([&] { return get_job(d.stub(), id).state() == v1::Job::RUNNING; }, 60));
+      v1::CancelJobRequest req;
+      req.set_job_id(id);
+      v1::Job after;
+      auto ctx = deadline_context();
+      ASSERT_TRUE(d.stub().CancelJob(ctx.get(), req, &after).ok());
+      d.kill9();
+    }
+    {
+      server::JobStore store((data / "jobs.db").string());
+      const auto stored = store.get(id, false);
+      ASSERT_TRUE(stored);
+      EXPECT_TRUE(store.cancel_requested(id)) << "the accepted cancel is not in the store";
+      if (stored->state() == v1::Job::RUNNING)
+        ++hit;
+      else
+        EXPECT_EQ(stored->state(), v1::Job::CANCELLED) << stored->reason();
+    }
+    Chuted d(data);
+    const v1::Job job = wait_terminal(d.stub(), id, 60);
+    EXPECT_EQ(job.state(), v1::Job::CANCELLED) << job.reason();
+    if (hit) {
+      EXPECT_EQ(job.reason(), "cancelled (the daemon restarted before the job stopped)");
+    }
+    // It does not run again: one RUNNING in its events, none after the
+    // cancel, CANCELLED last; and nothing follows later.
+    const auto events = all_events(d.stub(), id);
+    ASSERT_FALSE(events.empty());
+    std::vector<v1::Job::State> states;
+    for (const auto& e : events)
+      if (e.has_state()) states.push_back(e.state().state());
+    EXPECT_EQ(states, (std::vector<v1::Job::State>{v1::Job::QUEUED, v1::Job::RUNNING, v1::Job::CANCELLED}));
+    EXPECT_TRUE(events.back().has_state());
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    const v1::Job later = get_job(d.stub(), id);
+    EXPECT_EQ(later.state(), v1::Job::CANCELLED);
+    EXPECT_EQ(later.last_seq(), events.back().seq());
+    EXPECT_FALSE(fs::exists(data / "jobs" / id / "checkpoint.h5"));
+  }
+  if (hit == 0)
+    std::printf("the worker stored CANCELLED before the kill in all %d tries: the crash window was not hit\n",
+                kTries);
+}
 
 }  // namespace
 }  // namespace chute

@@ -1,7 +1,7 @@
 // The daemon's parts without a process: the one error-to-status mapping,
-// the store's compare-and-set states, idempotent inserts, per-owner limits
-// and schema migration, the fair-share turns, the event hub's numbering
-// across a restart, and the service while draining.
+// the store's compare-and-set states, idempotent inserts, per-owner limits,
+// schema migration and durable cancels, the fair-share turns, the event
+// hub's numbering across a restart, and the service while draining.
 #include <gtest/gtest.h>
 
 #include <grpcpp/server_context.h>
@@ -101,11 +101,55 @@ TEST(JobStore, ADatabaseOfTheFirstVersionGetsTheNewColumns) {
   EXPECT_EQ(old->owner(), "alice");
   EXPECT_EQ(old->priority(), 0);
   EXPECT_EQ(old->removed_time_unix_ms(), 0);
+  EXPECT_FALSE(store.cancel_requested("jold"));
   const auto added = store.insert("r-new", "alice", "new", "{}", 10, 0, 7);
   EXPECT_EQ(added.job.priority(), 7);
   // Higher priority first within the owner's queue.
   EXPECT_EQ(store.next_queued_of("alice"), added.job.id());
   EXPECT_EQ(store.count_by_owner(v1::Job::QUEUED).at("alice"), 2);
+}
+
+TEST(JobStore, ACancelOfARunningJobSurvivesReopeningAndRecoveryEndsItCancelled) {
+  TempDir dir;
+  const std::string path = (dir / "jobs.db").string();
+  std::string cancelled, other;
+  {
+    server::JobStore store(path);
+    cancelled = store.insert("r1", "alice", "a", "{}", 10).job.id();
+    other = store.insert("r2", "alice", "b", "{}", 10).job.id();
+    // Only a RUNNING job takes a cancel request.
+    EXPECT_FALSE(store.request_cancel(cancelled));
+    EXPECT_FALSE(store.request_cancel("jnone"));
+    for (const auto& id : {cancelled, other})
+      ASSERT_TRUE(store.transition(id, {v1::Job::QUEUED}, v1::Job::RUNNING, "running"));
+    EXPECT_TRUE(store.request_cancel(cancelled));
+    EXPECT_TRUE(store.request_cancel(cancelled));  // again: still requested
+    EXPECT_TRUE(store.cancel_requested(cancelled));
+    EXPECT_FALSE(store.cancel_requested(other));
+  }  // a crash: both still RUNNING
+  server::JobStore store(path);
+  EXPECT_TRUE(store.cancel_requested(cancelled));
+  EXPECT_FALSE(store.cancel_requested(other));
+  server::Options options;
+  server::EventHub hub(dir / "jobs");
+  for (const auto& id : {cancelled, other}) {
+    hub.append_state(id, v1::Job::QUEUED, "submitted");
+    hub.append_state(id, v1::Job::RUNNING, "running");
+  }
+  server::Scheduler scheduler(options, dir / "jobs", store, hub);  // never started
+  scheduler.recover();
+  const auto job = store.get(cancelled, false);
+  ASSERT_TRUE(job);
+  EXPECT_EQ(job->state(), v1::Job::CANCELLED);
+  EXPECT_EQ(job->reason(), "cancelled (the daemon restarted before the job stopped)");
+  EXPECT_GT(job->end_time_unix_ms(), 0);
+  const auto events = hub.read(cancelled, 0, std::chrono::milliseconds(0));
+  ASSERT_EQ(events.events.size(), 3u);
+  EXPECT_EQ(events.events.back().state().state(), v1::Job::CANCELLED);
+  EXPECT_TRUE(events.ended);
+  // The job without a cancel goes back to the queue, as before.
+  EXPECT_EQ(store.get(other, false)->state(), v1::Job::QUEUED);
+  EXPECT_EQ(hub.read(other, 0, std::chrono::milliseconds(0)).events.back().state().state(), v1::Job::QUEUED);
 }
 
 TEST(JobStore, PerOwnerQueueLimitNamesTheOwnerAndTheLimit) {
