@@ -99,6 +99,9 @@ struct Ledger {
   std::map<std::string, v1::JobSpec> specs;          // request_id -> its spec, every one sent
   std::map<std::string, v1::Job::State> finished;    // job id -> terminal state a client saw
   std::set<std::string> cancel_asked;                // job ids
+  // job id -> the state CancelJob answered OK with, while the job had not
+  // ended yet (QUEUED, RUNNING or CANCELLED): it must end CANCELLED.
+  std::map<std::string, v1::Job::State> cancel_accepted;
   std::vector<std::string> problems;                 // anything a client found wrong
 
   void problem(const std::string& p) {
@@ -233,6 +236,10 @@ void client(int index, int round, std::uint64_t seed, const std::string& address
       v1::Job job;
       auto ctx = deadline_context();
       const auto s = stub->CancelJob(ctx.get(), req, &job);
+      if (s.ok() && job.state() != v1::Job::SUCCEEDED && job.state() != v1::Job::FAILED) {
+        std::lock_guard lock(ledger.mutex);
+        ledger.cancel_accepted.emplace(id, job.state());
+      }
       if (!s.ok() && !lost_to_the_kill(s))
         ledger.problem("cancel " + id + ": " + std::to_string(s.error_code()) + " " + s.error_message());
     }
@@ -362,17 +369,29 @@ TEST(ChutedCrash, RandomKillsUnderLoadLoseNothing) {
   Chuted d(data, flags);
   const auto ids = ledger.job_ids();
   std::set<std::string> cancel_asked;
+  std::map<std::string, v1::Job::State> cancel_accepted;
   {
     std::lock_guard lock(ledger.mutex);
     cancel_asked = ledger.cancel_asked;
+    cancel_accepted = ledger.cancel_accepted;
   }
-  int succeeded = 0, cancelled = 0, requeued_while_running = 0;
+  int succeeded = 0, cancelled = 0, requeued_while_running = 0, cancelled_by_recovery = 0, cancels_of_running = 0;
   std::set<std::string> distinct(ids.begin(), ids.end());
   EXPECT_EQ(distinct.size(), ids.size()) << "two request_ids got the same job";
   for (const auto& id : ids) {
     const v1::Job job = wait_terminal(d.stub(), id, 240);
     ASSERT_TRUE(terminal(job.state())) << "job " << id << " did not finish";
-    if (cancel_asked.count(id)) {
+    if (cancel_accepted.count(id)) {
+      // An accepted cancel holds, even when a kill came before the job
+      // had stopped.
+      EXPECT_EQ(job.state(), v1::Job::CANCELLED)
+          << id << ": CancelJob answered OK (" << v1::Job::State_Name(cancel_accepted[id]) << "), then "
+          << job.reason();
+      cancels_of_running += cancel_accepted[id] == v1::Job::RUNNING;
+      cancelled_by_recovery += job.reason() == "cancelled (the daemon restarted before the job stopped)";
+    } else if (cancel_asked.count(id)) {
+      // The cancel was lost to a kill before it was answered, or came
+      // after the job had ended.
       EXPECT_TRUE(job.state() == v1::Job::SUCCEEDED || job.state() == v1::Job::CANCELLED) << id << ": " << job.reason();
     } else {
       EXPECT_EQ(job.state(), v1::Job::SUCCEEDED) << id << ": " << job.reason();
@@ -433,10 +452,12 @@ TEST(ChutedCrash, RandomKillsUnderLoadLoseNothing) {
   EXPECT_GT(requeued_while_running, 0) << "no job was requeued after a kill";
   EXPECT_GT(succeeded, 0);
   std::printf(
-      "crash test: %d rounds, %zu jobs accepted (%d succeeded, %d cancelled), %d requeued by a kill; kills with a job "
+      "crash test: %d rounds, %zu jobs accepted (%d succeeded, %d cancelled), %d requeued by a kill; cancels "
+      "accepted for a running job %d (%d of them ended by the recovery after a kill); kills with a job "
       "running %d, with a submit in flight %d, a watch %d, a fetch %d; pending submits retried: %d found (reply lost), "
       "%d created\n",
-      rounds, ids.size(), succeeded, cancelled, requeued_while_running, kills_with_running, kills_with_submit,
+      rounds, ids.size(), succeeded, cancelled, requeued_while_running, cancels_of_running, cancelled_by_recovery,
+      kills_with_running, kills_with_submit,
       kills_with_watch, kills_with_fetch, retried_found, retried_created);
   RecordProperty("rounds", rounds);
   RecordProperty("jobs", static_cast<int>(ids.size()));
