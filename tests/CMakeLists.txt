@@ -58,7 +58,7 @@ find_package(gRPC CONFIG REQUIRED)
 # The TLS tests make a throw-away CA with the openssl program.
 find_program(OPENSSL_BIN openssl REQUIRED)
 add_library(chute_chuted_harness STATIC chuted_harness.cc test_certs.cc)
-target_link_libraries(chute_chuted_harness PUBLIC chute_test_support chute_grpc chute_digest)
+target_link_libraries(chute_chuted_harness PUBLIC chute_test_support chute_grpc chute_digest PRIVATE GTest::gtest)
 target_compile_definitions(chute_chuted_harness PRIVATE CHUTED_BIN="$<TARGET_FILE:chuted>"
   OPENSSL_BIN="${OPENSSL_BIN}")
 foreach(service_test test_chuted test_chuted_recovery test_chute_remote_cli test_chute_auth_cli

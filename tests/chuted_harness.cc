@@ -1,5 +1,7 @@
 #include "tests/chuted_harness.h"
 
+#include <gtest/gtest.h>
+
 #include <arpa/inet.h>
 #include <netinet/in.h>
 #include <signal.h>
@@ -214,6 +216,19 @@ std::string http_get(const std::string& host_port, const std::string& path) {
   }
   close(fd);
   return out;
+}
+
+v1::Job get_job(v1::ChuteService::Stub& stub, const std::string& id, grpc::Status* status) {
+  v1::GetJobRequest req;
+  req.set_job_id(id);
+  v1::Job job;
+  auto ctx = deadline_context();
+  const grpc::Status s = stub.GetJob(ctx.get(), req, &job);
+  if (status)
+    *status = s;
+  else if (!s.ok())
+    ADD_FAILURE() << "GetJob " << id << ": " << s.error_code() << " " << s.error_message();
+  return job;
 }
 
 std::vector<v1::WatchJobResponse> watch_all(v1::ChuteService::Stub& stub, const std::string& id,

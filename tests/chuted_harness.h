@@ -100,6 +100,9 @@ grpc::Status submit_as(v1::ChuteService::Stub& stub, const v1::JobSpec& spec, co
 // GET `path` from HOST:PORT over HTTP/1.0; returns the whole response,
 // status line and headers included ("" when it cannot connect).
 std::string http_get(const std::string& host_port, const std::string& path);
+// GetJob. The status goes to `status`; without one, a status other than
+// OK fails the calling test.
+v1::Job get_job(v1::ChuteService::Stub& stub, const std::string& id, grpc::Status* status = nullptr);
 // Watches from after_seq to the terminal event (or the deadline); returns
 // every message, the snapshot first.
 std::vector<v1::WatchJobResponse> watch_all(v1::ChuteService::Stub& stub, const std::string& id,

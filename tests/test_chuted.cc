@@ -26,16 +26,6 @@ namespace fs = std::filesystem;
 // Many events even from a job of a fraction of a second.
 const std::vector<std::string> kFastEvents = {"--progress-interval", "0.01", "--histogram-interval", "0.02"};
 
-v1::Job get_job(v1::ChuteService::Stub& stub, const std::string& id, grpc::Status* status = nullptr) {
-  v1::GetJobRequest req;
-  req.set_job_id(id);
-  v1::Job job;
-  auto ctx = deadline_context();
-  const auto s = stub.GetJob(ctx.get(), req, &job);
-  if (status) *status = s;
-  return job;
-}
-
 TEST(Chuted, HealthServing) {
   TempDir dir;
   Chuted d(dir.path());

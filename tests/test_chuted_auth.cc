@@ -165,16 +165,6 @@ TEST(Options, AuthAndTlsFlags) {
 
 // --- a real daemon with tokens ---
 
-v1::Job get_job(v1::ChuteService::Stub& stub, const std::string& id, grpc::Status* status = nullptr) {
-  v1::GetJobRequest req;
-  req.set_job_id(id);
-  v1::Job job;
-  auto ctx = deadline_context();
-  const auto s = stub.GetJob(ctx.get(), req, &job);
-  if (status) *status = s;
-  return job;
-}
-
 grpc::Status list_jobs(v1::ChuteService::Stub& stub, std::vector<std::string>* ids, const std::string& owner = "") {
   v1::ListJobsRequest req;
   req.set_owner(owner);

@@ -21,15 +21,6 @@ namespace {
 using namespace test_support;
 namespace fs = std::filesystem;
 
-v1::Job get_job(v1::ChuteService::Stub& stub, const std::string& id) {
-  v1::GetJobRequest req;
-  req.set_job_id(id);
-  v1::Job job;
-  auto ctx = deadline_context();
-  stub.GetJob(ctx.get(), req, &job);
-  return job;
-}
-
 void expect_same_results(const RunResults& a, const RunResults& b) {
   EXPECT_EQ(a.steps_equilibrate, b.steps_equilibrate);
   EXPECT_EQ(a.steps_sample, b.steps_sample);

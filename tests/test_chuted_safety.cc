@@ -18,15 +18,6 @@ namespace {
 using namespace test_support;
 namespace fs = std::filesystem;
 
-v1::Job get_job(v1::ChuteService::Stub& stub, const std::string& id) {
-  v1::GetJobRequest req;
-  req.set_job_id(id);
-  v1::Job job;
-  auto ctx = deadline_context();
-  EXPECT_TRUE(stub.GetJob(ctx.get(), req, &job).ok()) << id;
-  return job;
-}
-
 bool serving(Chuted& d) {
   auto health = grpc::health::v1::Health::NewStub(d.channel());
   grpc::health::v1::HealthCheckRequest req;

@@ -22,15 +22,6 @@ namespace {
 using namespace test_support;
 namespace fs = std::filesystem;
 
-v1::Job get_job(v1::ChuteService::Stub& stub, const std::string& id) {
-  v1::GetJobRequest req;
-  req.set_job_id(id);
-  v1::Job job;
-  auto ctx = deadline_context();
-  EXPECT_TRUE(stub.GetJob(ctx.get(), req, &job).ok()) << id;
-  return job;
-}
-
 v1::Job::State state_of(v1::ChuteService::Stub& stub, const std::string& id) { return get_job(stub, id).state(); }
 
 void cancel(v1::ChuteService::Stub& stub, const std::string& id) {

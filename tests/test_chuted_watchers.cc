@@ -34,15 +34,6 @@ constexpr int kWatchers = 200;
 constexpr int kChannels = 8;
 constexpr int kWindows = 6;  // on-windows of the rate measurement
 
-v1::Job get_job(v1::ChuteService::Stub& stub, const std::string& id) {
-  v1::GetJobRequest req;
-  req.set_job_id(id);
-  v1::Job job;
-  auto ctx = deadline_context();
-  stub.GetJob(ctx.get(), req, &job);
-  return job;
-}
-
 struct WatcherLog {
   bool snapshot = false;
   std::vector<v1::JobEvent> events;
