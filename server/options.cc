@@ -70,42 +70,34 @@ int to_int(const std::string& flag, const std::string& v, int lo) {
   return x;
 }
 
-double to_positive(const std::string& flag, const std::string& v) {
+// The whole of `v` as a number, or NaN (which fails every range check).
+double parse_number(const std::string& v) {
   std::size_t used = 0;
-  double x = 0;
+  double x = std::nan("");
   try {
     x = std::stod(v, &used);
   } catch (const std::exception&) {
-    used = 0;
+    return std::nan("");
   }
-  if (used != v.size() || v.empty() || !(x > 0.0) || x > 1e12)
-    throw OptionsError(flag + " " + v + ": expected a positive number");
+  return used == v.size() ? x : std::nan("");
+}
+
+double to_positive(const std::string& flag, const std::string& v) {
+  const double x = parse_number(v);
+  if (!(x > 0.0) || x > 1e12) throw OptionsError(flag + " " + v + ": expected a positive number");
   return x;
 }
 
 double to_nonnegative(const std::string& flag, const std::string& v) {
-  std::size_t used = 0;
-  double x = -1;
-  try {
-    x = std::stod(v, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used != v.size() || v.empty() || !(x >= 0.0) || x > 1e12)
-    throw OptionsError(flag + " " + v + ": expected a number >= 0");
+  const double x = parse_number(v);
+  if (!(x >= 0.0) || x > 1e12) throw OptionsError(flag + " " + v + ": expected a number >= 0");
   return x;
 }
 
 // A count that may be written 1e12.
 std::int64_t to_count(const std::string& flag, const std::string& v, std::int64_t lo) {
-  std::size_t used = 0;
-  double x = -1;
-  try {
-    x = std::stod(v, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used != v.size() || v.empty() || !(x == std::floor(x)) || x < static_cast<double>(lo) || x > 9e18)
+  const double x = parse_number(v);
+  if (!(x == std::floor(x)) || x < static_cast<double>(lo) || x > 9e18)
     throw OptionsError(flag + " " + v + ": expected an integer >= " + std::to_string(lo));
   return static_cast<std::int64_t>(x);
 }

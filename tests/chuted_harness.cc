@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "grpc/health/v1/health.grpc.pb.h"
+
 #include <arpa/inet.h>
 #include <netinet/in.h>
 #include <signal.h>
@@ -216,6 +218,15 @@ std::string http_get(const std::string& host_port, const std::string& path) {
   }
   close(fd);
   return out;
+}
+
+bool serving(const std::shared_ptr<grpc::Channel>& channel, double seconds) {
+  auto health = grpc::health::v1::Health::NewStub(channel);
+  grpc::health::v1::HealthCheckRequest req;
+  grpc::health::v1::HealthCheckResponse resp;
+  auto ctx = deadline_context(seconds);
+  return health->Check(ctx.get(), req, &resp).ok() &&
+         resp.status() == grpc::health::v1::HealthCheckResponse::SERVING;
 }
 
 v1::Job get_job(v1::ChuteService::Stub& stub, const std::string& id, grpc::Status* status) {

@@ -100,6 +100,8 @@ grpc::Status submit_as(v1::ChuteService::Stub& stub, const v1::JobSpec& spec, co
 // GET `path` from HOST:PORT over HTTP/1.0; returns the whole response,
 // status line and headers included ("" when it cannot connect).
 std::string http_get(const std::string& host_port, const std::string& path);
+// Whether the daemon behind `channel` answers its health check SERVING.
+bool serving(const std::shared_ptr<grpc::Channel>& channel, double seconds = 10);
 // GetJob. The status goes to `status`; without one, a status other than
 // OK fails the calling test.
 v1::Job get_job(v1::ChuteService::Stub& stub, const std::string& id, grpc::Status* status = nullptr);

@@ -29,12 +29,7 @@ const std::vector<std::string> kFastEvents = {"--progress-interval", "0.01", "--
 TEST(Chuted, HealthServing) {
   TempDir dir;
   Chuted d(dir.path());
-  auto health = grpc::health::v1::Health::NewStub(d.channel());
-  grpc::health::v1::HealthCheckRequest req;
-  grpc::health::v1::HealthCheckResponse resp;
-  auto ctx = deadline_context();
-  ASSERT_TRUE(health->Check(ctx.get(), req, &resp).ok());
-  EXPECT_EQ(resp.status(), grpc::health::v1::HealthCheckResponse::SERVING);
+  EXPECT_TRUE(serving(d.channel()));
 }
 
 TEST(Chuted, BadSpecIsInvalidArgumentNamingTheField) {

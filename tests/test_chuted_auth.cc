@@ -244,12 +244,7 @@ TEST(ChutedAuth, MissingWrongAndMalformedTokensAreUnauthenticated) {
   EXPECT_TRUE(ids.empty());
   EXPECT_TRUE(list_jobs(*d.stub_for(kAlice.token), nullptr).ok());
   // The health service needs no token.
-  auto health = grpc::health::v1::Health::NewStub(d.channel());
-  grpc::health::v1::HealthCheckRequest req;
-  grpc::health::v1::HealthCheckResponse resp;
-  auto ctx = deadline_context();
-  ASSERT_TRUE(health->Check(ctx.get(), req, &resp).ok());
-  EXPECT_EQ(resp.status(), grpc::health::v1::HealthCheckResponse::SERVING);
+  EXPECT_TRUE(serving(d.channel()));
 }
 
 TEST(ChutedAuth, AUserSeesAndActsOnlyOnTheirOwnJobs) {

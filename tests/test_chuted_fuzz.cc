@@ -304,14 +304,6 @@ std::map<std::string, std::tuple<bool, std::uintmax_t, long long>> tree(const fs
   return out;
 }
 
-bool serving(const std::shared_ptr<grpc::Channel>& channel) {
-  auto health = grpc::health::v1::Health::NewStub(channel);
-  grpc::health::v1::HealthCheckRequest req;
-  grpc::health::v1::HealthCheckResponse resp;
-  auto ctx = deadline_context(10);
-  return health->Check(ctx.get(), req, &resp).ok() && resp.status() == grpc::health::v1::HealthCheckResponse::SERVING;
-}
-
 using Code = grpc::StatusCode;
 
 TEST(ChutedFuzz, HostileRequestsGetProperCodesAndTheDaemonStaysUp) {

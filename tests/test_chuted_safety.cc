@@ -18,15 +18,6 @@ namespace {
 using namespace test_support;
 namespace fs = std::filesystem;
 
-bool serving(Chuted& d) {
-  auto health = grpc::health::v1::Health::NewStub(d.channel());
-  grpc::health::v1::HealthCheckRequest req;
-  grpc::health::v1::HealthCheckResponse resp;
-  auto ctx = deadline_context();
-  return health->Check(ctx.get(), req, &resp).ok() &&
-         resp.status() == grpc::health::v1::HealthCheckResponse::SERVING;
-}
-
 // Reads every chunk; returns the stream's status.
 grpc::Status fetch_all(v1::ChuteService::Stub& stub, const std::string& id, int* chunks = nullptr) {
   v1::FetchResultsRequest req;
@@ -58,7 +49,7 @@ TEST(ChutedSafety, AJobThatBlowsUpFailsWithAReasonWhileAnotherSucceeds) {
   // The other job, running beside it, and the daemon are unharmed.
   const v1::Job good_done = wait_terminal(d.stub(), good.id());
   EXPECT_EQ(good_done.state(), v1::Job::SUCCEEDED) << good_done.reason();
-  EXPECT_TRUE(serving(d));
+  EXPECT_TRUE(serving(d.channel()));
   v1::Job after;
   ASSERT_TRUE(submit(d.stub(), quick_spec(), &after).ok());
   EXPECT_EQ(wait_terminal(d.stub(), after.id()).state(), v1::Job::SUCCEEDED);
@@ -87,7 +78,7 @@ TEST(ChutedSafety, AResultsWriteErrorFailsThatJobOnly) {
   EXPECT_EQ(failed.state(), v1::Job::FAILED);
   EXPECT_NE(failed.reason().find("results.h5"), std::string::npos) << failed.reason();
   EXPECT_EQ(wait_terminal(d.stub(), next.id()).state(), v1::Job::SUCCEEDED);
-  EXPECT_TRUE(serving(d));
+  EXPECT_TRUE(serving(d.channel()));
 }
 
 TEST(ChutedSafety, RetentionRemovesFilesAfterTheFetchOrTheLongerUnfetchedTime) {
