@@ -13,7 +13,6 @@ endif()
 # without them, see proto/CMakeLists.txt).
 set(CHUTE_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
 
-find_package(OpenMP REQUIRED)
 find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(Protobuf REQUIRED)
 find_package(Threads REQUIRED)

@@ -7,7 +7,6 @@
 // lifetimes, depth profiles, stress: chute::ChuteObservers, as in `chute
 // run`'s sampling phase) run inside the timed loop, after every step.
 #include <malloc.h>
-#include <omp.h>
 #include <sys/resource.h>
 
 #include <algorithm>

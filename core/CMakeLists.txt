@@ -26,7 +26,7 @@ target_compile_options(chute_core PRIVATE ${CHUTE_WARNINGS} -ffp-contract=off -f
 # speculatively (selects instead of branches); values are unchanged.
 set_source_files_properties(pair_forces.cc PROPERTIES COMPILE_OPTIONS -fno-trapping-math)
 find_package(Eigen3 REQUIRED NO_MODULE)
-target_link_libraries(chute_core PUBLIC OpenMP::OpenMP_CXX PRIVATE ${HDF5_C_LIBRARIES} Eigen3::Eigen)
+target_link_libraries(chute_core PUBLIC Threads::Threads PRIVATE ${HDF5_C_LIBRARIES} Eigen3::Eigen)
 target_include_directories(chute_core PRIVATE ${HDF5_C_INCLUDE_DIRS})
 target_compile_definitions(chute_core PRIVATE ${HDF5_C_DEFINITIONS}
   CHUTE_VERSION="${PROJECT_VERSION}")

@@ -27,7 +27,7 @@ RUN rm -rf build \
 FROM debian:12-slim
 RUN apt-get update \
  && apt-get install -y --no-install-recommends \
-      libgrpc++1.51 libprotobuf32 libhdf5-103-1 libspdlog1.10 libfmt9 libsqlite3-0 libssl3 libgomp1 zlib1g \
+      libgrpc++1.51 libprotobuf32 libhdf5-103-1 libspdlog1.10 libfmt9 libsqlite3-0 libssl3 zlib1g \
  && rm -rf /var/lib/apt/lists/* \
  && groupadd --system chute \
  && useradd --system --gid chute --home-dir /var/lib/chuted --no-create-home --shell /usr/sbin/nologin chute \

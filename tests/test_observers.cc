@@ -103,12 +103,16 @@ TEST(RheologyFit, IsRefusedWhenNoiseHidesKappa) {
   bool refused = false;
   for (const double noise : {1e-4, 1e-3, 1e-2, 3e-2, 0.1, 0.3}) {
     Synthetic s = synthetic(40.0, 3.0, 24.0);
-    for (std::size_t k = 0; k < s.v.size(); ++k) s.v[k] += (k % 2 ? noise : -noise) * (1.0 + 0.3 * (k % 3));
+    for (std::size_t k = 0; k < s.v.size(); ++k) s.v[k] += (k % 2 ? noise : -noise) * (1.0 + 0.3 * static_cast<double>(k % 3));
     const RheologyFit fit = fit_rheology(s.z, s.v, s.sigma, 2.0, 18.0);
     std::printf("noise %.0e: ok %d, kappa %.4g +- %.2g, beta %.4g +- %.2g\n", noise, fit.ok, fit.kappa,
                 fit.kappa_err, fit.beta, fit.beta_err);
-    if (noise <= 1e-3) EXPECT_TRUE(fit.ok) << noise;
-    if (fit.ok) EXPECT_LT(fit.kappa_err, fit.kappa) << noise;
+    if (noise <= 1e-3) {
+      EXPECT_TRUE(fit.ok) << noise;
+    }
+    if (fit.ok) {
+      EXPECT_LT(fit.kappa_err, fit.kappa) << noise;
+    }
     refused |= !fit.ok;
   }
   EXPECT_TRUE(refused) << "the largest noise must leave kappa undetermined";
