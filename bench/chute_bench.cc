@@ -16,6 +16,7 @@
 #include <cstdio>
 #include <exception>
 #include <fstream>
+#include <memory>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -34,13 +35,14 @@ namespace chute::bench {
 namespace {
 
 const char* const kUsage =
-    "usage: chute_bench [--data PATH] [--steps N] [--warmup N] [--threads LIST]\n"
+    "usage: chute_bench [--data PATH] [--steps N] [--warmup N] [--threads LIST] [--chunk C]\n"
     "                   [--replicate KxL | --crop SIDE] [--scaling] [--angle DEG]\n"
     "\n"
     "Times N steps (default 1000, after --warmup 50) of the chute state in PATH\n"
     "(a LAMMPS atom_style sphere data file, .gz or plain; default\n"
     "bench/chute36k.data.gz) for each thread count in LIST (e.g. 1,2; default\n"
-    "1 to the number of hardware threads), from a fresh load each time.\n"
+    "1 to the number of hardware threads), from a fresh load each. The thread\n"
+    "counts take turns, C steps at a time (default 100; 0: one after another).\n"
     "  --replicate KxL  tile the state K times in x and L times in y\n"
     "  --crop SIDE      keep the spheres with x, y < SIDE (a square sub-base)\n"
     "  --scaling        1 thread, sizes from ~4,000 to ~320,000 flowing spheres\n"
@@ -50,6 +52,7 @@ const char* const kUsage =
 struct Options {
   std::string data = CHUTE_BENCH_DEFAULT_DATA;
   std::int64_t steps = 1000, warmup = 50;
+  std::int64_t chunk = 100;  // timed steps per turn when thread counts are interleaved
   std::vector<int> threads;
   int rep_x = 1, rep_y = 1;
   double crop = 0.0;  // 0: none
@@ -89,6 +92,9 @@ Options parse_options(int argc, char** argv) {
     } else if (flag == "--warmup") {
       o.warmup = parse_number<std::int64_t>(flag, value());
       if (o.warmup < 0) throw UsageError("--warmup must be >= 0");
+    } else if (flag == "--chunk") {
+      o.chunk = parse_number<std::int64_t>(flag, value());
+      if (o.chunk < 0) throw UsageError("--chunk must be >= 0");
     } else if (flag == "--threads") {
       const std::string list = value();
       for (std::size_t pos = 0; pos <= list.size();) {
@@ -232,69 +238,97 @@ struct Measurement {
   }
 };
 
-// One fresh load of the state, warm-up, then `steps` timed steps with the
-// observers on. Memory: the peak resident set from just after loading (so
-// that the loader's transient text buffers do not count), less the
-// resident set before loading (so that the particle arrays do).
-Measurement measure(const Options& o, int threads, std::int64_t steps, int rep_x, int rep_y,
-                    double crop_side) {
-  malloc_trim(0);  // hand back what earlier measurements freed, for a clean baseline
-  const double rss_before = proc_status_bytes("VmRSS");
-  Load state = load_state(o.data, rep_x, rep_y, crop_side);
-  malloc_trim(0);
-  reset_peak_rss();
-  Measurement m;
-  m.threads = threads;
-  m.atoms = state.particles.size();
-  m.flowing = state.particles.flowing_count();
-  m.removed = state.removed;
-  m.lx = state.box.lx;
-  m.ly = state.box.ly;
-  m.steps = steps;
-  SimulationOptions so;
-  so.dt = 1e-4;
-  so.skin = 0.1;  // LAMMPS: neighbor 0.1 bin
-  so.threads = threads;
-  so.gravity = chute_gravity(o.angle);
-  const RunConfig cfg = bench_run_config(o.angle, m.flowing, so.dt);
-  ChuteObservers observers(cfg, state.box, cfg.contact.collision_time(), so.dt);
-  Simulation sim(std::move(state.particles), state.box, cfg.contact, so);
-  const double flowing = static_cast<double>(m.flowing);
-  m.overlap_start = max_overlap(sim);
-  m.ke_start = sim.kinetic_energy() / flowing;
-  m.vx_start = mean_vx(sim.particles());
-  sim.run(o.warmup);
-  observers.start(sim);
-  const StepTimings t0 = sim.timings();
-  const std::int64_t builds0 = sim.neighbors().build_count();
-  double contacts = 0.0;
-  using Clock = std::chrono::steady_clock;
-  const double cpu0 = cpu_seconds();
-  const auto start = Clock::now();
-  for (std::int64_t s = 0; s < steps; ++s) {
-    sim.step();
-    const auto t_obs = Clock::now();
-    observers.after_step(sim);
-    m.observe += std::chrono::duration<double>(Clock::now() - t_obs).count();
-    contacts += static_cast<double>(2 * sim.contacts().flowing_contacts + sim.contacts().base_contacts);
+// One fresh load of the state and its warm-up, then timed steps in one
+// go (run()) or in chunks interleaved with other runs (chunk()), then
+// finish(). Memory: the resident set after loading and warming up less the
+// one before loading ('live'), and the peak over loading and warm-up from
+// just after loading (so that the loader's transient text buffers do not
+// count; 'peak').
+class BenchRun {
+ public:
+  BenchRun(const Options& o, int threads, int rep_x, int rep_y, double crop_side) {
+    malloc_trim(0);  // hand back what earlier runs freed, for a clean baseline
+    const double rss_before = proc_status_bytes("VmRSS");
+    Load state = load_state(o.data, rep_x, rep_y, crop_side);
+    malloc_trim(0);
+    reset_peak_rss();
+    m_.threads = threads;
+    m_.atoms = state.particles.size();
+    m_.flowing = state.particles.flowing_count();
+    m_.removed = state.removed;
+    m_.lx = state.box.lx;
+    m_.ly = state.box.ly;
+    SimulationOptions so;
+    so.dt = 1e-4;
+    so.skin = 0.1;  // LAMMPS: neighbor 0.1 bin
+    so.threads = threads;
+    so.gravity = chute_gravity(o.angle);
+    const RunConfig cfg = bench_run_config(o.angle, m_.flowing, so.dt);
+    observers_ = std::make_unique<ChuteObservers>(cfg, state.box, cfg.contact.collision_time(), so.dt);
+    sim_ = std::make_unique<Simulation>(std::move(state.particles), state.box, cfg.contact, so);
+    const double flowing = static_cast<double>(m_.flowing);
+    m_.overlap_start = max_overlap(*sim_);
+    m_.ke_start = sim_->kinetic_energy() / flowing;
+    m_.vx_start = mean_vx(sim_->particles());
+    sim_->run(o.warmup);
+    observers_->start(*sim_);
+    t0_ = sim_->timings();
+    builds0_ = sim_->neighbors().build_count();
+    m_.peak_bytes_per_sphere = (proc_status_bytes("VmHWM") - rss_before) / static_cast<double>(m_.atoms);
+    m_.live_bytes_per_sphere = (proc_status_bytes("VmRSS") - rss_before) / static_cast<double>(m_.atoms);
   }
-  m.wall = std::chrono::duration<double>(Clock::now() - start).count();
-  Progress live;
-  observers.fill_live(live);
-  m.lifetimes = live.lifetimes;
-  m.cpu = cpu_seconds() - cpu0;
-  const StepTimings& t1 = sim.timings();
-  m.t = {t1.integrate - t0.integrate, t1.neighbor - t0.neighbor, t1.pair - t0.pair};
-  const std::int64_t builds = sim.neighbors().build_count() - builds0;
-  m.steps_per_rebuild = builds > 0 ? static_cast<double>(steps) / static_cast<double>(builds) : 0.0;
-  m.contacts_per_sphere = contacts / (static_cast<double>(steps) * flowing);
-  m.pairs_per_sphere = static_cast<double>(sim.neighbors().pair_count()) / static_cast<double>(m.atoms);
-  m.peak_bytes_per_sphere = (proc_status_bytes("VmHWM") - rss_before) / static_cast<double>(m.atoms);
-  m.live_bytes_per_sphere = (proc_status_bytes("VmRSS") - rss_before) / static_cast<double>(m.atoms);
-  m.overlap_end = max_overlap(sim);
-  m.ke_end = sim.kinetic_energy() / flowing;
-  m.vx_end = mean_vx(sim.particles());
-  return m;
+
+  // `steps` timed steps with the observers after each.
+  void chunk(std::int64_t steps) {
+    using Clock = std::chrono::steady_clock;
+    const double cpu0 = cpu_seconds();
+    const auto start = Clock::now();
+    for (std::int64_t s = 0; s < steps; ++s) {
+      sim_->step();
+      const auto t_obs = Clock::now();
+      observers_->after_step(*sim_);
+      m_.observe += std::chrono::duration<double>(Clock::now() - t_obs).count();
+      contacts_ += static_cast<double>(2 * sim_->contacts().flowing_contacts + sim_->contacts().base_contacts);
+    }
+    m_.wall += std::chrono::duration<double>(Clock::now() - start).count();
+    m_.cpu += cpu_seconds() - cpu0;
+    m_.steps += steps;
+  }
+
+  const Measurement& finish() {
+    Progress live;
+    observers_->fill_live(live);
+    m_.lifetimes = live.lifetimes;
+    const StepTimings& t1 = sim_->timings();
+    m_.t = {t1.integrate - t0_.integrate, t1.neighbor - t0_.neighbor, t1.pair - t0_.pair};
+    const std::int64_t builds = sim_->neighbors().build_count() - builds0_;
+    m_.steps_per_rebuild = builds > 0 ? static_cast<double>(m_.steps) / static_cast<double>(builds) : 0.0;
+    m_.contacts_per_sphere = contacts_ / (static_cast<double>(m_.steps) * static_cast<double>(m_.flowing));
+    m_.pairs_per_sphere =
+        static_cast<double>(sim_->neighbors().pair_count()) / static_cast<double>(m_.atoms);
+    m_.overlap_end = max_overlap(*sim_);
+    m_.ke_end = sim_->kinetic_energy() / static_cast<double>(m_.flowing);
+    m_.vx_end = mean_vx(sim_->particles());
+    return m_;
+  }
+
+ private:
+  Measurement m_;
+  std::unique_ptr<ChuteObservers> observers_;
+  std::unique_ptr<Simulation> sim_;
+  StepTimings t0_;
+  std::int64_t builds0_ = 0;
+  double contacts_ = 0.0;
+};
+
+// Frees a finished run and sets m's memory after the timed steps: what the
+// process hands back (see print_memory_note()).
+void free_run(std::unique_ptr<BenchRun>& run, Measurement& m) {
+  const double before = proc_status_bytes("VmRSS");
+  run.reset();
+  malloc_trim(0);
+  m.live_bytes_per_sphere = (before - proc_status_bytes("VmRSS")) / static_cast<double>(m.atoms);
+  m.peak_bytes_per_sphere = std::max(m.peak_bytes_per_sphere, m.live_bytes_per_sphere);
 }
 
 std::string format_g(double v) {
@@ -333,15 +367,19 @@ void print_header(const Options& o, const std::string& what) {
 
 void print_memory_note(bool hwm_reset) {
   std::printf(
-      "# B/sph: resident memory per sphere (all spheres, base included) above the RSS just\n"
-      "#   before loading: 'peak' from VmHWM, reset just after loading (so the loader's transient\n"
-      "#   buffers do not count), 'live' from VmRSS after the timed steps.%s\n",
+      "# B/sph: resident memory per sphere (all spheres, base included) of each run: 'live', what\n"
+      "#   the process hands back when the run is freed after its timed steps; 'peak', the larger\n"
+      "#   of that and the peak (VmHWM, reset just after loading, so that the loader's transient\n"
+      "#   buffers do not count) over loading and warm-up above the RSS before loading.%s\n",
       hwm_reset ? "" : " VmHWM could not be reset: peaks are cumulative.");
 }
 
 int run_threads(const Options& o) {
   print_header(o, "thread scaling");
   const bool hwm_reset = reset_peak_rss();
+  std::printf("# every run is loaded and warmed up, then the runs take turns, %lld timed steps at a time\n"
+              "#   (order reversed every round), so that a drifting machine load weighs on them alike\n",
+              static_cast<long long>(o.chunk > 0 ? std::min(o.chunk, o.steps) : o.steps));
   std::printf("# time split of the timed loop's wall time: integrate, neighbour (check+rebuild),\n"
               "#   pair (Simulation::timings()), obs (ChuteObservers::after_step), other (the rest)\n");
   std::printf("# contacts/sph = (2 flowing-flowing + flowing-base contacts) / flowing, "
@@ -353,9 +391,24 @@ int run_threads(const Options& o) {
               "threads", "flowing", "steps", "wall_s", "steps/s", "psteps/s", "ns/pstep", "integ%",
               "neigh%", "pair%", "obs%", "other%", "contacts", "pairs", "steps/rb", "peakB", "liveB",
               "cpu/wall");
+  // Every run is loaded and warmed up first, then their timed steps are
+  // interleaved in chunks (ABBA: the order reverses every round), so that
+  // the machine's load, which on a shared host drifts by tens of per cent
+  // over seconds, weighs on every thread count alike and the ratios
+  // between them are fair.
+  std::vector<std::unique_ptr<BenchRun>> runs;
+  for (int t : o.threads) runs.push_back(std::make_unique<BenchRun>(o, t, o.rep_x, o.rep_y, o.crop));
+  const std::int64_t chunk = o.chunk > 0 ? o.chunk : o.steps;
+  for (std::int64_t done = 0, round = 0; done < o.steps; done += chunk, ++round) {
+    const std::int64_t steps = std::min(chunk, o.steps - done);
+    for (std::size_t k = 0; k < runs.size(); ++k) runs[round % 2 ? runs.size() - 1 - k : k]->chunk(steps);
+  }
   std::vector<Measurement> rows;
-  for (int t : o.threads) {
-    const Measurement m = measure(o, t, o.steps, o.rep_x, o.rep_y, o.crop);
+  for (auto& run : runs) rows.push_back(run->finish());
+  // Each run's memory after its timed steps: what the process hands back
+  // when it is freed (last loaded first).
+  for (std::size_t k = runs.size(); k-- > 0;) free_run(runs[k], rows[k]);
+  for (const Measurement& m : rows) {
     const double other = m.wall - m.t.integrate - m.t.neighbor - m.t.pair - m.observe;
     std::printf("%7d %8zu %6lld %8.3f %8.1f %10.4g %9.1f %6.1f %6.1f %6.1f %6.1f %6.1f %9.3f %9.3f %8.1f %7.0f %7.0f %8.2f\n",
                 m.threads, m.flowing, static_cast<long long>(m.steps), m.wall,
@@ -366,7 +419,6 @@ int run_threads(const Options& o) {
                 m.contacts_per_sphere, m.pairs_per_sphere,
                 m.steps_per_rebuild, m.peak_bytes_per_sphere, m.live_bytes_per_sphere, m.cpu / m.wall);
     std::fflush(stdout);
-    rows.push_back(m);
   }
   const Measurement& m = rows.front();
   std::printf("# state check (%d thread run): KE per flowing sphere %.4g -> %.4g mg d, mean vx %.4g -> "
@@ -404,7 +456,10 @@ int run_scaling(const Options& o) {
     const auto steps = static_cast<std::int64_t>(std::clamp(
         std::round(static_cast<double>(o.steps) * 35900.0 / n_est),
         std::min(200.0, static_cast<double>(o.steps)), 10.0 * static_cast<double>(o.steps)));
-    const Measurement m = measure(o, 1, steps, s.kx, s.ky, s.crop);
+    auto run = std::make_unique<BenchRun>(o, 1, s.kx, s.ky, s.crop);
+    run->chunk(steps);
+    Measurement m = run->finish();
+    free_run(run, m);
     const std::string label = s.crop > 0 ? "crop " + std::to_string(static_cast<int>(s.crop))
                                          : "replicate " + std::to_string(s.kx) + "x" + std::to_string(s.ky);
     std::printf("%-14s %3.0fx%-4.0f %8zu %6lld %8.3f %9.1f %10.4g %6.1f %9.3f %9.3f %7.0f %7.0f %7lld %8.2f\n",

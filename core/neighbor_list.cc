@@ -292,7 +292,7 @@ void NeighborList::fill_pair_rows(const Particles& p, std::size_t begin, std::si
 }
 
 // The compact contacts [0, contacts) (rows in row_start_, sorted) into the
-// new rows (new_start_, thread_rows_). A first pass finds each contact's
+// new rows (new_start_, chunk_rows_). A first pass finds each contact's
 // place in the new list, dropping any that is no longer listed and moving
 // the survivors forward; a second pass, from the back, moves them to their
 // places (never before their compact position, so nothing unread is
@@ -300,34 +300,34 @@ void NeighborList::fill_pair_rows(const Particles& p, std::size_t begin, std::si
 void NeighborList::carry_history(std::uint32_t contacts, ThreadTeam* team) {
   const std::size_t n = new_start_.size() - 1;
   const std::uint32_t pairs = new_start_[n];
-  const int parts = static_cast<int>(thread_rows_.size());
+  const int parts = static_cast<int>(chunk_rows_.size());
   std::vector<std::uint32_t>& dest = pair_i_;  // scratch until fill_pair_rows()
   grow(dest, std::max(pairs, contacts));
   constexpr std::uint32_t kGone = ~std::uint32_t{0};
-  // Each contact's place in the new rows (by block, on the team's threads).
+  // Each contact's place in the new rows (by chunk, on the team's threads).
   std::vector<std::uint32_t> gone(static_cast<std::size_t>(parts), 0);
-  auto place = [&](int t) {
-    const std::size_t b = block_start(n, parts, t), e = block_start(n, parts, t + 1);
-    const std::uint32_t* rows_t = thread_rows_[static_cast<std::size_t>(t)].data() - new_start_[b];
+  auto place = [&](int c) {
+    const std::size_t b = block_start(n, parts, c), e = block_start(n, parts, c + 1);
+    const std::uint32_t* rows_c = chunk_rows_[static_cast<std::size_t>(c)].data() - new_start_[b];
     std::uint32_t dropped = 0;
     for (std::size_t i = b; i < e; ++i) {
       std::uint32_t k = new_start_[i];
       const std::uint32_t k_end = new_start_[i + 1];
       for (std::uint32_t q = row_start_[i]; q < row_start_[i + 1]; ++q) {
         const std::uint32_t j = neighbor_[q];
-        while (k < k_end && rows_t[k] < j) ++k;
-        const bool found = k < k_end && rows_t[k] == j;
+        while (k < k_end && rows_c[k] < j) ++k;
+        const bool found = k < k_end && rows_c[k] == j;
         dest[q] = found ? k : kGone;
         dropped += !found;
       }
     }
-    gone[static_cast<std::size_t>(t)] = dropped;
+    gone[static_cast<std::size_t>(c)] = dropped;
   };
   if (contacts > 0) {
-    if (team && parts > 1) {
-      team->run(place);
+    if (team) {
+      team->run_chunks(parts, place);
     } else {
-      for (int t = 0; t < parts; ++t) place(t);
+      for (int c = 0; c < parts; ++c) place(c);
     }
   }
   std::uint32_t kept = contacts;
@@ -375,21 +375,21 @@ void NeighborList::build(const Particles& p, const Box& box, ThreadTeam* team) {
     contacts = compact_open_contacts();
   }
   bin(p, box);
-  // The new rows, block by block (one block per thread).
-  const int nt = team ? team->size() : 1;
-  thread_rows_.resize(static_cast<std::size_t>(nt));
+  // The new rows, chunk by chunk.
+  const int chunks = team ? ThreadTeam::chunks_for(team->size(), n) : 1;
+  chunk_rows_.resize(static_cast<std::size_t>(chunks));
   new_start_.assign(n + 1, 0);
-  auto rows_of_block = [&](int t) {
-    auto& out = thread_rows_[static_cast<std::size_t>(t)];
+  auto rows_of_chunk = [&](int c) {
+    auto& out = chunk_rows_[static_cast<std::size_t>(c)];
     out.clear();
-    const std::size_t b = block_start(n, nt, t), e = block_start(n, nt, t + 1);
+    const std::size_t b = block_start(n, chunks, c), e = block_start(n, chunks, c + 1);
     // build_rows() writes row lengths to row_start_; here they go to new_start_.
     build_rows(p, box, b, e, out);
   };
   if (team) {
-    team->run(rows_of_block);
+    team->run_chunks(chunks, rows_of_chunk);
   } else {
-    rows_of_block(0);
+    rows_of_chunk(0);
   }
   for (std::size_t i = 0; i < n; ++i) new_start_[i + 1] += new_start_[i];
   if (contacts == 0) row_start_.assign(n + 1, 0);
@@ -397,16 +397,16 @@ void NeighborList::build(const Particles& p, const Box& box, ThreadTeam* team) {
   const std::uint32_t pairs = new_start_[n];
   neighbor_.clear();
   grow(neighbor_, pairs);
-  auto copy_block = [&](int t) {
-    const auto& out = thread_rows_[static_cast<std::size_t>(t)];
-    const std::size_t b = block_start(n, nt, t), e = block_start(n, nt, t + 1);
+  auto copy_chunk = [&](int c) {
+    const auto& out = chunk_rows_[static_cast<std::size_t>(c)];
+    const std::size_t b = block_start(n, chunks, c), e = block_start(n, chunks, c + 1);
     std::copy(out.begin(), out.end(), neighbor_.begin() + new_start_[b]);
     static_cast<void>(e);
   };
   if (team) {
-    team->run(copy_block);
+    team->run_chunks(chunks, copy_chunk);
   } else {
-    copy_block(0);
+    copy_chunk(0);
   }
   row_start_.swap(new_start_);
   grow(pair_i_, pairs);
@@ -418,17 +418,17 @@ void NeighborList::build(const Particles& p, const Box& box, ThreadTeam* team) {
   const double margin = std::sqrt(3.0) * std::ldexp(std::max({box.lx, box.ly, zspan}), -23);
   const double limit = 0.5 * skin_ - margin;
   rebuild_limit2_ = limit > 0.0 ? limit * limit : -1.0;
-  auto finish_block = [&](int t) {
-    const std::size_t b = block_start(n, nt, t), e = block_start(n, nt, t + 1);
+  auto finish_chunk = [&](int c) {
+    const std::size_t b = block_start(n, chunks, c), e = block_start(n, chunks, c + 1);
     fill_pair_rows(p, b, e);
     for (std::size_t i = b; i < e; ++i)
       x_at_build_[i] = {static_cast<float>(p.x[i].x), static_cast<float>(p.x[i].y),
                         static_cast<float>(p.x[i].z - build_z0_)};
   };
   if (team) {
-    team->run(finish_block);
+    team->run_chunks(chunks, finish_chunk);
   } else {
-    finish_block(0);
+    finish_chunk(0);
   }
   compact_ = false;
   valid_ = true;

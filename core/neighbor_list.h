@@ -129,7 +129,7 @@ class NeighborList {
   bool compact_ = false;  // the arrays hold only the open contacts (permute())
   std::int64_t builds_ = 0;
   // The list. Rebuilds work in place: the open contacts are compacted to
-  // the front, the new rows built beside them (new_start_, thread_rows_,
+  // the front, the new rows built beside them (new_start_, chunk_rows_,
   // kept between builds), and the contacts spread out to their new places.
   std::vector<std::uint32_t> row_start_;
   std::vector<std::uint32_t> neighbor_;
@@ -140,7 +140,7 @@ class NeighborList {
   std::vector<BuildPosition> x_at_build_;
   double build_z0_ = 0.0, rebuild_limit2_ = 0.0;
   std::vector<std::uint32_t> new_start_;
-  std::vector<std::vector<std::uint32_t>> thread_rows_;  // new rows, per thread block
+  std::vector<std::vector<std::uint32_t>> chunk_rows_;  // new rows, per chunk of rows
 
   // Cell grid, reused between builds.
   int nx_ = 0, ny_ = 0, nz_ = 0;

@@ -265,11 +265,11 @@ PairStats PairForces::compute_with(double dt, std::int64_t step, const Box& box,
   scratch_.resize(static_cast<std::size_t>(nt));
   layout_blocks(list, n, nb);
   assign_blocks(nt);
+  rows_queue_.deal(thread_blocks_.data(), nt);
+  sums_queue_.deal_evenly(nb, nt);
   team->run([&](int t) {
     ContactBatch& batch = scratch_[static_cast<std::size_t>(t)].batch();
-    const int q_begin = thread_blocks_[static_cast<std::size_t>(t)];
-    const int q_end = thread_blocks_[static_cast<std::size_t>(t) + 1];
-    for (int q = q_begin; q < q_end; ++q) {
+    auto rows_of = [&](int q) {
       BlockScratch& s = blocks_[static_cast<std::size_t>(q)];
       const auto t0 = std::chrono::steady_clock::now();
       init_forces(p, weight, s.begin, s.end);
@@ -281,10 +281,12 @@ PairStats PairForces::compute_with(double dt, std::int64_t step, const Box& box,
                               update_history, events ? &s.events : nullptr);
       const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       s.seconds = s.seconds > 0.0 ? 0.8 * s.seconds + 0.2 * seconds : seconds;
-    }
+    };
+    for (int q; (q = rows_queue_.next(t)) >= 0;) rows_of(q);
     team->barrier();
-    // The earlier blocks' halos over each block, in block order.
-    for (int q = q_begin; q < q_end; ++q) {
+    // The earlier blocks' halos over each block, in block order, and the
+    // second half kick, in even shares like the drift's.
+    for (int q; (q = sums_queue_.next(t)) >= 0;) {
       const BlockScratch& s = blocks_[static_cast<std::size_t>(q)];
       for (int u = 0; u < q; ++u) {
         const BlockScratch& h = blocks_[static_cast<std::size_t>(u)];
@@ -294,10 +296,8 @@ PairStats PairForces::compute_with(double dt, std::int64_t step, const Box& box,
           p.torque[i] += h.halo_t[i - h.halo_begin];
         }
       }
+      if (after_block) after_block(ctx, s.begin, s.end);
     }
-    if (after_block && q_end > q_begin)
-      after_block(ctx, blocks_[static_cast<std::size_t>(q_begin)].begin,
-                  blocks_[static_cast<std::size_t>(q_end - 1)].end);
   });
   PairStats total;
   for (const BlockScratch& s : blocks_) {
@@ -346,8 +346,7 @@ void PairForces::assign_blocks(int threads) {
 }
 
 int PairForces::blocks(int threads, std::size_t particles) {
-  const std::size_t b = std::max<std::size_t>(16, 4 * static_cast<std::size_t>(threads));
-  return static_cast<int>(std::max<std::size_t>(1, std::min(b, particles)));
+  return ThreadTeam::chunks_for(threads, particles);
 }
 
 // Block bounds and halo ranges: up to the largest partner index of a

@@ -13,11 +13,10 @@
 #include "core/contact_params.h"
 #include "core/neighbor_list.h"
 #include "core/particles.h"
+#include "core/thread_team.h"
 #include "core/units.h"
 
 namespace chute {
-
-class ThreadTeam;
 
 // A contact that ended: it touched from birth_step (the first force
 // evaluation with overlap) up to but not including death_step.
@@ -44,16 +43,18 @@ class PairForces {
   // unchanged state (set-up, restart).
   //
   // With a team, the particles are cut into B = blocks(threads, n) equal
-  // blocks, which the threads take one at a time as they come free (so
-  // that a dense block and a dilute one balance out). A block's rows write
-  // the forces of its own particles directly and those of later particles
-  // into the block's small halo buffer (particles sorted by cell keep it a
-  // few layers of cells long); once every block is done, each block adds
-  // the earlier blocks' halos to its particles in block order. Every
-  // particle's force is thus summed in an order fixed by B and the touching
-  // pairs alone: the bits depend on the state and on B only, not on when
-  // the list was rebuilt nor on which thread took which block (so 2, 3 and
-  // 4 threads agree to the bit; one thread sums without blocks).
+  // blocks. Each thread starts with a run of consecutive blocks that took
+  // about a thread's share of the time at the last steps, and takes
+  // others' once its own are done (WorkQueue), so that a dense block and a
+  // dilute one, or a thread slowed by other work, balance out. A block's
+  // rows write the forces of its own particles directly and those of later
+  // particles into the block's small halo buffer (particles sorted by cell
+  // keep it a few layers of cells long); once every block is done, each
+  // block adds the earlier blocks' halos to its particles in block order.
+  // Every particle's force is thus summed in an order fixed by B and the
+  // touching pairs alone: the bits depend on the state and on B only, not
+  // on when the list was rebuilt nor on which thread took which block (so
+  // 2, 3 and 4 threads agree to the bit; one thread sums without blocks).
   // `after_block(ctx, begin, end)`, when given, is called once the forces
   // of particles [begin, end) are final (the integrator's second half kick).
   using BlockFn = void (*)(void* ctx, std::size_t begin, std::size_t end);
@@ -144,7 +145,8 @@ class PairForces {
   std::vector<ContactEvent> events_;
   std::vector<ThreadScratch> scratch_;
   std::vector<BlockScratch> blocks_;
-  std::vector<int> thread_blocks_;  // thread t takes blocks [tb[t], tb[t+1])
+  std::vector<int> thread_blocks_;  // thread t starts with blocks [tb[t], tb[t+1])
+  WorkQueue rows_queue_, sums_queue_;  // blocks: their rows; their halo sums and kicks
   std::vector<double> block_work_;
   // What blocks_ was laid out for.
   std::int64_t layout_builds_ = -1;

@@ -92,11 +92,12 @@ bool Simulation::kick_drift() {
   const double limit2 = list_.rebuild_limit2(), z0 = list_.build_z0();
   const double lx = box_.lx, ly = box_.ly;
   ThreadTeam* tm = team();
-  const int nt = tm ? tm->size() : 1;
-  bool far[1024] = {};
-  auto block = [&](int t) {
-    const std::size_t b = n * static_cast<std::size_t>(t) / static_cast<std::size_t>(nt);
-    const std::size_t e = n * static_cast<std::size_t>(t + 1) / static_cast<std::size_t>(nt);
+  // With a team, in the pair loop's blocks (see ThreadTeam::run_chunks).
+  const int chunks = tm ? PairForces::blocks(tm->size(), n) : 1;
+  far_.assign(static_cast<std::size_t>(chunks), 0);
+  auto chunk = [&](int c) {
+    const std::size_t b = n * static_cast<std::size_t>(c) / static_cast<std::size_t>(chunks);
+    const std::size_t e = n * static_cast<std::size_t>(c + 1) / static_cast<std::size_t>(chunks);
     Vec3* x = p_.x.data();
     Vec3* v = p_.v.data();
     Vec3* w = p_.omega.data();
@@ -117,14 +118,14 @@ bool Simulation::kick_drift() {
         worst = std::max(worst, norm2(wrapped_delta(x[i], at_build, lx, ly)));
       }
     }
-    far[t] = worst > limit2;
+    far_[static_cast<std::size_t>(c)] = worst > limit2;
   };
   if (tm) {
-    tm->run(block);
+    tm->run_chunks(chunks, chunk);
   } else {
-    block(0);
+    chunk(0);
   }
-  return std::any_of(far, far + nt, [](bool b) { return b; });
+  return std::any_of(far_.begin(), far_.end(), [](std::uint8_t f) { return f != 0; });
 }
 
 void Simulation::second_kick(std::size_t begin, std::size_t end) {

@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <memory>
 #include <thread>
+#include <vector>
 
 #include "core/box.h"
 #include "core/contact_params.h"
@@ -144,6 +145,7 @@ class Simulation {
   std::int64_t step_ = 0;
   std::int64_t sorts_ = 0;
   std::unique_ptr<ThreadTeam> team_;
+  std::vector<std::uint8_t> far_;  // per drift chunk: a sphere moved more than skin/2
   double kick_seconds_ = 0.0;  // the calling thread's second half kick, this step
   std::thread::id main_thread_;
 };

@@ -98,4 +98,45 @@ void ThreadTeam::barrier() {
   wait_change(barrier_gen_, gen);
 }
 
+int ThreadTeam::chunks_for(int threads, std::size_t items) {
+  const std::size_t c = std::max<std::size_t>(16, 4 * static_cast<std::size_t>(threads));
+  return static_cast<int>(std::max<std::size_t>(1, std::min(c, items)));
+}
+
+void WorkQueue::deal(const int* first, int threads) {
+  if (threads > capacity_) {
+    shares_ = std::make_unique<Share[]>(static_cast<std::size_t>(threads));
+    capacity_ = threads;
+  }
+  threads_ = threads;
+  for (int t = 0; t < threads; ++t) shares_[t].word.store(pack(first[t], first[t + 1]), std::memory_order_relaxed);
+}
+
+void WorkQueue::deal_evenly(int chunks, int threads) {
+  std::vector<int> first(static_cast<std::size_t>(threads) + 1);
+  for (int t = 0; t <= threads; ++t)
+    first[static_cast<std::size_t>(t)] =
+        static_cast<int>(static_cast<std::int64_t>(chunks) * t / threads);
+  deal(first.data(), threads);
+}
+
+int WorkQueue::take(int share, bool from_front) {
+  std::atomic<std::uint64_t>& word = shares_[share].word;
+  std::uint64_t w = word.load(std::memory_order_relaxed);
+  for (;;) {
+    const int front = static_cast<int>(w >> 32), back = static_cast<int>(w & 0xffffffffu);
+    if (front >= back) return -1;
+    const std::uint64_t left = from_front ? pack(front + 1, back) : pack(front, back - 1);
+    // Relaxed: the team's run() and barrier() order the chunks' data.
+    if (word.compare_exchange_weak(w, left, std::memory_order_relaxed)) return from_front ? front : back - 1;
+  }
+}
+
+int WorkQueue::next(int t) {
+  if (const int c = take(t, true); c >= 0) return c;
+  for (int k = 1; k < threads_; ++k)
+    if (const int c = take((t + k) % threads_, false); c >= 0) return c;
+  return -1;
+}
+
 }  // namespace chute

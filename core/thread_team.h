@@ -11,11 +11,47 @@
 
 #include <atomic>
 #include <cstdint>
+#include <memory>
 #include <thread>
 #include <type_traits>
 #include <vector>
 
 namespace chute {
+
+// Chunks of work [0, chunks) dealt to the threads of a team: each thread
+// starts with its own consecutive share (the caller's guess at equal work)
+// and takes from the front of it; a thread that runs out takes from the
+// back of another's share. A thread that starts late, or is slowed by
+// other work on its core, is thus covered for by the others instead of
+// holding them at the next barrier, and each thread keeps to its own
+// particles while all goes well. Which thread ran a chunk must not
+// matter to the result.
+class WorkQueue {
+ public:
+  // Shares for `threads` threads: thread t owns [first[t], first[t + 1]),
+  // first[threads] = chunks. Call before the team runs.
+  void deal(const int* first, int threads);
+  // Equal shares of `chunks` for `threads` threads.
+  void deal_evenly(int chunks, int threads);
+  // The next chunk for thread t, or -1 when none is left anywhere.
+  int next(int t);
+
+ private:
+  // What is left of a share, [front, back), in one word, so that the owner
+  // taking from the front and a thief from the back never both get the
+  // last chunk.
+  struct alignas(64) Share {
+    std::atomic<std::uint64_t> word{0};
+  };
+  static std::uint64_t pack(int front, int back) {
+    return static_cast<std::uint64_t>(static_cast<std::uint32_t>(front)) << 32 |
+           static_cast<std::uint32_t>(back);
+  }
+  int take(int share, bool from_front);
+
+  std::unique_ptr<Share[]> shares_;
+  int threads_ = 0, capacity_ = 0;
+};
 
 class ThreadTeam {
  public:
@@ -40,6 +76,26 @@ class ThreadTeam {
     dispatch(call, const_cast<void*>(static_cast<const void*>(&fn)));
   }
 
+  // Runs fn(c) for every c in [0, chunks), the chunks dealt evenly to the
+  // threads and rebalanced by a WorkQueue. Not reentrant.
+  template <class Fn>
+  void run_chunks(int chunks, Fn&& fn) {
+    if (size_ == 1) {
+      for (int c = 0; c < chunks; ++c) fn(c);
+      return;
+    }
+    chunks_.deal_evenly(chunks, size_);
+    run([&](int t) {
+      for (int c; (c = chunks_.next(t)) >= 0;) fn(c);
+    });
+  }
+  // How many chunks to cut `items` into for `threads` threads: enough that
+  // a late thread's share can be taken over a piece at a time, few enough
+  // that the per-chunk costs (the pair loop's halos) stay small; the same
+  // for every count up to 4 threads, so that the pair loop's sums, which
+  // depend on it, agree to the bit for 2, 3 and 4 threads.
+  static int chunks_for(int threads, std::size_t items);
+
   // Inside run(): returns once every thread of the team has called it.
   void barrier();
 
@@ -59,6 +115,7 @@ class ThreadTeam {
   };
   std::vector<Spin> spin_;
   std::vector<std::thread> workers_;
+  WorkQueue chunks_;
   Call call_ = nullptr;
   void* fn_ = nullptr;
   bool quit_ = false;
