@@ -63,12 +63,23 @@ void ThreadTeam::dispatch(Call call, void* fn) {
   tl_index = 0;
   call_ = call;
   fn_ = fn;
-  pending_.store(static_cast<std::uint32_t>(size_ - 1), std::memory_order_relaxed);
-  const std::uint32_t done = done_gen_.load(std::memory_order_relaxed);
-  start_gen_.fetch_add(1, std::memory_order_release);
+  const std::uint32_t gen = start_gen_.load(std::memory_order_relaxed) + 1;
+  finished_.store(0, std::memory_order_relaxed);
+  // Released by the stores below: a worker that sees the new generation
+  // sees the job, and call_ and fn_ with it.
+  job_.store(static_cast<std::uint64_t>(gen) << 32, std::memory_order_release);
+  start_gen_.store(gen, std::memory_order_release);
   start_gen_.notify_all();
   call(fn, 0);
-  wait_change(done_gen_, done);
+  const std::uint32_t joined = close_job();
+  for (std::uint32_t f; (f = finished_.load(std::memory_order_acquire)) != joined;) wait_change(finished_, f);
+}
+
+std::uint32_t ThreadTeam::close_job() {
+  std::uint64_t w = job_.load(std::memory_order_acquire);
+  while (!(w & kClosed) && !job_.compare_exchange_weak(w, w | kClosed, std::memory_order_acq_rel)) {
+  }
+  return job_count(w);
 }
 
 void ThreadTeam::worker(int t) {
@@ -78,18 +89,27 @@ void ThreadTeam::worker(int t) {
     wait_change(start_gen_, seen);
     seen = start_gen_.load(std::memory_order_acquire);
     if (quit_) return;
+    // Join the job of generation `seen` if it is still open (a worker that
+    // woke too late finds it closed, or a later job: it waits for the next).
+    std::uint64_t w = job_.load(std::memory_order_acquire);
+    bool joined = false;
+    while (job_gen(w) == seen && !(w & kClosed))
+      if (job_.compare_exchange_weak(w, w + 1, std::memory_order_acq_rel)) {
+        joined = true;
+        break;
+      }
+    if (!joined) continue;
     call_(fn_, t);
-    if (pending_.fetch_sub(1, std::memory_order_acq_rel) == 1) {
-      done_gen_.fetch_add(1, std::memory_order_release);
-      done_gen_.notify_all();
-    }
+    finished_.fetch_add(1, std::memory_order_acq_rel);
+    finished_.notify_all();
   }
 }
 
 void ThreadTeam::barrier() {
   if (size_ == 1) return;
+  const std::uint32_t members = close_job() + 1;  // the workers in the job and the caller of run()
   const std::uint32_t gen = barrier_gen_.load(std::memory_order_acquire);
-  if (arrived_.fetch_add(1, std::memory_order_acq_rel) + 1 == static_cast<std::uint32_t>(size_)) {
+  if (arrived_.fetch_add(1, std::memory_order_acq_rel) + 1 == members) {
     arrived_.store(0, std::memory_order_relaxed);
     barrier_gen_.fetch_add(1, std::memory_order_release);
     barrier_gen_.notify_all();

@@ -63,8 +63,13 @@ class ThreadTeam {
 
   int size() const { return size_; }
 
-  // Runs fn(t) for every t in [0, size()), t = 0 on the calling thread, and
-  // returns once all have returned. Not reentrant. fn must not throw.
+  // Runs fn(t) on the calling thread (t = 0) and on each worker t that
+  // joins in time, and returns once all that joined have returned. A worker
+  // joins unless the job has closed: at the first barrier() or when the
+  // calling thread's fn(0) returns, whichever comes first. So a worker that
+  // is not running (its core taken by other work) holds nobody up; fn must
+  // therefore share its work through a WorkQueue (or run_chunks()), never
+  // by a fixed share per t. Not reentrant. fn must not throw.
   template <class Fn>
   void run(Fn&& fn) {
     if (size_ == 1) {
@@ -96,7 +101,8 @@ class ThreadTeam {
   // depend on it, agree to the bit for 2, 3 and 4 threads.
   static int chunks_for(int threads, std::size_t items);
 
-  // Inside run(): returns once every thread of the team has called it.
+  // Inside run(): returns once every thread that joined the job has called
+  // it (and closes the job to latecomers).
   void barrier();
 
   static constexpr int kMinSpinUs = 10, kMaxSpinUs = 400;
@@ -105,6 +111,13 @@ class ThreadTeam {
   using Call = void (*)(void*, int);
   void dispatch(Call call, void* fn);
   void worker(int t);
+  // Closes the current job to workers not yet in it; returns how many are.
+  std::uint32_t close_job();
+  // The job word: generation (high 32 bits), closed flag (bit 31), workers
+  // in the job (low 31 bits).
+  static constexpr std::uint64_t kClosed = 1u << 31;
+  static std::uint64_t job_gen(std::uint64_t w) { return w >> 32; }
+  static std::uint32_t job_count(std::uint64_t w) { return static_cast<std::uint32_t>(w & (kClosed - 1)); }
   // Waits until word != old: spins, then sleeps.
   void wait_change(const std::atomic<std::uint32_t>& word, std::uint32_t old);
 
@@ -120,8 +133,8 @@ class ThreadTeam {
   void* fn_ = nullptr;
   bool quit_ = false;
   alignas(64) std::atomic<std::uint32_t> start_gen_{0};   // bumped to start a job
-  alignas(64) std::atomic<std::uint32_t> pending_{0};     // workers still in the job
-  alignas(64) std::atomic<std::uint32_t> done_gen_{0};    // bumped when pending_ reaches 0
+  alignas(64) std::atomic<std::uint64_t> job_{0};         // see job_gen()
+  alignas(64) std::atomic<std::uint32_t> finished_{0};    // workers done with the job
   alignas(64) std::atomic<std::uint32_t> arrived_{0};     // at the barrier
   alignas(64) std::atomic<std::uint32_t> barrier_gen_{0};
 };

@@ -22,6 +22,7 @@ chute_test(test_integration test_integration.cc)
 chute_test(test_neighbor_list test_neighbor_list.cc)
 chute_test(test_chute_builder test_chute_builder.cc)
 chute_test(test_threads PROCESSORS 2 test_threads.cc)
+chute_test(test_thread_team PROCESSORS 2 test_thread_team.cc)
 chute_test(test_pair_forces PROCESSORS 2 test_pair_forces.cc)
 chute_test(test_observers test_observers.cc)
 

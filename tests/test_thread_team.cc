@@ -1,0 +1,72 @@
+// The thread team's contract: every chunk of every job is done exactly
+// once, work before a barrier is finished before any work after it, and a
+// job completes whether or not its workers are running. Eight threads on
+// this machine's two cores are mostly not running, so workers join late,
+// or not at all, all the time.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdio>
+#include <vector>
+
+#include "core/thread_team.h"
+
+namespace chute {
+namespace {
+
+TEST(ThreadTeam, EveryChunkOnceWhetherWorkersJoinOrNot) {
+  for (const int threads : {2, 3, 8}) {
+    ThreadTeam team(threads);
+    constexpr int kChunks = 37;
+    std::vector<int> done(kChunks);
+    for (int job = 0; job < 3000; ++job) {
+      std::fill(done.begin(), done.end(), 0);
+      team.run_chunks(kChunks, [&](int c) { ++done[static_cast<std::size_t>(c)]; });
+      for (int c = 0; c < kChunks; ++c) ASSERT_EQ(done[static_cast<std::size_t>(c)], 1) << threads << " " << job << " " << c;
+    }
+  }
+}
+
+TEST(ThreadTeam, WorkAfterABarrierSeesAllTheWorkBeforeIt) {
+  for (const int threads : {2, 3, 8}) {
+    ThreadTeam team(threads);
+    constexpr int kChunks = 24;
+    WorkQueue before, after;
+    std::vector<long> a(kChunks), b(kChunks);
+    std::atomic<int> joined_runs{0};
+    for (int job = 0; job < 3000; ++job) {
+      before.deal_evenly(kChunks, threads);
+      after.deal_evenly(kChunks, threads);
+      team.run([&](int t) {
+        if (t > 0) joined_runs.fetch_add(1, std::memory_order_relaxed);
+        for (int c; (c = before.next(t)) >= 0;) a[static_cast<std::size_t>(c)] = job * 100 + c;
+        team.barrier();
+        // Every chunk reads what two others wrote before the barrier.
+        for (int c; (c = after.next(t)) >= 0;)
+          b[static_cast<std::size_t>(c)] =
+              a[static_cast<std::size_t>((c + 1) % kChunks)] + a[static_cast<std::size_t>((c + 7) % kChunks)];
+      });
+      for (int c = 0; c < kChunks; ++c)
+        ASSERT_EQ(b[static_cast<std::size_t>(c)], 2L * job * 100 + (c + 1) % kChunks + (c + 7) % kChunks)
+            << threads << " " << job << " " << c;
+    }
+    std::printf("%d threads: workers joined %d of %d possible times\n", threads, joined_runs.load(),
+                3000 * (threads - 1));
+  }
+}
+
+TEST(WorkQueue, OwnersTakeFromTheFrontThievesFromTheBack) {
+  WorkQueue q;
+  const int first[] = {0, 3, 5};
+  q.deal(first, 2);
+  EXPECT_EQ(q.next(0), 0);
+  EXPECT_EQ(q.next(1), 3);
+  EXPECT_EQ(q.next(1), 4);
+  EXPECT_EQ(q.next(1), 2);  // its own are gone: the back of thread 0's
+  EXPECT_EQ(q.next(0), 1);
+  EXPECT_EQ(q.next(0), -1);
+  EXPECT_EQ(q.next(1), -1);
+}
+
+}  // namespace
+}  // namespace chute
