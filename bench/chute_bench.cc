@@ -386,7 +386,7 @@ int run_threads(const Options& o) {
               "averaged over the timed steps; pairs/sph = Verlet-list pairs (within 1.1 d) / all spheres\n");
   print_memory_note(hwm_reset);
   std::printf("# cpu/wall: process CPU time over wall time in the timed steps; below the thread\n"
-              "#   count when the cores were shared with other work (threads spin up to 50 us at a barrier, then sleep)\n");
+              "#   count when the cores were shared with other work (a waiting thread spins 10-400 us, then sleeps)\n");
   std::printf("%7s %8s %6s %8s %8s %10s %9s %6s %6s %6s %6s %6s %9s %9s %8s %7s %7s %8s\n",
               "threads", "flowing", "steps", "wall_s", "steps/s", "psteps/s", "ns/pstep", "integ%",
               "neigh%", "pair%", "obs%", "other%", "contacts", "pairs", "steps/rb", "peakB", "liveB",
