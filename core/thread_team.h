@@ -6,7 +6,10 @@
 // team spinning at every barrier in that situation ran 25-40x slower).
 // How long it spins adapts to the waits it sees: long enough to cover the
 // short ones (the partner is running and nearly there: sleeping would add
-// a wake-up), shorter after long ones (the partner is not running).
+// a wake-up), shorter after long ones (the partner is not running). Work
+// is shared through WorkQueues, and a worker that has not joined a job by
+// the time the calling thread is done with its share is left out of it
+// (see run()): a worker that is not running holds nobody up.
 #pragma once
 
 #include <atomic>
