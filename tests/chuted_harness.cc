@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "grpc/health/v1/health.grpc.pb.h"
+#include "server/sha256.h"
 
 #include <arpa/inet.h>
 #include <netinet/in.h>
@@ -279,6 +280,38 @@ bool eventually(const std::function<bool()>& pred, double seconds) {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
   return pred();
+}
+
+Fetched fetch_results(v1::ChuteService::Stub& stub, const std::string& id, double seconds) {
+  v1::FetchResultsRequest req;
+  req.set_job_id(id);
+  auto ctx = deadline_context(seconds);
+  auto reader = stub.FetchResults(ctx.get(), req);
+  Fetched f;
+  v1::ResultChunk chunk;
+  while (reader->Read(&chunk)) {
+    ++f.chunks;
+    const std::string& name = chunk.file_name();
+    if (chunk.offset() == 0) {
+      f.sha256[name] = chunk.sha256_hex();
+      f.size[name] = chunk.file_size();
+    }
+    std::string& bytes = f.data[name];
+    if (chunk.offset() != static_cast<std::int64_t>(bytes.size()))
+      f.problems.push_back(name + ": chunk at offset " + std::to_string(chunk.offset()) + " after " +
+                           std::to_string(bytes.size()) + " bytes");
+    bytes += chunk.data();
+  }
+  f.status = reader->Finish();
+  for (const auto& [name, bytes] : f.data) {
+    if (static_cast<std::int64_t>(bytes.size()) != f.size[name])
+      f.problems.push_back(name + ": " + std::to_string(bytes.size()) + " bytes, announced " +
+                           std::to_string(f.size[name]));
+    server::Sha256 h;
+    h.update(bytes);
+    if (h.hex() != f.sha256[name]) f.problems.push_back(name + ": SHA-256 differs from the announced one");
+  }
+  return f;
 }
 
 }  // namespace chute::test_support

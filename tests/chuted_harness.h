@@ -9,6 +9,7 @@
 #include <chrono>
 #include <filesystem>
 #include <functional>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -112,6 +113,20 @@ std::vector<v1::WatchJobResponse> watch_all(v1::ChuteService::Stub& stub, const 
                                             grpc::Status* status = nullptr);
 // The job's state once terminal; polls GetJob. Fails after `seconds`.
 v1::Job wait_terminal(v1::ChuteService::Stub& stub, const std::string& id, double seconds = 120);
+// Everything one FetchResults stream sent, file by file.
+struct Fetched {
+  grpc::Status status;
+  int chunks = 0;
+  std::map<std::string, std::string> data;     // file name -> its bytes
+  std::map<std::string, std::string> sha256;   // as each file's first chunk gives it
+  std::map<std::string, std::int64_t> size;    // likewise
+  // Chunks at a wrong offset, and files whose bytes do not match the size
+  // and SHA-256 their first chunk announced; empty when all is well.
+  std::vector<std::string> problems;
+};
+// Reads a whole FetchResults stream and checks every file against its
+// announced size and digest.
+Fetched fetch_results(v1::ChuteService::Stub& stub, const std::string& id, double seconds = 60);
 // Polls until `pred` holds or `seconds` pass; returns whether it held.
 bool eventually(const std::function<bool()>& pred, double seconds = 30);
 

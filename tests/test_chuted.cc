@@ -12,7 +12,6 @@
 
 #include "core/results_file.h"
 #include "grpc/health/v1/health.grpc.pb.h"
-#include "server/sha256.h"
 #include "tests/chuted_harness.h"
 #include "tests/service_specs.h"
 #include "tests/temp_dir.h"
@@ -71,16 +70,7 @@ TEST(Chuted, UnknownIdIsNotFound) {
   }
   watch_all(d.stub(), "jnope", 0, 10, &status);
   EXPECT_EQ(status.error_code(), grpc::StatusCode::NOT_FOUND);
-  {
-    v1::FetchResultsRequest req;
-    req.set_job_id("jnope");
-    auto ctx = deadline_context();
-    auto reader = d.stub().FetchResults(ctx.get(), req);
-    v1::ResultChunk chunk;
-    while (reader->Read(&chunk)) {
-    }
-    EXPECT_EQ(reader->Finish().error_code(), grpc::StatusCode::NOT_FOUND);
-  }
+  EXPECT_EQ(fetch_results(d.stub(), "jnope", 10).status.error_code(), grpc::StatusCode::NOT_FOUND);
 }
 
 TEST(Chuted, RepeatedRequestIdReturnsTheSameJob) {
@@ -236,30 +226,12 @@ TEST(Chuted, SubmitWatchFetchWithChecksums) {
   EXPECT_GT(done.live().histogram().edges_size(), 1);
   EXPECT_EQ(done.last_seq(), seq);
 
-  v1::FetchResultsRequest req;
-  req.set_job_id(job.id());
-  auto ctx = deadline_context(60);
-  auto reader = d.stub().FetchResults(ctx.get(), req);
-  std::map<std::string, std::string> data, sha;
-  std::map<std::string, std::int64_t> size;
-  v1::ResultChunk chunk;
-  while (reader->Read(&chunk)) {
-    if (chunk.offset() == 0) {
-      sha[chunk.file_name()] = chunk.sha256_hex();
-      size[chunk.file_name()] = chunk.file_size();
-    }
-    EXPECT_EQ(chunk.offset(), static_cast<std::int64_t>(data[chunk.file_name()].size()));
-    data[chunk.file_name()] += chunk.data();
-  }
-  ASSERT_TRUE(reader->Finish().ok());
+  Fetched fetch = fetch_results(d.stub(), job.id());
+  ASSERT_TRUE(fetch.status.ok());
+  EXPECT_TRUE(fetch.problems.empty()) << testing::PrintToString(fetch.problems);  // offsets, sizes, digests
+  std::map<std::string, std::string>& data = fetch.data;
   ASSERT_EQ(data.size(), 3u);
-  for (const char* name : {"spec.json", "results.h5", "events.jsonl"}) {
-    ASSERT_TRUE(data.count(name)) << name;
-    EXPECT_EQ(static_cast<std::int64_t>(data[name].size()), size[name]) << name;
-    server::Sha256 h;
-    h.update(data[name]);
-    EXPECT_EQ(h.hex(), sha[name]) << name;
-  }
+  for (const char* name : {"spec.json", "results.h5", "events.jsonl"}) ASSERT_TRUE(data.count(name)) << name;
   const fs::path copy = dir / "results.h5";
   std::ofstream(copy, std::ios::binary) << data["results.h5"];
   const RunResults r = read_results_file(copy.string());
@@ -272,14 +244,7 @@ TEST(Chuted, FetchOfUnfinishedJobIsFailedPrecondition) {
   Chuted d(dir.path());
   v1::Job job;
   ASSERT_TRUE(submit(d.stub(), slow_spec(), &job).ok());
-  v1::FetchResultsRequest req;
-  req.set_job_id(job.id());
-  auto ctx = deadline_context();
-  auto reader = d.stub().FetchResults(ctx.get(), req);
-  v1::ResultChunk chunk;
-  while (reader->Read(&chunk)) {
-  }
-  EXPECT_EQ(reader->Finish().error_code(), grpc::StatusCode::FAILED_PRECONDITION);
+  EXPECT_EQ(fetch_results(d.stub(), job.id(), 10).status.error_code(), grpc::StatusCode::FAILED_PRECONDITION);
 }
 
 TEST(Chuted, FullQueueIsResourceExhausted) {

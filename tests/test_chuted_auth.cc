@@ -188,15 +188,12 @@ grpc::Status cancel(v1::ChuteService::Stub& stub, const std::string& id) {
 
 // Reads the whole stream; returns its status and the bytes received.
 grpc::Status fetch(v1::ChuteService::Stub& stub, const std::string& id, std::size_t* bytes = nullptr) {
-  v1::FetchResultsRequest req;
-  req.set_job_id(id);
-  auto ctx = deadline_context(60);
-  auto reader = stub.FetchResults(ctx.get(), req);
-  v1::ResultChunk chunk;
-  std::size_t n = 0;
-  while (reader->Read(&chunk)) n += chunk.data().size();
-  if (bytes) *bytes = n;
-  return reader->Finish();
+  const Fetched f = fetch_results(stub, id);
+  if (bytes) {
+    *bytes = 0;
+    for (const auto& file : f.data) *bytes += file.second.size();
+  }
+  return f.status;
 }
 
 grpc::Status submit_as(v1::ChuteService::Stub& stub, const v1::JobSpec& spec, v1::Job* job,

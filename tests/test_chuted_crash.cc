@@ -18,7 +18,6 @@
 #include <thread>
 
 #include "core/results_file.h"
-#include "server/sha256.h"
 #include "tests/chuted_harness.h"
 #include "tests/service_specs.h"
 #include "tests/temp_dir.h"
@@ -56,39 +55,17 @@ v1::JobSpec medium_spec() {
 }
 
 // One FetchResults stream, every file checked against the size and SHA-256
-// of its first chunk. Returns the status; `files` gets the contents.
+// of its first chunk, and all three there. Returns the status; `files`
+// gets the contents.
 grpc::Status fetch_checked(v1::ChuteService::Stub& stub, const std::string& id,
                            std::map<std::string, std::string>* files, std::string* problem) {
-  v1::FetchResultsRequest req;
-  req.set_job_id(id);
-  auto ctx = deadline_context(30);
-  auto reader = stub.FetchResults(ctx.get(), req);
-  std::map<std::string, std::string> data, sha;
-  std::map<std::string, std::int64_t> size;
-  v1::ResultChunk chunk;
-  while (reader->Read(&chunk)) {
-    if (chunk.offset() == 0) {
-      sha[chunk.file_name()] = chunk.sha256_hex();
-      size[chunk.file_name()] = chunk.file_size();
-    }
-    if (chunk.offset() != static_cast<std::int64_t>(data[chunk.file_name()].size()))
-      *problem += chunk.file_name() + ": chunk at a wrong offset; ";
-    data[chunk.file_name()] += chunk.data();
-  }
-  const grpc::Status status = reader->Finish();
-  if (!status.ok()) return status;
-  for (const char* name : {"spec.json", "results.h5", "events.jsonl"}) {
-    if (!data.count(name)) {
-      *problem += std::string(name) + " missing; ";
-      continue;
-    }
-    if (static_cast<std::int64_t>(data[name].size()) != size[name]) *problem += std::string(name) + ": size; ";
-    server::Sha256 h;
-    h.update(data[name]);
-    if (h.hex() != sha[name]) *problem += std::string(name) + ": SHA-256 differs; ";
-  }
-  if (files) *files = std::move(data);
-  return status;
+  Fetched f = fetch_results(stub, id, 30);
+  if (!f.status.ok()) return f.status;
+  for (const std::string& p : f.problems) *problem += p + "; ";
+  for (const char* name : {"spec.json", "results.h5", "events.jsonl"})
+    if (!f.data.count(name)) *problem += std::string(name) + " missing; ";
+  if (files) *files = std::move(f.data);
+  return f.status;
 }
 
 // What the clients know, shared between them and the checks.

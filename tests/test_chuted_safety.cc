@@ -18,19 +18,6 @@ namespace {
 using namespace test_support;
 namespace fs = std::filesystem;
 
-// Reads every chunk; returns the stream's status.
-grpc::Status fetch_all(v1::ChuteService::Stub& stub, const std::string& id, int* chunks = nullptr) {
-  v1::FetchResultsRequest req;
-  req.set_job_id(id);
-  auto ctx = deadline_context(30);
-  auto reader = stub.FetchResults(ctx.get(), req);
-  v1::ResultChunk chunk;
-  int n = 0;
-  while (reader->Read(&chunk)) ++n;
-  if (chunks) *chunks = n;
-  return reader->Finish();
-}
-
 TEST(ChutedSafety, AJobThatBlowsUpFailsWithAReasonWhileAnotherSucceeds) {
   TempDir dir;
   Chuted d(dir.path(), {"--workers", "2"});
@@ -90,9 +77,9 @@ TEST(ChutedSafety, RetentionRemovesFilesAfterTheFetchOrTheLongerUnfetchedTime) {
   ASSERT_TRUE(submit(d.stub(), quick_spec(), &unfetched).ok());
   ASSERT_EQ(wait_terminal(d.stub(), fetched.id()).state(), v1::Job::SUCCEEDED);
   ASSERT_EQ(wait_terminal(d.stub(), unfetched.id()).state(), v1::Job::SUCCEEDED);
-  int chunks = 0;
-  ASSERT_TRUE(fetch_all(d.stub(), fetched.id(), &chunks).ok());
-  EXPECT_GE(chunks, 3);
+  const Fetched fetch = fetch_results(d.stub(), fetched.id(), 30);
+  ASSERT_TRUE(fetch.status.ok());
+  EXPECT_GE(fetch.chunks, 3);
   const fs::path fetched_dir = dir / "jobs" / fetched.id();
   const fs::path unfetched_dir = dir / "jobs" / unfetched.id();
   EXPECT_TRUE(fs::exists(fetched_dir / "results.h5"));  // kept for the retention time
@@ -108,7 +95,7 @@ TEST(ChutedSafety, RetentionRemovesFilesAfterTheFetchOrTheLongerUnfetchedTime) {
   const v1::Job removed = get_job(d.stub(), fetched.id());
   EXPECT_EQ(removed.state(), v1::Job::SUCCEEDED);
   EXPECT_GT(removed.removed_time_unix_ms(), 0);
-  const auto status = fetch_all(d.stub(), fetched.id());
+  const auto status = fetch_results(d.stub(), fetched.id(), 30).status;
   EXPECT_EQ(status.error_code(), grpc::StatusCode::NOT_FOUND);
   EXPECT_NE(status.error_message().find("retention"), std::string::npos) << status.error_message();
   grpc::Status watch_status;
