@@ -16,6 +16,11 @@ Scheduler::Scheduler(const Options& options, std::filesystem::path jobs_dir, Job
 
 Scheduler::~Scheduler() { drain(); }
 
+void Scheduler::drop_checkpoint(const std::string& id) const {
+  std::error_code ignored;
+  std::filesystem::remove(jobs_dir_ / id / kJobCheckpointFile, ignored);
+}
+
 void Scheduler::recover() {
   // A crash between SubmitJob storing a job and logging its QUEUED event
   // left the job without it (and unclaimable, see work()); log it now.
@@ -31,10 +36,7 @@ void Scheduler::recover() {
     if (store_.transition(id, {v1::Job::RUNNING}, to, reason)) {
       const auto job = store_.get(id, false);
       spdlog::info("job={} user={} {}", id, job ? job->owner() : "", reason);
-      if (cancelled) {
-        std::error_code ignored;
-        std::filesystem::remove(jobs_dir_ / id / kJobCheckpointFile, ignored);
-      }
+      if (cancelled) drop_checkpoint(id);
       hub_.append_state(id, to, reason);
     }
   }
@@ -167,8 +169,7 @@ void Scheduler::work() {
         reason = "cancelled while running";
         if (outcome.failed) reason += " (it had just failed: " + outcome.reason + ")";
         else if (!outcome.stopped) reason += " (it had just finished)";
-        std::error_code ignored;
-        std::filesystem::remove(jobs_dir_ / id / kJobCheckpointFile, ignored);
+        drop_checkpoint(id);
       } else if (outcome.failed) {
         to = v1::Job::FAILED;
         reason = outcome.reason;

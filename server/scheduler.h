@@ -49,6 +49,8 @@ class Scheduler {
   void drain();
 
  private:
+  // A cancelled job never resumes: its checkpoint goes.
+  void drop_checkpoint(const std::string& id) const;
   // Whether the job was cancelled is the store's cancel_requested, not
   // kept here.
   struct Running {
