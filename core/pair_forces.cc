@@ -267,6 +267,7 @@ PairStats PairForces::compute_with(double dt, std::int64_t step, const Box& box,
   assign_blocks(nt);
   rows_queue_.deal(thread_blocks_.data(), nt);
   sums_queue_.deal_evenly(nb, nt);
+  const std::uint64_t pass = ++pass_;
   team->run([&](int t) {
     ContactBatch& batch = scratch_[static_cast<std::size_t>(t)].batch();
     auto rows_of = [&](int q) {
@@ -281,13 +282,20 @@ PairStats PairForces::compute_with(double dt, std::int64_t step, const Box& box,
                               update_history, events ? &s.events : nullptr);
       const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       s.seconds = s.seconds > 0.0 ? 0.8 * s.seconds + 0.2 * seconds : seconds;
+      // Publishes the block's forces and halo to the thread that sums it.
+      s.rows_done.pass.store(pass, std::memory_order_release);
     };
     for (int q; (q = rows_queue_.next(t)) >= 0;) rows_of(q);
-    team->barrier();
     // The earlier blocks' halos over each block, in block order, and the
-    // second half kick, in even shares like the drift's.
+    // second half kick, in even shares like the drift's, each once the
+    // rows that touch the block are done. Every row has been taken by a
+    // running thread by now, so the wait ends.
     for (int q; (q = sums_queue_.next(t)) >= 0;) {
       const BlockScratch& s = blocks_[static_cast<std::size_t>(q)];
+      for (int u = s.first_reader; u <= q; ++u)
+        ThreadTeam::spin_until([&] {
+          return blocks_[static_cast<std::size_t>(u)].rows_done.pass.load(std::memory_order_acquire) == pass;
+        });
       for (int u = 0; u < q; ++u) {
         const BlockScratch& h = blocks_[static_cast<std::size_t>(u)];
         const std::size_t lo = std::max(s.begin, h.halo_begin), hi = std::min(s.end, h.halo_end);
@@ -372,6 +380,15 @@ void PairForces::layout_blocks(const NeighborList& list, std::size_t n, int nb) 
     s.pairs = list.row_begin(s.end) - list.row_begin(s.begin);
     s.halo_f.resize(last - s.end);
     s.halo_t.resize(last - s.end);
+  }
+  for (int q = 0; q < nb; ++q) {
+    BlockScratch& s = blocks_[static_cast<std::size_t>(q)];
+    s.first_reader = q;
+    for (int u = 0; u < q; ++u)
+      if (blocks_[static_cast<std::size_t>(u)].halo_end > s.begin) {
+        s.first_reader = u;
+        break;
+      }
   }
   layout_builds_ = list.build_count();
   layout_n_ = n;

@@ -3,6 +3,7 @@
 // contact history (spring, birth step) current.
 #pragma once
 
+#include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <memory>
@@ -49,8 +50,11 @@ class PairForces {
   // dilute one, or a thread slowed by other work, balance out. A block's
   // rows write the forces of its own particles directly and those of later
   // particles into the block's small halo buffer (particles sorted by cell
-  // keep it a few layers of cells long); once every block is done, each
-  // block adds the earlier blocks' halos to its particles in block order.
+  // keep it a few layers of cells long); once the rows of every block
+  // that reaches into a block are done (its own and the earlier ones whose
+  // halos overlap it: no barrier, so a thread that runs out of rows goes
+  // on with the blocks that are ready), the block adds the earlier blocks'
+  // halos to its particles in block order.
   // Every particle's force is thus summed in an order fixed by B and the
   // touching pairs alone: the bits depend on the state and on B only, not
   // on when the list was rebuilt nor on which thread took which block (so
@@ -131,6 +135,20 @@ class PairForces {
     std::vector<ContactEvent> events;
     PairStats stats;
     double seconds = 0.0;  // its rows, running average over steps
+    // The first block whose rows write into (halo) or read (partners) this
+    // block's particles; its sums and kick wait for the rows of blocks
+    // first_reader .. itself.
+    int first_reader = 0;
+    // compute()'s pass number once this block's rows are done.
+    struct Done {
+      std::atomic<std::uint64_t> pass{0};
+      Done() = default;
+      Done(const Done& o) : pass(o.pass.load(std::memory_order_relaxed)) {}
+      Done& operator=(const Done& o) {
+        pass.store(o.pass.load(std::memory_order_relaxed), std::memory_order_relaxed);
+        return *this;
+      }
+    } rows_done;
   };
   void layout_blocks(const NeighborList& list, std::size_t n, int blocks);
   void assign_blocks(int threads);
@@ -148,6 +166,7 @@ class PairForces {
   std::vector<int> thread_blocks_;  // thread t starts with blocks [tb[t], tb[t+1])
   WorkQueue rows_queue_, sums_queue_;  // blocks: their rows; their halo sums and kicks
   std::vector<double> block_work_;
+  std::uint64_t pass_ = 0;  // team passes of compute(), stamps rows_done
   // What blocks_ was laid out for.
   std::int64_t layout_builds_ = -1;
   std::size_t layout_n_ = 0;

@@ -14,14 +14,15 @@ namespace {
 // The calling thread's index in the team it is running for.
 thread_local int tl_index = 0;
 
-inline void cpu_relax() {
+}  // namespace
+
+void ThreadTeam::cpu_relax() {
 #if defined(__x86_64__) || defined(__i386__)
   _mm_pause();
 #else
   std::this_thread::yield();
 #endif
 }
-}  // namespace
 
 ThreadTeam::ThreadTeam(int threads) : size_(threads) {
   if (threads < 1) throw std::invalid_argument("ThreadTeam: threads must be >= 1");

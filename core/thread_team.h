@@ -110,7 +110,22 @@ class ThreadTeam {
 
   static constexpr int kMinSpinUs = 10, kMaxSpinUs = 400;
 
+  // Inside run(): waits until done() holds, for a condition that a running
+  // member of the job is about to make true (spins, yielding the core now
+  // and then in case that member is not running).
+  template <class Done>
+  static void spin_until(Done&& done) {
+    for (int k = 0; !done(); ++k) {
+      if (k % 64 == 63) {
+        std::this_thread::yield();
+      } else {
+        cpu_relax();
+      }
+    }
+  }
+
  private:
+  static void cpu_relax();
   using Call = void (*)(void*, int);
   void dispatch(Call call, void* fn);
   void worker(int t);
