@@ -1,5 +1,5 @@
 # chute_bench: stepping cost of the benchmark chute (see bench/README.md).
-add_executable(chute_bench chute_bench.cc bench_state.cc)
+add_executable(chute_bench chute_bench.cc bench_state.cc machine_ceiling.cc)
 target_link_libraries(chute_bench PRIVATE chute_core)
 target_compile_options(chute_bench PRIVATE ${CHUTE_WARNINGS})
 target_compile_definitions(chute_bench PRIVATE

@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "bench/bench_state.h"
+#include "bench/machine_ceiling.h"
 #include "core/chute_builder.h"
 #include "core/chute_observers.h"
 #include "core/chute_run.h"
@@ -419,6 +420,12 @@ int run_threads(const Options& o) {
                 m.contacts_per_sphere, m.pairs_per_sphere,
                 m.steps_per_rebuild, m.peak_bytes_per_sphere, m.live_bytes_per_sphere, m.cpu / m.wall);
     std::fflush(stdout);
+  }
+  if (const int most = *std::max_element(o.threads.begin(), o.threads.end()); most >= 2) {
+    const Ceiling c = measure_ceiling(most);
+    std::printf("# machine ceiling: a compute loop that shares nothing does %.2f times (rounds %.2f-%.2f) "
+                "the work on %d threads that it does on 1\n",
+                c.median, c.lo, c.hi, most);
   }
   const Measurement& m = rows.front();
   std::printf("# state check (%d thread run): KE per flowing sphere %.4g -> %.4g mg d, mean vx %.4g -> "

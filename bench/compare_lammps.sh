@@ -95,7 +95,8 @@ for ((r = 1; r <= rounds; r++)); do
       printf -- "- - - "
     fi
   done
-  echo
+  # chute_bench's "# machine ceiling: ... does X times ..." line.
+  awk '/^# machine ceiling:/ {for (i = 1; i < NF; i++) if ($(i + 1) == "times") v = $i} END {print (v == "" ? "-" : v)}' "$c"
 done > "$work/rounds.txt"
 
 awk -v n="$atoms" -v s="$steps" '
@@ -126,6 +127,7 @@ function ratios(name, a, m) { printf "%-50s %6.2f   (rounds: %s)\n", name, media
   print ""
   per_core[r] = l1 / c1; cpu_core[r] = (l1 * $11) / (c1 * $4); chute2[r] = c1 / c2
   if (l2 != "-") { all_cores[r] = l2 / c2; lmp2[r] = l1 / l2; have2 = 1 }
+  if ($15 != "-") { ceiling[r] = $15; have_ceiling = 1 }
 }
 END {
   m = NR
@@ -134,6 +136,7 @@ END {
   if (have2) ratios("chute / LAMMPS, all cores (2 threads vs 2 ranks):", all_cores, m)
   ratios("chute 2 threads / 1 thread:", chute2, m)
   if (have2) ratios("LAMMPS 2 ranks / 1 rank:", lmp2, m)
+  if (have_ceiling) ratios("machine ceiling, 2 threads / 1 (shares nothing):", ceiling, m)
   ratios("chute / LAMMPS, per core on CPU time:", cpu_core, m)
 }' "$work/rounds.txt"
 echo
