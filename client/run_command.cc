@@ -1,6 +1,7 @@
 #include "client/run_command.h"
 
 #include <cerrno>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -83,6 +84,12 @@ void print_summary(const RunResults& r, const fs::path& dir) {
                  "beta = %.4g +- %.2g, Omega(h/2) = %.3g, gdot(h/2) tau_l = %.3g\n",
                  rh.fit.z_lo, rh.fit.z_hi, rh.fit.kappa, rh.fit.kappa_err, rh.fit.beta,
                  rh.fit.beta_err, rh.omega_mid, rh.gdot_tau_l_mid);
+  else if (!(rh.fit.kappa > 1e-12) || !std::isfinite(rh.fit.kappa_err))
+    // kappa ran off to zero: the error is 0 * (a singular covariance).
+    std::fprintf(stderr,
+                 "chute: fit sigma = kappa gdot^2 + beta gdot over z in [%.1f, %.1f]: kappa runs to 0 "
+                 "(beta = %.4g: the profile is fitted by the linear law alone); no Omega\n",
+                 rh.fit.z_lo, rh.fit.z_hi, rh.fit.beta);
   else
     std::fprintf(stderr,
                  "chute: fit sigma = kappa gdot^2 + beta gdot over z in [%.1f, %.1f]: the profile does not "
