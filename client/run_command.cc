@@ -84,6 +84,12 @@ void print_summary(const RunResults& r, const fs::path& dir) {
                  "beta = %.4g +- %.2g, Omega(h/2) = %.3g, gdot(h/2) tau_l = %.3g\n",
                  rh.fit.z_lo, rh.fit.z_hi, rh.fit.kappa, rh.fit.kappa_err, rh.fit.beta,
                  rh.fit.beta_err, rh.omega_mid, rh.gdot_tau_l_mid);
+  else if (rh.fit.points < 4)
+    std::fprintf(stderr, "chute: no fit of sigma = kappa gdot^2 + beta gdot: the bulk holds %d slabs, at least 4 "
+                 "are needed; no Omega\n", rh.fit.points);
+  else if (rh.fit.kappa == 0.0)
+    std::fprintf(stderr, "chute: no fit of sigma = kappa gdot^2 + beta gdot: vx does not grow with height over "
+                 "z in [%.1f, %.1f]; no Omega\n", rh.fit.z_lo, rh.fit.z_hi);
   else if (!(rh.fit.kappa > 1e-12) || !std::isfinite(rh.fit.kappa_err))
     // kappa ran off to zero: the error is 0 * (a singular covariance).
     std::fprintf(stderr,
