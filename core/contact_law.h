@@ -46,8 +46,10 @@ struct ContactOutput {
 // Updates the tangential spring in place (rotated into the current tangent
 // plane, then advanced by v_t dt, then capped by Coulomb) and returns the
 // forces. With advance = false the spring is taken as already current for
-// this configuration (forces recomputed without a step in between). Matches LAMMPS pair gran/hooke/history for f = 1, except that the
-// spring is rotated (magnitude kept) rather than projected.
+// this configuration (forces recomputed without a step in between). With
+// p.spring_frame = kProject and f = 1 this is LAMMPS pair
+// gran/hooke/history; kRotate (the default, MODEL.md) keeps the spring's
+// length where LAMMPS drops its normal part.
 template <class Law>
 inline ContactOutput evaluate_contact(const ContactParams& p, double kt, double dt,
                                       const ContactInput& c, Vec3& spring,
@@ -57,12 +59,12 @@ inline ContactOutput evaluate_contact(const ContactParams& p, double kt, double 
   const Vec3 vt = c.v_rel - vn * n - cross(units::kRadius * c.omega_sum, n);
 
   // Keep the spring in the tangent plane as the contact rolls: remove the
-  // normal part and restore the length, i.e. rotate it with n.
+  // normal part and (kRotate) restore the length, i.e. rotate it with n.
   if (advance) {
     const double s2_old = norm2(spring);
     spring -= dot(spring, n) * n;
     const double s2_new = norm2(spring);
-    if (s2_new > 0.0) spring *= std::sqrt(s2_old / s2_new);
+    if (p.spring_frame == SpringFrame::kRotate && s2_new > 0.0) spring *= std::sqrt(s2_old / s2_new);
     spring += vt * dt;
   }
 
@@ -118,6 +120,7 @@ template <class Law, bool kAdvance>
 [[gnu::always_inline]] inline void evaluate_contacts(const ContactParams& p, double kt, double dt,
                                                      ContactBatch& b, int m) {
   const double kn = p.kn, gamma_n = p.gamma_n, gamma_t = p.gamma_t, mu = p.mu;
+  const bool rotate = p.spring_frame == SpringFrame::kRotate;
   constexpr double kR = units::kRadius;
   for (int c = 0; c < m; ++c) {
     const double r = std::sqrt(b.r2[c]);
@@ -141,7 +144,7 @@ template <class Law, bool kAdvance>
       // Computed for every lane, then selected (a zero s2_new gives inf or
       // NaN there, unused): a conditional division would keep the loop scalar.
       const double rescale = std::sqrt(s2_old / s2_new);
-      const double scale = s2_new > 0.0 ? rescale : 1.0;
+      const double scale = rotate & (s2_new > 0.0) ? rescale : 1.0;
       sx *= scale;
       sy *= scale;
       sz *= scale;

@@ -7,6 +7,13 @@ namespace chute {
 
 enum class ContactModel { kHooke, kHertz };
 
+// How a contact's tangential spring follows its normal as the pair rolls:
+// rotated into the new tangent plane with its length kept (MODEL.md), or
+// projected onto it, dropping its normal part (LAMMPS
+// gran/hooke/history), which shortens it a little every step the normal
+// turns.
+enum class SpringFrame { kRotate, kProject };
+
 struct ContactParams {
   ContactModel model = ContactModel::kHooke;
   double kn = 2e5;        // normal stiffness, mg/d
@@ -14,6 +21,7 @@ struct ContactParams {
   double kt_over_kn = 2.0 / 7.0;  // tangential stiffness as a fraction of kn
   double gamma_t = 0.0;   // tangential damping rate, 1/tau
   double mu = 0.5;        // Coulomb friction coefficient
+  SpringFrame spring_frame = SpringFrame::kRotate;
 
   double kt() const { return kt_over_kn * kn; }  // tangential stiffness, mg/d
 

@@ -51,6 +51,8 @@ std::vector<Rejection> rejections() {
       {"WrongType", R"({"geometry": {"flowing_particles": "many"}})",
        {"geometry.flowing_particles", "\"many\"", "integer"}},
       {"UnknownModel", R"({"contact": {"model": "HOOK"}})", {"contact.model", "HOOKE", "HERTZ"}},
+      {"UnknownSpringFrame", R"({"contact": {"spring_frame": "ROLL"}})",
+       {"contact.spring_frame", "ROTATE", "PROJECT"}},
       {"BothDampings", R"({"contact": {"restitution": 0.9, "gamma_n_per_tau": 50}})",
        {"contact.gamma_n_per_tau", "damping"}},
       {"MissingFlowingParticles",

@@ -168,9 +168,12 @@ Vec3 reference_spring(const Config& c, const ContactParams& params, std::uint32_
 class PairLoop : public ::testing::TestWithParam<ContactModel> {};
 
 TEST_P(PairLoop, MatchesABruteForceReferenceOnRandomDenseConfigurations) {
-  const ContactParams params = params_for(GetParam());
   const Vec3 weight{0.4, 0.0, -0.9};
+  for (SpringFrame frame : {SpringFrame::kRotate, SpringFrame::kProject})
   for (std::uint64_t seed : {1u, 2u, 3u}) {
+    ContactParams params = params_for(GetParam());
+    params.spring_frame = frame;
+    SCOPED_TRACE(frame == SpringFrame::kRotate ? "spring rotated" : "spring projected");
     const Config c = dense_configuration(seed, 9, 8, 10);
     for (int threads : {1, 2, 3}) {
       NeighborList list(0.1);
@@ -222,6 +225,33 @@ TEST_P(PairLoop, MatchesABruteForceReferenceOnRandomDenseConfigurations) {
         }
     }
   }
+}
+
+// The spring of a contact whose normal has turned since the last step:
+// kProject drops its normal part (LAMMPS gran/hooke/history: shear -=
+// (shear . n) n), kRotate keeps its length; then both add v_t dt. A
+// sticking contact (mu large) so that Coulomb does not touch it.
+TEST(SpringFrame, ProjectDropsTheNormalPartRotateKeepsTheLength) {
+  ContactParams params = params_for(ContactModel::kHooke);
+  params.mu = 1e6;
+  ContactInput in;
+  in.n = Vec3{0.0, 0.0, 1.0};
+  in.overlap = 1e-3;
+  in.v_rel = Vec3{0.3, -0.2, 0.0};
+  in.omega_sum = Vec3{};
+  in.m_eff = 0.5;
+  const Vec3 before{2e-4, 1e-4, 5e-5};  // left from a normal that has since turned
+  const Vec3 vt_dt = in.v_rel * kDt;
+  Vec3 projected = before, rotated = before;
+  params.spring_frame = SpringFrame::kProject;
+  evaluate_contact<HookeLaw>(params, params.kt(), kDt, in, projected, true);
+  params.spring_frame = SpringFrame::kRotate;
+  evaluate_contact<HookeLaw>(params, params.kt(), kDt, in, rotated, true);
+  const Vec3 tangent{before.x, before.y, 0.0};
+  EXPECT_EQ(projected, tangent + vt_dt);
+  const Vec3 kept = tangent * (norm(before) / norm(tangent));
+  EXPECT_LT(norm(rotated - (kept + vt_dt)), 1e-18);
+  EXPECT_GT(norm(rotated), norm(projected));
 }
 
 // Recomputing without advancing (set-up, restart) reads the springs and

@@ -45,6 +45,7 @@ void expect_same_config(const RunConfig& a, const RunConfig& b) {
   EXPECT_EQ(a.contact.kt_over_kn, b.contact.kt_over_kn);
   EXPECT_EQ(a.contact.gamma_t, b.contact.gamma_t);
   EXPECT_EQ(a.contact.mu, b.contact.mu);
+  EXPECT_EQ(a.contact.spring_frame, b.contact.spring_frame);
   EXPECT_EQ(a.angle_deg, b.angle_deg);
   EXPECT_EQ(a.dt, b.dt);
   EXPECT_EQ(a.equilibrate_time, b.equilibrate_time);
@@ -66,6 +67,7 @@ TEST(SpecConvert, DefaultsAreTheDocumentedOnes) {
   EXPECT_DOUBLE_EQ(c.contact.kt_over_kn, 2.0 / 7.0);
   EXPECT_EQ(c.contact.gamma_t, 0.0);
   EXPECT_EQ(c.contact.mu, 0.5);
+  EXPECT_EQ(c.contact.spring_frame, chute::SpringFrame::kRotate);
   EXPECT_EQ(c.dt, 0.0);
   EXPECT_EQ(c.equilibrate_time, 0.0);
   EXPECT_EQ(c.sample_time, 2.0);
@@ -86,6 +88,7 @@ TEST(SpecConvert, FilledSpecWritesEveryDefaultIn) {
   EXPECT_DOUBLE_EQ(f.contact().kt_over_kn(), 2.0 / 7.0);
   EXPECT_TRUE(f.contact().has_gamma_t_per_tau());
   EXPECT_EQ(f.contact().friction(), 0.5);
+  EXPECT_EQ(f.contact().spring_frame(), JobSpec::Contact::ROTATE);
   EXPECT_TRUE(f.run().has_dt_tau());
   EXPECT_TRUE(f.run().has_equilibrate_tau());
   EXPECT_EQ(f.run().threads(), 1);
@@ -131,6 +134,13 @@ TEST(SpecConvert, HertzIsMapped) {
   spec.mutable_contact()->set_model(JobSpec::Contact::HERTZ);
   EXPECT_EQ(to_run_config(spec).contact.model, chute::ContactModel::kHertz);
   EXPECT_EQ(filled_spec(spec).contact().model(), JobSpec::Contact::HERTZ);
+}
+
+TEST(SpecConvert, SpringFrameIsMapped) {
+  JobSpec spec = minimal_spec();
+  spec.mutable_contact()->set_spring_frame(JobSpec::Contact::PROJECT);
+  EXPECT_EQ(to_run_config(spec).contact.spring_frame, chute::SpringFrame::kProject);
+  EXPECT_EQ(filled_spec(spec).contact().spring_frame(), JobSpec::Contact::PROJECT);
 }
 
 TEST(SpecConvert, MissingRequiredFieldIsNamed) {

@@ -93,8 +93,22 @@ ContactModel convert_model(JobSpec::Contact::Model model) {
   }
 }
 
+SpringFrame convert_spring_frame(JobSpec::Contact::SpringFrame frame) {
+  switch (frame) {
+    case JobSpec::Contact::SPRING_FRAME_UNSPECIFIED:
+    case JobSpec::Contact::ROTATE:
+      return SpringFrame::kRotate;
+    case JobSpec::Contact::PROJECT:
+      return SpringFrame::kProject;
+    default:  // an unknown number given in JSON
+      throw ValidationError("contact.spring_frame", std::to_string(static_cast<int>(frame)),
+                            "ROTATE or PROJECT");
+  }
+}
+
 void convert_contact(const JobSpec::Contact& c, ContactParams& out) {
   out.model = convert_model(c.model());
+  out.spring_frame = convert_spring_frame(c.spring_frame());
   out.kn = finite("contact.kn_mg_per_d", c.kn_mg_per_d());
   // gamma_n_for_restitution needs a valid kn to mean anything.
   require_positive("contact.kn_mg_per_d", out.kn);
@@ -173,6 +187,8 @@ JobSpec filled_spec(const JobSpec& spec) {
   k.set_kt_over_kn(c.contact.kt_over_kn);
   k.set_gamma_t_per_tau(c.contact.gamma_t);
   k.set_friction(c.contact.mu);
+  k.set_spring_frame(c.contact.spring_frame == SpringFrame::kProject ? JobSpec::Contact::PROJECT
+                                                                    : JobSpec::Contact::ROTATE);
 
   out.set_angle_deg(c.angle_deg);
 
