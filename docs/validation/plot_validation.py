@@ -6,7 +6,7 @@ python3-h5py, python3-matplotlib from Debian). For each run it prints the
 steady-state time, h, n_c, <tau_c*>, tau_l*, tau*_max, the Bagnold fit of
 vx(z) and Omega(h/2); it draws P(tau_c*) (linear and log), vx(z) with the
 Bagnold curve, Omega(z), the approach to steady state, and (the paper's
-Fig. 5) Omega(z) against gdot(z) tau_l. Figures are named
+Fig. 5) Omega(h/2) against gdot(h/2) tau_l and gdot(h/2) <tau_c>, a point per run. Figures are named
 chute_validation[_TAG].png, chute_transient[_TAG].png, chute_omega[_TAG].png.
 """
 import sys
@@ -91,17 +91,21 @@ def main():
     fig.tight_layout()
     fig.savefig(f"{out}/chute_transient{tag}.png", dpi=90)
 
-    # Omega against gdot tau_l (tau_l in tau) over the bulk of every run: the
-    # paper finds one curve for all kn, where gdot <tau_c> does not collapse.
-    fig, ax = plt.subplots(figsize=(6, 4))
+    # The paper's Fig. 5: Omega(h/2) against gdot(h/2) tau_l (tau_l in tau),
+    # one point per run, where it finds one curve for every kn and angle;
+    # against gdot(h/2) <tau_c> it finds none. (Within one run Omega(z) =
+    # beta / (kappa gdot(z)) falls as 1/gdot by construction, so the slabs
+    # of a run say nothing about a collapse; only runs do.)
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
     for run in runs:
         r, c = run["rheology"], run["contacts"]
-        h, t_col = r["h"], run["t_col"]
-        m = (run["z"] >= 0.2 * h) & (run["z"] <= 0.8 * h) & (run["shear_rate"] > 0)
-        x = run["shear_rate"][m] * c["tau_l_star"] * t_col
-        ax.loglog(x, np.abs(run["omega"][m]), "o", ms=4, label=run["name"])
-    ax.set(xlabel="gdot(z) tau_l", ylabel="|Omega(z)|", title="Omega against gdot tau_l, bulk slabs")
-    ax.legend(fontsize=8)
+        if not r.get("fit_ok", 0):
+            continue
+        for ax, t in zip(axes, (c["tau_l_star"], c["mean_tau_star"])):
+            ax.loglog([r["shear_rate_mid"] * t * run["t_col"]], [r["omega_mid"]], "o", ms=7, label=run["name"])
+    axes[0].set(xlabel="gdot(h/2) tau_l", ylabel="Omega(h/2)", title="Omega(h/2) against gdot(h/2) tau_l, per run")
+    axes[1].set(xlabel="gdot(h/2) <tau_c>", ylabel="Omega(h/2)", title="Omega(h/2) against gdot(h/2) <tau_c>, per run")
+    axes[0].legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(f"{out}/chute_omega{tag}.png", dpi=90)
 
