@@ -30,8 +30,10 @@ struct Sink {
 
 // The law over a batch, compiled for the baseline and, chosen at run time
 // where the CPU has them, for AVX2 and AVX-512 (the same operations, so the
-// same bits: the library is built with -ffp-contract=off).
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+// same bits: the library is built with -ffp-contract=off). Not under
+// ThreadSanitizer, whose instrumented ifunc resolvers run before its
+// runtime is up and crash at load.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(__SANITIZE_THREAD__)
 #define CHUTE_CLONES __attribute__((target_clones("default", "arch=x86-64-v3", "arch=x86-64-v4")))
 #else
 #define CHUTE_CLONES
