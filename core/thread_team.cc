@@ -33,7 +33,7 @@ ThreadTeam::ThreadTeam(int threads) : size_(threads) {
 
 ThreadTeam::~ThreadTeam() {
   if (workers_.empty()) return;
-  quit_ = true;
+  quit_.store(true, std::memory_order_relaxed);  // published by the release below
   start_gen_.fetch_add(1, std::memory_order_release);
   start_gen_.notify_all();
   for (std::thread& w : workers_) w.join();
@@ -89,7 +89,7 @@ void ThreadTeam::worker(int t) {
   for (;;) {
     wait_change(start_gen_, seen);
     seen = start_gen_.load(std::memory_order_acquire);
-    if (quit_) return;
+    if (quit_.load(std::memory_order_acquire)) return;
     // Join the job of generation `seen` if it is still open (a worker that
     // woke too late finds it closed, or a later job: it waits for the next).
     std::uint64_t w = job_.load(std::memory_order_acquire);

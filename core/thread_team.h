@@ -149,7 +149,9 @@ class ThreadTeam {
   WorkQueue chunks_;
   Call call_ = nullptr;
   void* fn_ = nullptr;
-  bool quit_ = false;
+  // Atomic: a worker that woke too late for the last job may be reading it
+  // while the destructor sets it.
+  std::atomic<bool> quit_{false};
   alignas(64) std::atomic<std::uint32_t> start_gen_{0};   // bumped to start a job
   alignas(64) std::atomic<std::uint64_t> job_{0};         // see job_gen()
   alignas(64) std::atomic<std::uint32_t> finished_{0};    // workers done with the job
