@@ -112,7 +112,9 @@ class ThreadTeam {
 
   // Inside run(): waits until done() holds, for a condition that a running
   // member of the job is about to make true (spins, yielding the core now
-  // and then in case that member is not running).
+  // and then in case that member is not running). Unlike wait_change() it
+  // never sleeps in the kernel, so the thread that makes done() true need
+  // not notify (the pair loop's per-block flags: no syscall per block).
   template <class Done>
   static void spin_until(Done&& done) {
     for (int k = 0; !done(); ++k) {
