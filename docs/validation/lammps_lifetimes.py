@@ -1,0 +1,123 @@
+#!/usr/bin/env python3
+"""Set LAMMPS's contact lifetimes (fix pair/tracker, docs/validation/in.lammps_lifetimes) beside
+chute's from the same starting state (docs/validation/lifetimes_kn*.json).
+
+    python3 docs/validation/lammps_lifetimes.py RESULTS_DIR LAMMPS.dump [--png OUT.png]
+
+Both runs start from the same LAMMPS data file with no spring history. chute samples from
+run.equilibrate_tau to the end; the same window is cut from the LAMMPS contacts: only contacts born
+at or after its start and ended before its end count (the others are censored in both). Bulk
+contacts are flowing-flowing pairs in chute's bulk band [bulk_z_lo, bulk_z_hi] of the results file;
+LAMMPS reports a pair's midpoint as the contact ends, chute as it begins (a few t_col apart, a
+fraction of a diameter). Normalisation and tau_l follow chute (core/histogram.cc): density over
+all contacts, tau_l = upper edge of the last 0.05-wide bin whose density reaches 1e-3.
+"""
+import argparse
+import json
+
+import h5py
+import numpy as np
+
+
+def lammps_lifetimes(path):
+    """(created, broken, z) of every contact in a dump of f_trk columns id1 id2 created broken total z."""
+    rows = []
+    with open(path) as f:
+        reading = False
+        for line in f:
+            if line.startswith("ITEM:"):
+                reading = line.startswith("ITEM: ENTRIES")
+                continue
+            if reading:
+                rows.append(line.split())
+    a = np.array(rows, dtype=float).reshape(-1, 6)
+    # With newton off a pair across a periodic boundary is in the list of both its spheres (each
+    # sees the other's ghost), and the tracker reports its end twice: keep one per (pair, birth).
+    lo, hi = np.minimum(a[:, 0], a[:, 1]), np.maximum(a[:, 0], a[:, 1])
+    _, first = np.unique(np.stack([lo, hi, a[:, 2]], axis=1), axis=0, return_index=True)
+    a = a[np.sort(first)]
+    return a[:, 2], a[:, 3], a[:, 5]
+
+
+def summary(tau_star, width=0.05, hi=100.0, threshold=1e-3):
+    edges = np.arange(0.0, hi + width / 2, width)
+    counts, _ = np.histogram(tau_star, bins=edges)
+    density = counts / (len(tau_star) * width)
+    above = np.nonzero(density >= threshold)[0]
+    return {
+        "count": len(tau_star),
+        "mean_tau_star": float(np.mean(tau_star)),
+        "max_tau_star": float(np.max(tau_star)),
+        "tau_l_star": float(edges[above[-1] + 1]) if len(above) else 0.0,
+        "peak_tau_star": float(edges[np.argmax(counts)] + width / 2),
+        "fraction_above_10": float(np.mean(tau_star > 10.0)),
+    }, edges, density
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("results")
+    ap.add_argument("dump")
+    ap.add_argument("--png")
+    args = ap.parse_args()
+
+    with h5py.File(f"{args.results}/results.h5", "r") as f:
+        t_col = float(f.attrs["t_col"])
+        dt = float(f.attrs["dt"])
+        c = f["contacts"].attrs
+        z_lo, z_hi = float(c["bulk_z_lo"]), float(c["bulk_z_hi"])
+        steps_eq = int(f.attrs["steps_equilibrate"])
+        steps_sample = int(f.attrs["steps_sample"])
+        chute = {k: float(c[k]) for k in ("count", "mean_tau_star", "max_tau_star", "tau_l_star")}
+        chute_edges = f["contacts/tau_star_edges"][:]
+        chute_density = f["contacts/tau_star_density"][:]
+        ts = f["timeseries"]
+        t, vx, nc = ts["t"][:], ts["vx_mean"][:], ts["n_c"][:]
+    t0, t1 = steps_eq * dt, (steps_eq + steps_sample) * dt
+
+    created, broken, z = lammps_lifetimes(args.dump)
+    keep = (created >= t0 - dt / 2) & (broken <= t1 + dt / 2) & (z >= z_lo) & (z <= z_hi)
+    tau_star = np.rint((broken[keep] - created[keep]) / dt) * dt / t_col
+    lmp, edges, density = summary(tau_star)
+    chute["peak_tau_star"] = float(chute_edges[np.argmax(chute_density)] + 0.025)
+    widths = np.diff(chute_edges)
+    chute["fraction_above_10"] = float(np.sum((chute_density * widths)[chute_edges[:-1] >= 10.0]))
+
+    sampling = t >= t0
+    print(f"window {t0:.3f}-{t1:.3f} tau, bulk z in [{z_lo:.2f}, {z_hi:.2f}], t_col {t_col:.6g}, dt {dt:.6g}")
+    print(f"chute mean vx over the window {np.mean(vx[sampling]):.2f}, n_c {np.mean(nc[sampling]):.3f}")
+    print(f"{'':18s}{'chute':>12s}{'LAMMPS':>12s}{'ratio':>8s}")
+    for k in ("count", "mean_tau_star", "max_tau_star", "tau_l_star", "peak_tau_star", "fraction_above_10"):
+        print(f"{k:18s}{chute[k]:12.4g}{lmp[k]:12.4g}{chute[k] / lmp[k]:8.3f}")
+
+    if args.png:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+        fig, ax = plt.subplots(1, 2, figsize=(9, 3.6))
+        # The peak on the fine bins, the tail on bins 20 times as wide (fewer empty ones).
+        for a, xmax, merge in zip(ax, (6.0, 100.0), (1, 20)):
+            for e, d, label, ls in ((chute_edges, chute_density, "chute", "-"),
+                                    (edges, density, "LAMMPS pair/tracker", "--")):
+                m = (len(d) // merge) * merge
+                d = d[:m].reshape(-1, merge).mean(axis=1)
+                e = e[: m + 1 : merge]
+                a.semilogy(0.5 * (e[1:] + e[:-1]), d, label=label, lw=1.1, ls=ls)
+            a.set_xlim(0, xmax)
+            a.set_ylim(1e-5, 2)
+            a.set_xlabel("tau_c / t_col")
+        ax[0].set_ylabel("P(tau_c*)")
+        ax[0].legend()
+        kn = spec_kn(args.results)
+        fig.suptitle(f"bulk contact lifetimes from the same state, kn = {kn:g} mg/d")
+        fig.tight_layout()
+        fig.savefig(args.png, dpi=110)
+
+
+def spec_kn(results):
+    with open(f"{results}/spec.json") as f:
+        return float(json.load(f)["contact"]["kn_mg_per_d"])
+
+
+if __name__ == "__main__":
+    main()
