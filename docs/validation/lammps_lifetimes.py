@@ -9,8 +9,9 @@ run.equilibrate_tau to the end; the same window is cut from the LAMMPS contacts:
 at or after its start and ended before its end count (the others are censored in both). Bulk
 contacts are flowing-flowing pairs in chute's bulk band [bulk_z_lo, bulk_z_hi] of the results file;
 LAMMPS reports a pair's midpoint as the contact ends, chute as it begins (a few t_col apart, a
-fraction of a diameter). Normalisation and tau_l follow chute (core/histogram.cc): density over
-all contacts, tau_l = upper edge of the last 0.05-wide bin whose density reaches 1e-3.
+fraction of a diameter). LAMMPS's lifetimes go on chute's bins of the same run, and normalisation
+and tau_l follow chute (core/histogram.cc): density over all contacts, tau_l = upper edge of the
+last linear bin whose density reaches 1e-3.
 """
 import argparse
 import json
@@ -39,19 +40,20 @@ def lammps_lifetimes(path):
     return a[:, 2], a[:, 3], a[:, 5]
 
 
-def summary(tau_star, width=0.05, hi=100.0, threshold=1e-3):
-    edges = np.arange(0.0, hi + width / 2, width)
+def summary(tau_star, edges, threshold=1e-3):
+    """chute's statistics of lifetimes on chute's own linear bins (core/lifetime_observer.cc: whole
+    steps of dt / t_col each, edges half a step off the values, so that no value sits on an edge)."""
     counts, _ = np.histogram(tau_star, bins=edges)
-    density = counts / (len(tau_star) * width)
+    density = counts / (len(tau_star) * np.diff(edges))
     above = np.nonzero(density >= threshold)[0]
     return {
         "count": len(tau_star),
         "mean_tau_star": float(np.mean(tau_star)),
         "max_tau_star": float(np.max(tau_star)),
         "tau_l_star": float(edges[above[-1] + 1]) if len(above) else 0.0,
-        "peak_tau_star": float(edges[np.argmax(counts)] + width / 2),
+        "peak_tau_star": float(0.5 * (edges[np.argmax(counts)] + edges[np.argmax(counts) + 1])),
         "fraction_above_10": float(np.mean(tau_star > 10.0)),
-    }, edges, density
+    }, density
 
 
 def main():
@@ -78,8 +80,10 @@ def main():
     created, broken, z = lammps_lifetimes(args.dump)
     keep = (created >= t0 - dt / 2) & (broken <= t1 + dt / 2) & (z >= z_lo) & (z <= z_hi)
     tau_star = np.rint((broken[keep] - created[keep]) / dt) * dt / t_col
-    lmp, edges, density = summary(tau_star)
-    chute["peak_tau_star"] = float(chute_edges[np.argmax(chute_density)] + 0.025)
+    lmp, density = summary(tau_star, chute_edges)
+    edges = chute_edges
+    k = np.argmax(chute_density)
+    chute["peak_tau_star"] = float(0.5 * (chute_edges[k] + chute_edges[k + 1]))
     widths = np.diff(chute_edges)
     chute["fraction_above_10"] = float(np.sum((chute_density * widths)[chute_edges[:-1] >= 10.0]))
 
