@@ -285,10 +285,7 @@ class BenchRun {
     const double cpu0 = cpu_seconds();
     const auto start = Clock::now();
     for (std::int64_t s = 0; s < steps; ++s) {
-      // As the run loop does: drift ahead unless the observers read the
-      // state after this step, and end the chunk synchronous.
-      const bool sync = s + 1 == steps || observers_->reads_state_after(sim_->step_count() + 1);
-      sim_->step(sync ? chute::StepEnd::kSynchronous : chute::StepEnd::kDriftAhead);
+      sim_->step();
       const auto t_obs = Clock::now();
       observers_->after_step(*sim_);
       m_.observe += std::chrono::duration<double>(Clock::now() - t_obs).count();

@@ -23,10 +23,6 @@ class ChuteObservers {
   void start(Simulation& sim);
   // Call after every step of the sampling phase.
   void after_step(const Simulation& sim);
-  // Whether after_step() reads positions, velocities or contact forces
-  // after step `step` (a profile sample): that step must end
-  // StepEnd::kSynchronous. The other steps need only the ended contacts.
-  bool reads_state_after(std::int64_t step) const { return (step - start_step_) % profile_every_ == 0; }
 
   // Live statistics of what has been sampled so far.
   void fill_live(Progress& progress) const;

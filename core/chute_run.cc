@@ -229,19 +229,9 @@ RunResults Runner::run(const ProgressCallback& progress, bool resumed) {
   // The first report waits one interval, when the rate means something.
   auto next_report = Clock::now() + report_every;
   double observer_seconds = 0.0;
-  // Whether anything reads the state after step s; if not, the step ends
-  // StepEnd::kDriftAhead (the next step's drift fused into it).
-  auto synchronous_after = [&](std::int64_t s) {
-    return s % every_ts == 0 || (every_cp > 0 && s % every_cp == 0) ||
-           (every_dump > 0 && s % every_dump == 0) ||
-           (control_.stop_after_step >= 0 && s >= control_.stop_after_step) ||
-           (sample_begin_ < 0 ? s >= n_eq : s >= sample_begin_ + n_sample || observers_.reads_state_after(s));
-  };
   while (sample_begin_ < 0 || sim_.step_count() < sample_begin_ + n_sample) {
     const bool asked = control_.stop && control_.stop->load(std::memory_order_relaxed);
-    // A stop asked for mid-step waits for the step to end.
-    if (!sim_.mid_step() &&
-        (asked || (control_.stop_after_step >= 0 && sim_.step_count() >= control_.stop_after_step))) {
+    if (asked || (control_.stop_after_step >= 0 && sim_.step_count() >= control_.stop_after_step)) {
       res.interrupted = true;
       checkpoint();
       break;
@@ -251,7 +241,7 @@ RunResults Runner::run(const ProgressCallback& progress, bool resumed) {
       sample_begin_ = sim_.step_count();
       observers_.start(sim_);
     }
-    sim_.step(asked || synchronous_after(sim_.step_count() + 1) ? StepEnd::kSynchronous : StepEnd::kDriftAhead);
+    sim_.step();
     const std::int64_t s = sim_.step_count();
     if (s % every_ts == 0) record();
     if (sample_begin_ >= 0) {
@@ -261,7 +251,7 @@ RunResults Runner::run(const ProgressCallback& progress, bool resumed) {
     }
     if (every_cp > 0 && s % every_cp == 0) checkpoint();
     if (every_dump > 0 && s % every_dump == 0) dump->write(s, sim_.box(), sim_.particles());
-    if (!sim_.mid_step() && Clock::now() >= next_report) {
+    if (Clock::now() >= next_report) {
       report(progress, sample_begin_ >= 0 ? Phase::kSample : Phase::kEquilibrate, total_now());
       next_report = Clock::now() + report_every;
     }

@@ -2,8 +2,6 @@
 
 #include <algorithm>
 #include <chrono>
-#include <stdexcept>
-#include <string>
 #include <thread>
 
 #include "core/contact_law.h"
@@ -43,14 +41,7 @@ Simulation::Simulation(State state, const Box& box, const ContactParams& contact
       throw std::invalid_argument("Simulation: a saved contact is not within the neighbour cutoff");
 }
 
-void Simulation::require_synchronous(const char* what) const {
-  if (drifted_ahead_)
-    throw std::logic_error(std::string("Simulation::") + what +
-                           " between a step that ended kDriftAhead and the next step()");
-}
-
 Simulation::State Simulation::state() const {
-  require_synchronous("state()");
   State s;
   s.particles = p_;
   s.step = step_;
@@ -74,7 +65,6 @@ ThreadTeam* Simulation::team() {
 }
 
 void Simulation::refresh() {
-  require_synchronous("refresh()");
   list_.invalidate();
   compute_forces(false, false);
 }
@@ -94,7 +84,13 @@ void Simulation::sort_spatially() {
 }
 
 bool Simulation::kick_drift() {
+  const double dt = opt_.dt;
+  const double hv = 0.5 * dt * units::kInvMass;
+  const double hw = 0.5 * dt * units::kInvInertia;
   const std::size_t n = p_.size();
+  const bool check = !list_.stale(n);
+  const double limit2 = list_.rebuild_limit2(), z0 = list_.build_z0();
+  const double lx = box_.lx, ly = box_.ly;
   ThreadTeam* tm = team();
   // With a team, in the pair loop's blocks (see ThreadTeam::run_chunks).
   const int chunks = tm ? PairForces::blocks(tm->size(), n) : 1;
@@ -102,7 +98,27 @@ bool Simulation::kick_drift() {
   auto chunk = [&](int c) {
     const std::size_t b = n * static_cast<std::size_t>(c) / static_cast<std::size_t>(chunks);
     const std::size_t e = n * static_cast<std::size_t>(c + 1) / static_cast<std::size_t>(chunks);
-    far_[static_cast<std::size_t>(c)] = kick_drift_range<false>(b, e);
+    Vec3* x = p_.x.data();
+    Vec3* v = p_.v.data();
+    Vec3* w = p_.omega.data();
+    const Vec3* f = p_.force.data();
+    const Vec3* tq = p_.torque.data();
+    const std::uint8_t* frozen = p_.frozen.data();
+    const BuildPosition* x0 = list_.build_positions();
+    double worst = 0.0;
+    for (std::size_t i = b; i < e; ++i) {
+      if (frozen[i]) continue;
+      v[i] += hv * f[i];
+      w[i] += hw * tq[i];
+      // Wrapped every step (a sphere moves far less than a box length per
+      // step), so positions do not depend on when the list was rebuilt.
+      x[i] = box_.wrap_once(x[i] + dt * v[i]);
+      if (check) {
+        const Vec3 at_build{x0[i].x, x0[i].y, x0[i].z + z0};
+        worst = std::max(worst, norm2(wrapped_delta(x[i], at_build, lx, ly)));
+      }
+    }
+    far_[static_cast<std::size_t>(c)] = worst > limit2;
   };
   if (tm) {
     tm->run_chunks(chunks, chunk);
@@ -110,43 +126,6 @@ bool Simulation::kick_drift() {
     chunk(0);
   }
   return std::any_of(far_.begin(), far_.end(), [](std::uint8_t f) { return f != 0; });
-}
-
-template <bool SecondKickFirst>
-bool Simulation::kick_drift_range(std::size_t begin, std::size_t end) {
-  const double dt = opt_.dt;
-  const double hv = 0.5 * dt * units::kInvMass;
-  const double hw = 0.5 * dt * units::kInvInertia;
-  const bool check = !list_.stale(p_.size());
-  const double limit2 = list_.rebuild_limit2(), z0 = list_.build_z0();
-  const double lx = box_.lx, ly = box_.ly;
-  Vec3* x = p_.x.data();
-  Vec3* v = p_.v.data();
-  Vec3* w = p_.omega.data();
-  const Vec3* f = p_.force.data();
-  const Vec3* tq = p_.torque.data();
-  const std::uint8_t* frozen = p_.frozen.data();
-  const BuildPosition* x0 = list_.build_positions();
-  double worst = 0.0;
-  for (std::size_t i = begin; i < end; ++i) {
-    if (frozen[i]) continue;
-    // Two separate half kicks, not one full one: the same rounding as a
-    // step that ends synchronously.
-    if constexpr (SecondKickFirst) {
-      v[i] += hv * f[i];
-      w[i] += hw * tq[i];
-    }
-    v[i] += hv * f[i];
-    w[i] += hw * tq[i];
-    // Wrapped every step (a sphere moves far less than a box length per
-    // step), so positions do not depend on when the list was rebuilt.
-    x[i] = box_.wrap_once(x[i] + dt * v[i]);
-    if (check) {
-      const Vec3 at_build{x0[i].x, x0[i].y, x0[i].z + z0};
-      worst = std::max(worst, norm2(wrapped_delta(x[i], at_build, lx, ly)));
-    }
-  }
-  return worst > limit2;
 }
 
 void Simulation::second_kick(std::size_t begin, std::size_t end) {
@@ -159,7 +138,7 @@ void Simulation::second_kick(std::size_t begin, std::size_t end) {
   }
 }
 
-void Simulation::compute_forces(bool advance_springs, bool moved_far, bool drift_ahead) {
+void Simulation::compute_forces(bool advance_springs, bool moved_far) {
   const std::size_t n = p_.size();
   auto t0 = Clock::now();
   ThreadTeam* tm = team();
@@ -180,21 +159,12 @@ void Simulation::compute_forces(bool advance_springs, bool moved_far, bool drift
   if (advance_springs) {
     // The second half kick of each block as soon as its forces are final.
     // The calling thread's share is timed as integration.
-    // Ending kDriftAhead, the next step's first half kick and drift follow
-    // in the same pass: every row that reads the block's positions is done
-    // before its sums (no later block's rows reach back into it).
     main_thread_ = std::this_thread::get_id();
-    drifting_ahead_ = drift_ahead;
-    far_ahead_.store(false, std::memory_order_relaxed);
     auto kick = [](void* ctx, std::size_t begin, std::size_t end) {
       auto* sim = static_cast<Simulation*>(ctx);
       const bool main_thread = std::this_thread::get_id() == sim->main_thread_;
       const auto k0 = main_thread ? Clock::now() : Clock::time_point{};
-      if (!sim->drifting_ahead_) {
-        sim->second_kick(begin, end);
-      } else if (sim->kick_drift_range<true>(begin, end)) {
-        sim->far_ahead_.store(true, std::memory_order_relaxed);
-      }
+      sim->second_kick(begin, end);
       if (main_thread) sim->kick_seconds_ += seconds_since(k0);
     };
     stats_ = pair_.compute(opt_.dt, step_, box_, p_, list_, tm, weight, true, kick, this);
@@ -205,23 +175,15 @@ void Simulation::compute_forces(bool advance_springs, bool moved_far, bool drift
   timings_.integrate += kick_seconds_;
 }
 
-void Simulation::step(StepEnd end) {
-  bool moved_far = false;
-  if (drifted_ahead_) {
-    drifted_ahead_ = false;
-    moved_far = far_ahead_.load(std::memory_order_relaxed);
-  } else {
-    const auto t0 = Clock::now();
-    moved_far = kick_drift();
-    timings_.integrate += seconds_since(t0);
-  }
+void Simulation::step() {
+  auto t0 = Clock::now();
+  const bool moved_far = kick_drift();
   ++step_;
-  compute_forces(true, moved_far, end == StepEnd::kDriftAhead);
-  drifted_ahead_ = end == StepEnd::kDriftAhead;
+  timings_.integrate += seconds_since(t0);
+  compute_forces(true, moved_far);
 }
 
 double Simulation::kinetic_energy() const {
-  require_synchronous("kinetic_energy()");
   double e = 0.0;
   for (std::size_t i = 0; i < p_.size(); ++i) {
     if (p_.frozen[i]) continue;
@@ -231,7 +193,6 @@ double Simulation::kinetic_energy() const {
 }
 
 double Simulation::potential_energy() const {
-  require_synchronous("potential_energy()");
   double e = 0.0;
   for (std::size_t i = 0; i < p_.size(); ++i) {
     if (!p_.frozen[i]) e -= units::kMass * dot(opt_.gravity, p_.x[i]);
@@ -240,7 +201,6 @@ double Simulation::potential_energy() const {
 }
 
 double Simulation::elastic_energy() const {
-  require_synchronous("elastic_energy()");
   const ContactParams& c = pair_.params();
   const double kt = c.kt();
   double e = 0.0;

@@ -8,7 +8,6 @@
 // close in memory.
 #pragma once
 
-#include <atomic>
 #include <cstdint>
 #include <memory>
 #include <thread>
@@ -32,17 +31,6 @@ struct StepTimings {
   double neighbor = 0.0;   // spatial sorts and list rebuilds
   double pair = 0.0;       // contact forces
 };
-
-// How a step ends. kSynchronous: positions, velocities and spins all at the
-// new step. kDriftAhead: the next step's first half kick and drift are done
-// as well, each block's right after its second half kick while the block is
-// still in cache: one pass over the spheres per step instead of two, and one
-// job for the threads instead of two. The results are the same to the bit.
-// Until the next step() the state is mid-step (mid_step()): only
-// step_count(), time(), contacts(), ended_contacts() and timings() may be
-// read; the accessors of positions, velocities, energies and the state
-// throw std::logic_error.
-enum class StepEnd { kSynchronous, kDriftAhead };
 
 struct SimulationOptions {
   double dt = 1e-4;    // tau
@@ -91,27 +79,18 @@ class Simulation {
   Simulation(State state, const Box& box, const ContactParams& contact,
              const SimulationOptions& options);
 
-  // One velocity-Verlet step: half kick, drift, forces, half kick (the
-  // first two done already when the last step ended kDriftAhead).
-  void step(StepEnd end = StepEnd::kSynchronous);
+  // One velocity-Verlet step: half kick, drift, forces, half kick.
+  void step();
   void run(std::int64_t steps) {
-    for (std::int64_t s = 0; s < steps; ++s)
-      step(s + 1 < steps ? StepEnd::kDriftAhead : StepEnd::kSynchronous);
+    for (std::int64_t s = 0; s < steps; ++s) step();
   }
-  bool mid_step() const { return drifted_ahead_; }
 
-  const Particles& particles() const {
-    require_synchronous("particles()");
-    return p_;
-  }
+  const Particles& particles() const { return p_; }
   // Direct access for tests and scenarios; call refresh() after moving
   // spheres so that the list and the forces follow. Forces are then
   // evaluated with the current (full-step) velocities, so refresh() is not a
   // no-op for a damped system: an exact restart must restore forces instead.
-  Particles& mutable_particles() {
-    require_synchronous("mutable_particles()");
-    return p_;
-  }
+  Particles& mutable_particles() { return p_; }
   void refresh();
 
   const Box& box() const { return box_; }
@@ -131,12 +110,10 @@ class Simulation {
   // Forces of the touching pairs in the current state (for stress), in
   // list order: collected, or passed one by one to f(const ContactForce&).
   void contact_forces(std::vector<PairForces::ContactForce>& out) const {
-    require_synchronous("contact_forces()");
     pair_.contact_forces(opt_.dt, box_, p_, list_, out);
   }
   template <class F>
   void for_each_contact_force(F&& f) const {
-    require_synchronous("for_each_contact_force()");
     pair_.for_each_contact_force(opt_.dt, box_, p_, list_, f);
   }
 
@@ -151,13 +128,7 @@ class Simulation {
   // First half kick, drift, wrap; true when a sphere has moved more than
   // half the skin since the list was built.
   bool kick_drift();
-  // The same for spheres [begin, end), after their second half kick of the
-  // step before when SecondKickFirst (the arithmetic of second_kick() then
-  // kick_drift(), in one pass).
-  template <bool SecondKickFirst>
-  bool kick_drift_range(std::size_t begin, std::size_t end);
-  void compute_forces(bool advance_springs, bool moved_far, bool drift_ahead = false);
-  void require_synchronous(const char* what) const;
+  void compute_forces(bool advance_springs, bool moved_far);
   void sort_spatially();
   // Steps between sorts for this system (0: never).
   std::int64_t sort_every() const;
@@ -177,9 +148,6 @@ class Simulation {
   std::vector<std::uint8_t> far_;  // per drift chunk: a sphere moved more than skin/2
   double kick_seconds_ = 0.0;  // the calling thread's second half kick, this step
   std::thread::id main_thread_;
-  bool drifting_ahead_ = false;         // this step's pair job ends kDriftAhead
-  bool drifted_ahead_ = false;          // the state is mid-step (see StepEnd)
-  std::atomic<bool> far_ahead_{false};  // a sphere drifted ahead moved more than skin/2
 };
 
 }  // namespace chute
