@@ -73,11 +73,21 @@ def main():
         chute = {k: float(c[k]) for k in ("count", "mean_tau_star", "max_tau_star", "tau_l_star")}
         chute_edges = f["contacts/tau_star_edges"][:]
         chute_density = f["contacts/tau_star_density"][:]
+        slab_z = f["contacts/slab_z"][:]
+        slab_mean = f["contacts/slab_mean_tau_star"][:]
+        slab_count = f["contacts/slab_count"][:]
         ts = f["timeseries"]
         t, vx, nc = ts["t"][:], ts["vx_mean"][:], ts["n_c"][:]
     t0, t1 = steps_eq * dt, (steps_eq + steps_sample) * dt
 
     created, broken, z = lammps_lifetimes(args.dump)
+    # Per 1 d slab of depth (chute: at birth; LAMMPS: as the contact ends), over the whole pile.
+    window = (created >= t0 - dt / 2) & (broken <= t1 + dt / 2)
+    all_tau = np.rint((broken[window] - created[window]) / dt) * dt / t_col
+    half = 0.5 * (slab_z[1] - slab_z[0]) if len(slab_z) > 1 else 0.5
+    slab_lmp = np.array([np.mean(all_tau[(z[window] >= c - half) & (z[window] < c + half)])
+                         if np.any((z[window] >= c - half) & (z[window] < c + half)) else np.nan
+                         for c in slab_z])
     keep = (created >= t0 - dt / 2) & (broken <= t1 + dt / 2) & (z >= z_lo) & (z <= z_hi)
     tau_star = np.rint((broken[keep] - created[keep]) / dt) * dt / t_col
     lmp, density = summary(tau_star, chute_edges)
@@ -94,13 +104,19 @@ def main():
     for k in ("count", "mean_tau_star", "max_tau_star", "tau_l_star", "peak_tau_star", "fraction_above_10"):
         print(f"{k:18s}{chute[k]:12.4g}{lmp[k]:12.4g}{chute[k] / lmp[k]:8.3f}")
 
+    bulk = (slab_z >= z_lo) & (slab_z <= z_hi) & (slab_count > 1000)
+    diff = np.abs(slab_mean[bulk] / slab_lmp[bulk] - 1.0)
+    print(f"<tau_c*> per 1 d slab over the bulk: chute {np.min(slab_mean[bulk]):.3f}-{np.max(slab_mean[bulk]):.3f}, "
+          f"LAMMPS {np.nanmin(slab_lmp[bulk]):.3f}-{np.nanmax(slab_lmp[bulk]):.3f}; "
+          f"slab by slab within {100 * np.nanmax(diff):.1f}% (median {100 * np.nanmedian(diff):.1f}%)")
+
     if args.png:
         import matplotlib
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
-        fig, ax = plt.subplots(1, 2, figsize=(9, 3.6))
+        fig, ax = plt.subplots(1, 3, figsize=(13, 3.6))
         # The peak on the fine bins, the tail on bins 20 times as wide (fewer empty ones).
-        for a, xmax, merge in zip(ax, (6.0, 100.0), (1, 20)):
+        for a, xmax, merge in zip(ax[:2], (6.0, 100.0), (1, 20)):
             for e, d, label, ls in ((chute_edges, chute_density, "chute", "-"),
                                     (edges, density, "LAMMPS pair/tracker", "--")):
                 m = (len(d) // merge) * merge
@@ -112,8 +128,16 @@ def main():
             a.set_xlabel("tau_c / t_col")
         ax[0].set_ylabel("P(tau_c*)")
         ax[0].legend()
+        shown = slab_count > 1000
+        ax[2].plot(slab_z[shown], slab_mean[shown], label="chute (z at birth)", lw=1.2)
+        ax[2].plot(slab_z[shown], slab_lmp[shown], label="LAMMPS (z at the end)", lw=1.0, ls="--")
+        ax[2].axvspan(z_lo, z_hi, color="0.9", zorder=0, label="bulk")
+        ax[2].set_xlabel("z (d)")
+        ax[2].set_ylabel("<tau_c*> per slab")
+        ax[2].set_ylim(bottom=0)
+        ax[2].legend()
         kn = spec_kn(args.results)
-        fig.suptitle(f"bulk contact lifetimes from the same state, kn = {kn:g} mg/d")
+        fig.suptitle(f"contact lifetimes, chute and LAMMPS from the same state, kn = {kn:g} mg/d (P: bulk)")
         fig.tight_layout()
         fig.savefig(args.png, dpi=110)
 
