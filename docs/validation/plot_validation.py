@@ -101,8 +101,17 @@ def main():
         r, c = run["rheology"], run["contacts"]
         if not r.get("fit_ok", 0):
             continue
+        # The fit's standard errors of beta and kappa, propagated (as
+        # independent) into Omega = beta / (kappa gdot).
+        om = r["omega_mid"]
+        err = np.hypot(r["beta_err"] / (r["kappa"] * r["shear_rate_mid"]), om * r["kappa_err"] / r["kappa"])
         for ax, t in zip(axes, (c["tau_l_star"], c["mean_tau_star"])):
-            ax.loglog([r["shear_rate_mid"] * t * run["t_col"]], [r["omega_mid"]], "o", ms=7, label=run["name"])
+            ax.errorbar([r["shear_rate_mid"] * t * run["t_col"]], [om], yerr=[err], fmt="o", ms=7, capsize=3,
+                        label=run["name"])
+    for ax in axes:
+        # Linear through 0 (a stiff chute's Omega may fit slightly negative), logarithmic above 0.1.
+        ax.set_xscale("log")
+        ax.set_yscale("symlog", linthresh=0.1)
     axes[0].set(xlabel="gdot(h/2) tau_l", ylabel="Omega(h/2)", title="Omega(h/2) against gdot(h/2) tau_l, per run")
     axes[1].set(xlabel="gdot(h/2) <tau_c>", ylabel="Omega(h/2)", title="Omega(h/2) against gdot(h/2) <tau_c>, per run")
     axes[0].legend(fontsize=7)
