@@ -88,12 +88,12 @@ def main():
     slab_lmp = np.array([np.mean(all_tau[(z[window] >= c - half) & (z[window] < c + half)])
                          if np.any((z[window] >= c - half) & (z[window] < c + half)) else np.nan
                          for c in slab_z])
-    keep = (created >= t0 - dt / 2) & (broken <= t1 + dt / 2) & (z >= z_lo) & (z <= z_hi)
+    keep = window & (z >= z_lo) & (z <= z_hi)
     tau_star = np.rint((broken[keep] - created[keep]) / dt) * dt / t_col
     lmp, density = summary(tau_star, chute_edges)
-    edges = chute_edges
     k = np.argmax(chute_density)
     chute["peak_tau_star"] = float(0.5 * (chute_edges[k] + chute_edges[k + 1]))
+    # (on the linear bins: the few beyond their end, tau_c* > 100, are left out)
     widths = np.diff(chute_edges)
     chute["fraction_above_10"] = float(np.sum((chute_density * widths)[chute_edges[:-1] >= 10.0]))
 
@@ -118,7 +118,7 @@ def main():
         # The peak on the fine bins, the tail on bins 20 times as wide (fewer empty ones).
         for a, xmax, merge in zip(ax[:2], (6.0, 100.0), (1, 20)):
             for e, d, label, ls in ((chute_edges, chute_density, "chute", "-"),
-                                    (edges, density, "LAMMPS pair/tracker", "--")):
+                                    (chute_edges, density, "LAMMPS pair/tracker", "--")):
                 m = (len(d) // merge) * merge
                 d = d[:m].reshape(-1, merge).mean(axis=1)
                 e = e[: m + 1 : merge]
