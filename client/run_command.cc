@@ -8,6 +8,7 @@
 #include <fstream>
 #include <iostream>
 #include <sstream>
+#include <string>
 
 #include "client/error_line.h"
 #include "client/exit_status.h"
@@ -63,6 +64,22 @@ ValidJob load_job(const RunOptions& opt) {
   return ValidJob{job::to_run_config(spec), job::job_spec_to_json(spec)};
 }
 
+// When the flow became steady, against when sampling began: a run whose
+// equilibration was capped may turn steady only during its sample.
+std::string steady_note(const RunResults& r) {
+  const double sample_start = static_cast<double>(r.steps_equilibrate) * r.dt;
+  char buf[200];
+  if (!r.steady_reached)
+    std::snprintf(buf, sizeof buf, "steady state not detected (sampling began at %.4g tau)", sample_start);
+  else if (r.steady_time <= sample_start + 0.5 * r.dt)
+    std::snprintf(buf, sizeof buf, "steady from %.4g tau", r.steady_time);
+  else
+    std::snprintf(buf, sizeof buf,
+                  "steady only from %.4g tau, after sampling began at %.4g tau: the sample opens on a flow "
+                  "still settling", r.steady_time, sample_start);
+  return buf;
+}
+
 void print_summary(const RunResults& r, const fs::path& dir) {
   const long long steps = r.steps_equilibrate + r.steps_sample;
   std::fprintf(stderr, "chute: %s %lld steps (%lld equilibrate + %lld sample) in %.1f s wall, %.3g particle-steps/s; results in %s\n",
@@ -74,10 +91,10 @@ void print_summary(const RunResults& r, const fs::path& dir) {
   const RheologyResults& rh = r.rheology;
   std::fprintf(stderr,
                "chute: h = %.1f d, n_c = %.2f, <tau_c*> = %.2f, tau_l* = %.3g, tau*_max = %.3g "
-               "(%lld bulk contacts, %lld censored), steady %s\n",
+               "(%lld bulk contacts, %lld censored); %s\n",
                rh.h, lt.n_c, lt.bulk.mean_tau_star, lt.bulk.tau_l_star, lt.bulk.max_tau_star,
                static_cast<long long>(lt.bulk.count), static_cast<long long>(lt.censored),
-               r.steady_reached ? "reached" : "not detected");
+               steady_note(r).c_str());
   if (rh.fit.ok)
     std::fprintf(stderr,
                  "chute: fit sigma = kappa gdot^2 + beta gdot over z in [%.1f, %.1f]: kappa = %.4g +- %.2g, "

@@ -88,6 +88,13 @@ TEST(ChuteRunCli, TinyRunWritesSpecAndResults) {
   EXPECT_GT(r.steps_sample, 0);
   EXPECT_FALSE(r.profiles.phi.empty());
   EXPECT_EQ(chute::read_results_spec_json((out / "results.h5").string()), read_text(out / "spec.json"));
+  // The summary says when the flow became steady against when sampling
+  // began, as the results file records it.
+  const double sample_start = static_cast<double>(r.steps_equilibrate) * r.dt;
+  const std::string expected = !r.steady_reached ? "steady state not detected (sampling began at"
+                               : r.steady_time <= sample_start + 0.5 * r.dt ? "steady from"
+                                                                             : "steady only from";
+  EXPECT_NE(result.err.find(expected), std::string::npos) << result.err;
 
   const auto python = python_with_h5py();
   if (!python) GTEST_SKIP() << "no python3 with h5py; the C++ reader passed";
