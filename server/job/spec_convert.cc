@@ -1,8 +1,11 @@
 #include "server/job/spec_convert.h"
 
+#include <array>
+#include <cstddef>
 #include <cstdint>
 #include <filesystem>
 #include <string>
+#include <utility>
 
 #include "core/lammps_data.h"
 #include "core/validation_error.h"
@@ -80,35 +83,40 @@ void convert_geometry(const JobSpec::Geometry& g, RunConfig& config) {
   out.flowing_particles = flowing;
 }
 
-ContactModel convert_model(JobSpec::Contact::Model model) {
-  switch (model) {
-    case JobSpec::Contact::MODEL_UNSPECIFIED:
-    case JobSpec::Contact::HOOKE:
-      return ContactModel::kHooke;
-    case JobSpec::Contact::HERTZ:
-      return ContactModel::kHertz;
-    default:  // an unknown number given in JSON
-      throw ValidationError("contact.model", std::to_string(static_cast<int>(model)),
-                            "HOOKE or HERTZ");
-  }
-}
+// A proto enum against the core's, one table for both directions. The
+// proto's 0 (unset) means the first row; a number no row has (JSON may
+// carry any) is rejected, naming the allowed values by their proto names.
+template <class Proto, class Core, std::size_t N>
+struct EnumMap {
+  const char* field;
+  std::array<std::pair<Proto, Core>, N> rows;
 
-SpringFrame convert_spring_frame(JobSpec::Contact::SpringFrame frame) {
-  switch (frame) {
-    case JobSpec::Contact::SPRING_FRAME_UNSPECIFIED:
-    case JobSpec::Contact::ROTATE:
-      return SpringFrame::kRotate;
-    case JobSpec::Contact::PROJECT:
-      return SpringFrame::kProject;
-    default:  // an unknown number given in JSON
-      throw ValidationError("contact.spring_frame", std::to_string(static_cast<int>(frame)),
-                            "ROTATE or PROJECT");
+  Core to_core(Proto value) const {
+    if (static_cast<int>(value) == 0) return rows.front().second;
+    for (const auto& [p, c] : rows)
+      if (p == value) return c;
+    std::string allowed;
+    for (std::size_t k = 0; k < N; ++k)
+      allowed += (k == 0 ? "" : k + 1 == N ? " or " : ", ") +
+                 google::protobuf::GetEnumDescriptor<Proto>()->FindValueByNumber(rows[k].first)->name();
+    throw ValidationError(field, std::to_string(static_cast<int>(value)), allowed);
   }
-}
+  Proto to_proto(Core value) const {
+    for (const auto& [p, c] : rows)
+      if (c == value) return p;
+    return rows.front().first;
+  }
+};
+
+constexpr EnumMap<JobSpec::Contact::Model, ContactModel, 2> kModels{
+    "contact.model", {{{JobSpec::Contact::HOOKE, ContactModel::kHooke}, {JobSpec::Contact::HERTZ, ContactModel::kHertz}}}};
+constexpr EnumMap<JobSpec::Contact::SpringFrame, SpringFrame, 2> kSpringFrames{
+    "contact.spring_frame",
+    {{{JobSpec::Contact::ROTATE, SpringFrame::kRotate}, {JobSpec::Contact::PROJECT, SpringFrame::kProject}}}};
 
 void convert_contact(const JobSpec::Contact& c, ContactParams& out) {
-  out.model = convert_model(c.model());
-  out.spring_frame = convert_spring_frame(c.spring_frame());
+  out.model = kModels.to_core(c.model());
+  out.spring_frame = kSpringFrames.to_core(c.spring_frame());
   out.kn = finite("contact.kn_mg_per_d", c.kn_mg_per_d());
   // gamma_n_for_restitution needs a valid kn to mean anything.
   require_positive("contact.kn_mg_per_d", out.kn);
@@ -181,14 +189,12 @@ JobSpec filled_spec(const JobSpec& spec) {
   // The damping stays as the user gave it (restitution or gamma_n), so that
   // the stored spec converts to the same gamma_n; `derived` has both.
   JobSpec::Contact& k = *out.mutable_contact();
-  k.set_model(c.contact.model == ContactModel::kHertz ? JobSpec::Contact::HERTZ
-                                                      : JobSpec::Contact::HOOKE);
+  k.set_model(kModels.to_proto(c.contact.model));
   k.set_kn_mg_per_d(c.contact.kn);
   k.set_kt_over_kn(c.contact.kt_over_kn);
   k.set_gamma_t_per_tau(c.contact.gamma_t);
   k.set_friction(c.contact.mu);
-  k.set_spring_frame(c.contact.spring_frame == SpringFrame::kProject ? JobSpec::Contact::PROJECT
-                                                                    : JobSpec::Contact::ROTATE);
+  k.set_spring_frame(kSpringFrames.to_proto(c.contact.spring_frame));
 
   out.set_angle_deg(c.angle_deg);
 
