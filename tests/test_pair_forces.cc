@@ -169,60 +169,61 @@ class PairLoop : public ::testing::TestWithParam<ContactModel> {};
 
 TEST_P(PairLoop, MatchesABruteForceReferenceOnRandomDenseConfigurations) {
   const Vec3 weight{0.4, 0.0, -0.9};
-  for (SpringFrame frame : {SpringFrame::kRotate, SpringFrame::kProject})
-  for (std::uint64_t seed : {1u, 2u, 3u}) {
-    ContactParams params = params_for(GetParam());
-    params.spring_frame = frame;
-    SCOPED_TRACE(frame == SpringFrame::kRotate ? "spring rotated" : "spring projected");
-    const Config c = dense_configuration(seed, 9, 8, 10);
-    for (int threads : {1, 2, 3}) {
-      NeighborList list(0.1);
-      list.build(c.p, c.box);
-      seed_history(list, seed + 100);
-      std::vector<ContactHistory> before;
-      for (std::uint32_t k = 0; k < list.pair_count(); ++k) before.push_back(list.history(k));
-      const Result ref = reference(c, params, list, weight);
-      ASSERT_GT(ref.stats.flowing_contacts, static_cast<std::int64_t>(c.p.size()));
-      ASSERT_GT(ref.stats.base_contacts, 0);
-      ASSERT_GT(ref.ended, 0u);
+  for (SpringFrame frame : {SpringFrame::kRotate, SpringFrame::kProject}) {
+    for (std::uint64_t seed : {1u, 2u, 3u}) {
+      ContactParams params = params_for(GetParam());
+      params.spring_frame = frame;
+      SCOPED_TRACE(frame == SpringFrame::kRotate ? "spring rotated" : "spring projected");
+      const Config c = dense_configuration(seed, 9, 8, 10);
+      for (int threads : {1, 2, 3}) {
+        NeighborList list(0.1);
+        list.build(c.p, c.box);
+        seed_history(list, seed + 100);
+        std::vector<ContactHistory> before;
+        for (std::uint32_t k = 0; k < list.pair_count(); ++k) before.push_back(list.history(k));
+        const Result ref = reference(c, params, list, weight);
+        ASSERT_GT(ref.stats.flowing_contacts, static_cast<std::int64_t>(c.p.size()));
+        ASSERT_GT(ref.stats.base_contacts, 0);
+        ASSERT_GT(ref.ended, 0u);
 
-      Particles p = c.p;
-      PairForces pair(params);
-      pair.set_record_events(true);
-      ThreadTeam team(threads);
-      const PairStats stats =
-          pair.compute(kDt, kStep, c.box, p, list, threads > 1 ? &team : nullptr, weight, true);
-      EXPECT_EQ(stats.flowing_contacts, ref.stats.flowing_contacts);
-      EXPECT_EQ(stats.base_contacts, ref.stats.base_contacts);
-      EXPECT_EQ(pair.ended_contacts().size(), ref.ended);
+        Particles p = c.p;
+        PairForces pair(params);
+        pair.set_record_events(true);
+        ThreadTeam team(threads);
+        const PairStats stats =
+            pair.compute(kDt, kStep, c.box, p, list, threads > 1 ? &team : nullptr, weight, true);
+        EXPECT_EQ(stats.flowing_contacts, ref.stats.flowing_contacts);
+        EXPECT_EQ(stats.base_contacts, ref.stats.base_contacts);
+        EXPECT_EQ(pair.ended_contacts().size(), ref.ended);
 
-      double worst = 0.0;
-      for (std::size_t i = 0; i < p.size(); ++i) {
-        worst = std::max(worst, norm(p.force[i] - ref.force[i]) / ref.scale[i]);
-        worst = std::max(worst, norm(p.torque[i] - ref.torque[i]) / ref.scale[i]);
-        // One thread adds the same terms in the same order as the
-        // reference: the same bits.
-        if (threads == 1) {
-          EXPECT_EQ(p.force[i], ref.force[i]) << "particle " << i;
-          EXPECT_EQ(p.torque[i], ref.torque[i]) << "particle " << i;
-        }
-      }
-      EXPECT_LT(worst, 1e-12) << "seed " << seed << ", " << threads << " threads";
-
-      // Springs advanced, births stamped, ended contacts cleared.
-      for (std::uint32_t i = 0; i < list.rows(); ++i)
-        for (std::uint32_t k = list.row_begin(i); k < list.row_end(i); ++k) {
-          const std::uint32_t j = list.neighbor(k);
-          const ContactHistory h = list.history(k);
-          EXPECT_EQ(h.spring, reference_spring(c, params, i, j, before[k]));
-          if (!touching(c, i, j)) {
-            EXPECT_EQ(h.birth_step, -1);
-          } else if (before[k].birth_step >= 0) {
-            EXPECT_EQ(h.birth_step, before[k].birth_step);
-          } else {
-            EXPECT_EQ(h.birth_step, kStep);
+        double worst = 0.0;
+        for (std::size_t i = 0; i < p.size(); ++i) {
+          worst = std::max(worst, norm(p.force[i] - ref.force[i]) / ref.scale[i]);
+          worst = std::max(worst, norm(p.torque[i] - ref.torque[i]) / ref.scale[i]);
+          // One thread adds the same terms in the same order as the
+          // reference: the same bits.
+          if (threads == 1) {
+            EXPECT_EQ(p.force[i], ref.force[i]) << "particle " << i;
+            EXPECT_EQ(p.torque[i], ref.torque[i]) << "particle " << i;
           }
         }
+        EXPECT_LT(worst, 1e-12) << "seed " << seed << ", " << threads << " threads";
+
+        // Springs advanced, births stamped, ended contacts cleared.
+        for (std::uint32_t i = 0; i < list.rows(); ++i)
+          for (std::uint32_t k = list.row_begin(i); k < list.row_end(i); ++k) {
+            const std::uint32_t j = list.neighbor(k);
+            const ContactHistory h = list.history(k);
+            EXPECT_EQ(h.spring, reference_spring(c, params, i, j, before[k]));
+            if (!touching(c, i, j)) {
+              EXPECT_EQ(h.birth_step, -1);
+            } else if (before[k].birth_step >= 0) {
+              EXPECT_EQ(h.birth_step, before[k].birth_step);
+            } else {
+              EXPECT_EQ(h.birth_step, kStep);
+            }
+          }
+      }
     }
   }
 }
