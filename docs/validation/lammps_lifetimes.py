@@ -84,10 +84,12 @@ def main():
     # Per 1 d slab of depth (chute: at birth; LAMMPS: as the contact ends), over the whole pile.
     window = (created >= t0 - dt / 2) & (broken <= t1 + dt / 2)
     all_tau = np.rint((broken[window] - created[window]) / dt) * dt / t_col
-    half = 0.5 * (slab_z[1] - slab_z[0]) if len(slab_z) > 1 else 0.5
-    slab_lmp = np.array([np.mean(all_tau[(z[window] >= c - half) & (z[window] < c + half)])
-                         if np.any((z[window] >= c - half) & (z[window] < c + half)) else np.nan
-                         for c in slab_z])
+    width = slab_z[1] - slab_z[0] if len(slab_z) > 1 else 1.0
+    k = np.floor((z[window] - (slab_z[0] - 0.5 * width)) / width).astype(np.int64)
+    inside = (k >= 0) & (k < len(slab_z))
+    n = np.bincount(k[inside], minlength=len(slab_z))
+    total = np.bincount(k[inside], weights=all_tau[inside], minlength=len(slab_z))
+    slab_lmp = np.where(n > 0, total / np.maximum(n, 1), np.nan)
     keep = window & (z >= z_lo) & (z <= z_hi)
     tau_star = np.rint((broken[keep] - created[keep]) / dt) * dt / t_col
     lmp, density = summary(tau_star, chute_edges)
