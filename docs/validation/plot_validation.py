@@ -6,8 +6,9 @@ python3-h5py, python3-matplotlib from Debian). For each run it prints the
 steady-state time, h, n_c, <tau_c*>, tau_l*, tau*_max, the Bagnold fit of
 vx(z) and Omega(h/2); it draws P(tau_c*) (linear and log), vx(z) with the
 Bagnold curve, Omega(z), the approach to steady state, and (the paper's
-Fig. 5) Omega(h/2) against gdot(h/2) tau_l and gdot(h/2) <tau_c>, a point per run. Figures are named
-chute_validation[_TAG].png, chute_transient[_TAG].png, chute_omega[_TAG].png.
+Fig. 5) Omega(h/2) against gdot(h/2) tau_l and gdot(h/2) <tau_c>, a point
+per run. Figures are named chute_validation[_TAG].png,
+chute_transient[_TAG].png, chute_omega[_TAG].png.
 """
 import sys
 
