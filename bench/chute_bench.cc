@@ -37,7 +37,7 @@ namespace {
 
 const char* const kUsage =
     "usage: chute_bench [--data PATH] [--steps N] [--warmup N] [--threads LIST] [--chunk C]\n"
-    "                   [--replicate KxL | --crop SIDE] [--scaling] [--angle DEG]\n"
+    "                   [--replicate KxL | --crop SIDE] [--scaling] [--angle DEG] [--no-copies]\n"
     "\n"
     "Times N steps (default 1000, after --warmup 50) of the chute state in PATH\n"
     "(a LAMMPS atom_style sphere data file, .gz or plain; default\n"
@@ -48,7 +48,10 @@ const char* const kUsage =
     "  --crop SIDE      keep the spheres with x, y < SIDE (a square sub-base)\n"
     "  --scaling        1 thread, sizes from ~4,000 to ~320,000 flowing spheres\n"
     "                   (crops and replicas), cost per particle-step against N\n"
-    "  --angle DEG      chute inclination, default 23\n";
+    "  --angle DEG      chute inclination, default 23\n"
+    "  --no-copies      skip the same-work ceiling: as many independent 1-thread\n"
+    "                   copies of the run as the largest thread count, stepped\n"
+    "                   at the same time, one per thread, taking turns with the rest\n";
 
 struct Options {
   std::string data = CHUTE_BENCH_DEFAULT_DATA;
@@ -58,6 +61,7 @@ struct Options {
   int rep_x = 1, rep_y = 1;
   double crop = 0.0;  // 0: none
   bool scaling = false;
+  bool copies = true;
   double angle = 23.0;
 };
 
@@ -116,6 +120,8 @@ Options parse_options(int argc, char** argv) {
       o.crop = parse_number<double>(flag, value());
     } else if (flag == "--scaling") {
       o.scaling = true;
+    } else if (flag == "--no-copies") {
+      o.copies = false;
     } else if (flag == "--angle") {
       o.angle = parse_number<double>(flag, value());
     } else {
@@ -279,8 +285,8 @@ class BenchRun {
     m_.live_bytes_per_sphere = (proc_status_bytes("VmRSS") - rss_before) / static_cast<double>(m_.atoms);
   }
 
-  // `steps` timed steps with the observers after each.
-  void chunk(std::int64_t steps) {
+  // `steps` timed steps with the observers after each; returns their wall time.
+  double chunk(std::int64_t steps) {
     using Clock = std::chrono::steady_clock;
     const double cpu0 = cpu_seconds();
     const auto start = Clock::now();
@@ -291,9 +297,11 @@ class BenchRun {
       m_.observe += std::chrono::duration<double>(Clock::now() - t_obs).count();
       contacts_ += static_cast<double>(2 * sim_->contacts().flowing_contacts + sim_->contacts().base_contacts);
     }
-    m_.wall += std::chrono::duration<double>(Clock::now() - start).count();
+    const double wall = std::chrono::duration<double>(Clock::now() - start).count();
+    m_.wall += wall;
     m_.cpu += cpu_seconds() - cpu0;
     m_.steps += steps;
+    return wall;
   }
 
   const Measurement& finish() {
@@ -399,15 +407,41 @@ int run_threads(const Options& o) {
   // between them are fair.
   std::vector<std::unique_ptr<BenchRun>> runs;
   for (int t : o.threads) runs.push_back(std::make_unique<BenchRun>(o, t, o.rep_x, o.rep_y, o.crop));
+  const int most = *std::max_element(o.threads.begin(), o.threads.end());
+  const auto one = std::find(o.threads.begin(), o.threads.end(), 1);
+  const auto widest = std::find(o.threads.begin(), o.threads.end(), most);
+  // The same-work ceiling: `most` independent 1-thread copies of the run,
+  // one per thread, stepped at the same time. What they get over one copy
+  // alone is what this machine gives this very work (its memory traffic
+  // and all) when nothing is shared, which the thread scaling is to be
+  // read against (the compute loop's ceiling below has no memory traffic).
+  std::vector<std::unique_ptr<BenchRun>> copies;
+  if (o.copies && most >= 2 && one != o.threads.end())
+    for (int k = 0; k < most; ++k) copies.push_back(std::make_unique<BenchRun>(o, 1, o.rep_x, o.rep_y, o.crop));
+  auto step_copies = [&copies](std::int64_t steps) {
+    const auto start = std::chrono::steady_clock::now();
+    std::vector<std::thread> team;
+    for (auto& c : copies) team.emplace_back([&c, steps] { c->chunk(steps); });
+    for (std::thread& t : team) t.join();
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  };
+  // Per round: the wall time of each run's chunk, and of the copies'.
+  std::vector<std::vector<double>> walls(runs.size() + 1);
   const std::int64_t chunk = o.chunk > 0 ? o.chunk : o.steps;
+  const std::size_t turns = runs.size() + (copies.empty() ? 0 : 1);
   for (std::int64_t done = 0, round = 0; done < o.steps; done += chunk, ++round) {
     const std::int64_t steps = std::min(chunk, o.steps - done);
-    for (std::size_t k = 0; k < runs.size(); ++k) runs[round % 2 ? runs.size() - 1 - k : k]->chunk(steps);
+    for (std::size_t k = 0; k < turns; ++k) {
+      const std::size_t j = round % 2 ? turns - 1 - k : k;
+      walls[j].push_back(j < runs.size() ? runs[j]->chunk(steps) : step_copies(steps));
+    }
   }
+  copies.clear();
+  malloc_trim(0);  // so that what the copies held is not counted as a run's below
   std::vector<Measurement> rows;
   for (auto& run : runs) rows.push_back(run->finish());
   // Each run's memory after its timed steps: what the process hands back
-  // when it is freed (last loaded first).
+  // when it is freed (last loaded first; the copies went before).
   for (std::size_t k = runs.size(); k-- > 0;) free_run(runs[k], rows[k]);
   for (const Measurement& m : rows) {
     const double other = m.wall - m.t.integrate - m.t.neighbor - m.t.pair - m.observe;
@@ -421,7 +455,24 @@ int run_threads(const Options& o) {
                 m.steps_per_rebuild, m.peak_bytes_per_sphere, m.live_bytes_per_sphere, m.cpu / m.wall);
     std::fflush(stdout);
   }
-  if (const int most = *std::max_element(o.threads.begin(), o.threads.end()); most >= 2) {
+  if (!walls.back().empty() && widest != one) {
+    // Ratios within each round only: rounds are seconds apart, and the
+    // machine's speed drifts more than that between them.
+    const std::vector<double>& w1 = walls[static_cast<std::size_t>(one - o.threads.begin())];
+    const std::vector<double>& wn = walls[static_cast<std::size_t>(widest - o.threads.begin())];
+    std::vector<double> copies_ratio, threads_ratio;
+    for (std::size_t r = 0; r < w1.size(); ++r) {
+      copies_ratio.push_back(most * w1[r] / walls.back()[r]);
+      threads_ratio.push_back(w1[r] / wn[r]);
+    }
+    const Ceiling c = summarize(copies_ratio), t = summarize(threads_ratio);
+    std::printf("# same-work ceiling: %d independent 1-thread copies of this run at the same time did %.2f times\n"
+                "#   (rounds %.2f-%.2f) the steps of one alone; the %d-thread run did %.2f times (rounds %.2f-%.2f)\n"
+                "#   the 1-thread run's, over the same %zu rounds of %lld steps\n",
+                most, c.median, c.lo, c.hi, most, t.median, t.lo, t.hi, w1.size(),
+                static_cast<long long>(std::min(chunk, o.steps)));
+  }
+  if (most >= 2) {
     const Ceiling c = measure_ceiling(most);
     std::printf("# machine ceiling: a compute loop that shares nothing does %.2f times (rounds %.2f-%.2f) "
                 "the work on %d threads that it does on 1\n",

@@ -2,7 +2,10 @@
 # Times the benchmark chute (bench/chute36k.data.gz, 36,319 spheres) in
 # chute and in LAMMPS with the same model and step count, and prints
 # atom-steps per second of chute (1 and 2 threads) and LAMMPS (1 and 2
-# MPI ranks), their ratios, and each code's 2-worker scaling.
+# MPI ranks), their ratios, and each code's 2-worker scaling, beside two
+# ceilings of the machine's: what two independent 1-thread copies of the
+# chute run get over one (the same work, nothing shared), and what a
+# compute loop without memory traffic gets from the second thread.
 #
 #   bench/compare_lammps.sh [STEPS [ROUNDS]]     (default 2000 steps, 3 rounds)
 #
@@ -95,8 +98,10 @@ for ((r = 1; r <= rounds; r++)); do
       printf -- "- - - "
     fi
   done
-  # chute_bench's "# machine ceiling: ... does X times ..." line.
-  awk '/^# machine ceiling:/ {for (i = 1; i < NF; i++) if ($(i + 1) == "times") v = $i} END {print (v == "" ? "-" : v)}' "$c"
+  # chute_bench's "# same-work ceiling: ... did X times" and "# machine ceiling: ... does X times ..." lines.
+  awk 'function times(   i) { for (i = 1; i < NF; i++) if ($(i + 1) == "times") return $i; return "-" }
+       BEGIN { w = m = "-" } /^# same-work ceiling:/ { w = times() } /^# machine ceiling:/ { m = times() }
+       END { print w, m }' "$c"
 done > "$work/rounds.txt"
 
 awk -v n="$atoms" -v s="$steps" '
@@ -127,7 +132,8 @@ function ratios(name, a, m) { printf "%-50s %6.2f   (rounds: %s)\n", name, media
   print ""
   per_core[r] = l1 / c1; cpu_core[r] = (l1 * $11) / (c1 * $4); chute2[r] = c1 / c2
   if (l2 != "-") { all_cores[r] = l2 / c2; lmp2[r] = l1 / l2; have2 = 1 }
-  if ($15 != "-") { ceiling[r] = $15; have_ceiling = 1 }
+  if ($15 != "-") { same_work[r] = $15; have_same_work = 1 }
+  if ($16 != "-") { ceiling[r] = $16; have_ceiling = 1 }
 }
 END {
   m = NR
@@ -136,7 +142,8 @@ END {
   if (have2) ratios("chute / LAMMPS, all cores (2 threads vs 2 ranks):", all_cores, m)
   ratios("chute 2 threads / 1 thread:", chute2, m)
   if (have2) ratios("LAMMPS 2 ranks / 1 rank:", lmp2, m)
-  if (have_ceiling) ratios("machine ceiling, 2 threads / 1 (shares nothing):", ceiling, m)
+  if (have_same_work) ratios("same-work ceiling, 2 copies / 1 (shares nothing):", same_work, m)
+  if (have_ceiling) ratios("machine ceiling, 2 threads / 1 (compute loop):", ceiling, m)
   ratios("chute / LAMMPS, per core on CPU time:", cpu_core, m)
 }' "$work/rounds.txt"
 echo

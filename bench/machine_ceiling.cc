@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <thread>
+#include <utility>
 
 namespace chute::bench {
 namespace {
@@ -54,6 +55,12 @@ Ceiling measure_ceiling(int threads, int rounds, double seconds) {
     }
     c.ratios.push_back(threads * one / all);
   }
+  return summarize(std::move(c.ratios));
+}
+
+Ceiling summarize(std::vector<double> ratios) {
+  Ceiling c;
+  c.ratios = std::move(ratios);
   std::vector<double> sorted = c.ratios;
   std::sort(sorted.begin(), sorted.end());
   c.median = sorted[sorted.size() / 2];

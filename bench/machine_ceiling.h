@@ -15,6 +15,9 @@ struct Ceiling {
   double median = 0.0, lo = 0.0, hi = 0.0;
 };
 
+// Median and range of per-round ratios (not empty).
+Ceiling summarize(std::vector<double> ratios);
+
 // `rounds` rounds of about `seconds` each, 1 thread and `threads` threads in
 // turn (order reversed every round); every thread runs the same loop.
 Ceiling measure_ceiling(int threads, int rounds = 5, double seconds = 0.25);
