@@ -66,6 +66,17 @@ ValidJob load_job(const RunOptions& opt) {
 
 // When the flow became steady, against when sampling began: a run whose
 // equilibration was capped may turn steady only during its sample.
+// The spread of Omega(h/2) between stretches of the sampling, when known.
+std::string block_note(const RheologyResults& rh) {
+  if (!std::isfinite(rh.omega_mid_block_err)) return "";
+  int fitted = 0;
+  for (double o : rh.omega_mid_blocks) fitted += std::isfinite(o) ? 1 : 0;
+  char buf[96];
+  std::snprintf(buf, sizeof buf, " +- %.2g (from %d fits of consecutive stretches of the sampling)",
+                rh.omega_mid_block_err, fitted);
+  return buf;
+}
+
 std::string steady_note(const RunResults& r) {
   const double sample_start = static_cast<double>(r.steps_equilibrate) * r.dt;
   char buf[200];
@@ -98,9 +109,9 @@ void print_summary(const RunResults& r, const fs::path& dir) {
   if (rh.fit.ok)
     std::fprintf(stderr,
                  "chute: fit sigma = kappa gdot^2 + beta gdot over z in [%.1f, %.1f]: kappa = %.4g +- %.2g, "
-                 "beta = %.4g +- %.2g, Omega(h/2) = %.3g, gdot(h/2) tau_l = %.3g\n",
+                 "beta = %.4g +- %.2g, Omega(h/2) = %.3g%s, gdot(h/2) tau_l = %.3g\n",
                  rh.fit.z_lo, rh.fit.z_hi, rh.fit.kappa, rh.fit.kappa_err, rh.fit.beta,
-                 rh.fit.beta_err, rh.omega_mid, rh.gdot_tau_l_mid);
+                 rh.fit.beta_err, rh.omega_mid, block_note(rh).c_str(), rh.gdot_tau_l_mid);
   else if (rh.fit.points < 4)
     std::fprintf(stderr, "chute: no fit of sigma = kappa gdot^2 + beta gdot: the bulk holds %d slabs, at least 4 "
                  "are needed; no Omega\n", rh.fit.points);

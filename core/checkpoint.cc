@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <cstring>
 #include <stdexcept>
+#include <string>
 
 #include "core/hdf5_file.h"
 
@@ -61,6 +62,27 @@ std::vector<std::vector<double>> split(const std::vector<double>& d, std::size_t
     out[k].assign(d.begin() + static_cast<std::ptrdiff_t>(k * width),
                   d.begin() + static_cast<std::ptrdiff_t>((k + 1) * width));
   return out;
+}
+
+// A profile accumulator's sums, as datasets of group g.
+void write_profile_sums(hid_t g, const ProfileAccumulator::Sums& s) {
+  write_dataset(g, "volume", s.volume, "d^3");
+  write_dataset(g, "count", s.count, "1");
+  write_dataset(g, "contacts", s.contacts, "1");
+  write_dataset(g, "v", flatten_arrays(s.v), "sqrt(g d)");
+  write_dataset(g, "vv", flatten_arrays(s.vv), "g d");
+  write_dataset(g, "virial", flatten_arrays(s.virial), "m g d");
+}
+
+ProfileAccumulator::Sums read_profile_sums(hid_t g) {
+  ProfileAccumulator::Sums s;
+  s.volume = read_dataset(g, "volume");
+  s.count = read_dataset(g, "count");
+  s.contacts = read_dataset(g, "contacts");
+  s.v = unflatten_arrays<3>(read_dataset(g, "v"));
+  s.vv = unflatten_arrays<3>(read_dataset(g, "vv"));
+  s.virial = unflatten_arrays<9>(read_dataset(g, "virial"));
+  return s;
 }
 
 double scalar(hid_t g, const char* name) { return read_attribute<double>(g, name, H5T_NATIVE_DOUBLE); }
@@ -130,13 +152,14 @@ void write_contents(const std::string& file_path, const RunCheckpoint& c) {
     write_attribute(g.get(), "profile_samples", o.profile_samples);
     write_attribute(g.get(), "n_c_sum", o.n_c_sum);
     write_attribute(g.get(), "n_c_samples", o.n_c_samples);
-    const auto& s = o.profile_sums;
-    write_dataset(g.get(), "volume", s.volume, "d^3");
-    write_dataset(g.get(), "count", s.count, "1");
-    write_dataset(g.get(), "contacts", s.contacts, "1");
-    write_dataset(g.get(), "v", flatten_arrays(s.v), "sqrt(g d)");
-    write_dataset(g.get(), "vv", flatten_arrays(s.vv), "g d");
-    write_dataset(g.get(), "virial", flatten_arrays(s.virial), "m g d");
+    write_profile_sums(g.get(), o.profile_sums);
+    write_attribute(g.get(), "blocks", static_cast<std::int64_t>(o.block_sums.size()));
+    for (std::size_t b = 0; b < o.block_sums.size(); ++b) {
+      const std::string name = "block" + std::to_string(b);
+      const Handle bg = create_group(g.get(), name.c_str());
+      write_attribute(bg.get(), "samples", o.block_samples[b]);
+      write_profile_sums(bg.get(), o.block_sums[b]);
+    }
     const auto& l = o.lifetimes;
     write_attribute(g.get(), "lifetime_start_step", l.start_step);
     write_attribute(g.get(), "lifetime_base_count", l.base_count);
@@ -218,13 +241,16 @@ RunCheckpoint read_contents(const std::string& path) {
     o.profile_samples = integer(g.get(), "profile_samples");
     o.n_c_sum = scalar(g.get(), "n_c_sum");
     o.n_c_samples = integer(g.get(), "n_c_samples");
-    auto& s = o.profile_sums;
-    s.volume = read_dataset(g.get(), "volume");
-    s.count = read_dataset(g.get(), "count");
-    s.contacts = read_dataset(g.get(), "contacts");
-    s.v = unflatten_arrays<3>(read_dataset(g.get(), "v"));
-    s.vv = unflatten_arrays<3>(read_dataset(g.get(), "vv"));
-    s.virial = unflatten_arrays<9>(read_dataset(g.get(), "virial"));
+    o.profile_sums = read_profile_sums(g.get());
+    // Checkpoints from before the sampling's stretches have none.
+    const std::int64_t blocks =
+        H5Aexists(g.get(), "blocks") > 0 ? integer(g.get(), "blocks") : 0;
+    for (std::int64_t b = 0; b < blocks; ++b) {
+      const std::string name = "block" + std::to_string(b);
+      const Handle bg = open_group(g.get(), name.c_str());
+      o.block_samples.push_back(integer(bg.get(), "samples"));
+      o.block_sums.push_back(read_profile_sums(bg.get()));
+    }
     auto& l = o.lifetimes;
     l.start_step = integer(g.get(), "lifetime_start_step");
     l.base_count = integer(g.get(), "lifetime_base_count");

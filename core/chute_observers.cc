@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace chute {
 
@@ -25,6 +26,8 @@ ChuteObservers::ChuteObservers(const RunConfig& config, const Box& box, double t
       dt_(dt),
       profile_every_(std::max<std::int64_t>(1, std::llround(config.profile_interval / dt))),
       profiles_(box, config.slab_thickness),
+      sample_steps_(std::max<std::int64_t>(1, std::llround(config.sample_time / dt))),
+      block_profiles_(kRheologyBlocks, ProfileAccumulator(box, config.slab_thickness)),
       lifetimes_(t_col, dt, config.slab_thickness, profiles_.z_origin(), config.lifetime_linear_max,
                  config.lifetime_bin_width) {}
 
@@ -40,6 +43,10 @@ ChuteObservers::State ChuteObservers::state() const {
   s.start_step = start_step_;
   s.profile_samples = profiles_.samples();
   s.profile_sums = profiles_.sums();
+  for (const ProfileAccumulator& b : block_profiles_) {
+    s.block_samples.push_back(b.samples());
+    s.block_sums.push_back(b.sums());
+  }
   s.lifetimes = lifetimes_.state();
   s.n_c_sum = n_c_sum_;
   s.n_c_samples = n_c_samples_;
@@ -49,6 +56,10 @@ ChuteObservers::State ChuteObservers::state() const {
 void ChuteObservers::restore(const State& s, Simulation& sim) {
   start_step_ = s.start_step;
   profiles_.restore(s.profile_sums, s.profile_samples);
+  // A checkpoint without stretches (an older chute's) resumes without them:
+  // their fits then cover only what is sampled from here on.
+  for (std::size_t b = 0; b < block_profiles_.size() && b < s.block_sums.size(); ++b)
+    block_profiles_[b].restore(s.block_sums[b], s.block_samples[b]);
   lifetimes_.restore(s.lifetimes);
   n_c_sum_ = s.n_c_sum;
   n_c_samples_ = s.n_c_samples;
@@ -61,9 +72,15 @@ void ChuteObservers::after_step(const Simulation& sim) {
   // Contacts streamed, not stored: a copy of every contact force would
   // cost more memory than the contact histories.
   const Particles& p = sim.particles();
+  ProfileAccumulator& block = block_profiles_[block_of(sim.step_count())];
   profiles_.sample_particles(p);
-  sim.for_each_contact_force([&](const PairForces::ContactForce& c) { profiles_.add_contact(p, c); });
+  block.sample_particles(p);
+  sim.for_each_contact_force([&](const PairForces::ContactForce& c) {
+    profiles_.add_contact(p, c);
+    block.add_contact(p, c);
+  });
   profiles_.end_sample();
+  block.end_sample();
   const PairStats& c = sim.contacts();
   n_c_sum_ += static_cast<double>(2 * c.flowing_contacts + c.base_contacts) /
               static_cast<double>(config_.geometry.flowing_particles);
@@ -99,7 +116,39 @@ ChuteObservers::Derived ChuteObservers::derive() const {
     const LifetimeSummary s = LifetimeObserver::summarize(d.bulk, config_.tau_l_threshold);
     rh.gdot_tau_l_mid = rh.shear_rate_mid * s.tau_l_star * t_col_;
   }
+  fit_blocks(rh, d.z_lo, d.z_hi);
   return d;
+}
+
+std::size_t ChuteObservers::block_of(std::int64_t step) const {
+  // Step start_step_ + 1 is the first sampled one.
+  const std::int64_t k = std::max<std::int64_t>(0, step - start_step_ - 1);
+  return static_cast<std::size_t>(
+      std::min<std::int64_t>(kRheologyBlocks - 1, k * kRheologyBlocks / sample_steps_));
+}
+
+void ChuteObservers::fit_blocks(RheologyResults& rh, double z_lo, double z_hi) const {
+  // The whole sampling's pile height and bulk range, so that the stretches
+  // differ only in what was sampled.
+  rh.omega_mid_blocks.assign(block_profiles_.size(), std::numeric_limits<double>::quiet_NaN());
+  std::vector<double> fitted;
+  for (std::size_t b = 0; b < block_profiles_.size(); ++b) {
+    if (block_profiles_[b].samples() < 2) continue;
+    const DepthProfiles prof = block_profiles_[b].result(config_.angle_deg, t_col_);
+    const RheologyFit fit = fit_rheology(prof.z, prof.vx, prof.sigma_xz, z_lo, z_hi);
+    if (!fit.ok) continue;
+    const double omega = omega_at(fit, interpolate(prof.z, prof.sigma_xz, 0.5 * rh.h));
+    rh.omega_mid_blocks[b] = omega;
+    fitted.push_back(omega);
+  }
+  rh.omega_mid_block_err = std::numeric_limits<double>::quiet_NaN();
+  const auto n = static_cast<double>(fitted.size());
+  if (fitted.size() >= 2) {
+    double mean = 0.0, var = 0.0;
+    for (double o : fitted) mean += o / n;
+    for (double o : fitted) var += (o - mean) * (o - mean) / (n - 1.0);
+    rh.omega_mid_block_err = std::sqrt(var / n);
+  }
 }
 
 void ChuteObservers::fill_live(Progress& pr) const {

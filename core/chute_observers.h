@@ -34,6 +34,10 @@ class ChuteObservers {
     std::int64_t start_step = 0;
     std::int64_t profile_samples = 0;
     ProfileAccumulator::Sums profile_sums;
+    // The same sums per stretch of the sampling (kRheologyBlocks; empty in
+    // checkpoints written before there were any).
+    std::vector<std::int64_t> block_samples;
+    std::vector<ProfileAccumulator::Sums> block_sums;
     LifetimeObserver::State lifetimes;
     double n_c_sum = 0.0;
     std::int64_t n_c_samples = 0;
@@ -50,12 +54,18 @@ class ChuteObservers {
     double z_lo = 0.0, z_hi = 0.0;
   };
   Derived derive() const;
+  // The stretch of the sampling that step `step` falls in.
+  std::size_t block_of(std::int64_t step) const;
+  // Omega(h/2) per stretch and its standard error, into rh.
+  void fit_blocks(RheologyResults& rh, double z_lo, double z_hi) const;
 
   RunConfig config_;
   double t_col_, dt_;
   std::int64_t profile_every_;
   std::int64_t start_step_ = 0;
   ProfileAccumulator profiles_;
+  std::int64_t sample_steps_;                   // the sampling phase's length
+  std::vector<ProfileAccumulator> block_profiles_;  // per stretch of it
   LifetimeObserver lifetimes_;
   double n_c_sum_ = 0.0;
   std::int64_t n_c_samples_ = 0;

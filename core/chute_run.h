@@ -7,6 +7,7 @@
 #include <atomic>
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -135,7 +136,17 @@ struct RheologyResults {
   double omega_mid = 0.0;       // Omega(h/2)
   double shear_rate_mid = 0.0;  // gdot(h/2) from the fitted law, 1/tau
   double gdot_tau_l_mid = 0.0;  // gdot(h/2) * tau_l (tau_l in tau)
+  // Omega(h/2) of the same fit to each of kRheologyBlocks consecutive
+  // stretches of the sampling (NaN where a stretch has no fit), and the
+  // standard error of Omega(h/2) they give: their standard deviation over
+  // sqrt(blocks fitted); NaN with fewer than two fits. The fit's own errors
+  // assume independent slabs and leave out how the flow wanders in time.
+  std::vector<double> omega_mid_blocks;
+  double omega_mid_block_err = std::numeric_limits<double>::quiet_NaN();
 };
+
+// Stretches of the sampling phase that the rheology is refitted over.
+inline constexpr int kRheologyBlocks = 4;
 
 struct RunResults {
   TimeSeries timeseries;

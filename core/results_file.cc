@@ -103,6 +103,8 @@ void write_contents(const std::string& file_path, const RunResults& r, const std
     write_attribute(g.get(), "h", rh.h);
     write_attribute(g.get(), "shear_rate_mid", rh.shear_rate_mid);
     write_attribute(g.get(), "gdot_tau_l_mid", rh.gdot_tau_l_mid);
+    write_attribute(g.get(), "omega_mid_block_err", rh.omega_mid_block_err);
+    write_dataset(g.get(), "omega_mid_blocks", rh.omega_mid_blocks, "1");
   }
   file.close("close");
 }
@@ -160,6 +162,11 @@ RunResults read_contents(const std::string& path) {
     r.rheology.fit.beta = read_attribute<double>(g.get(), "beta", H5T_NATIVE_DOUBLE);
     r.rheology.omega_mid = read_attribute<double>(g.get(), "omega_mid", H5T_NATIVE_DOUBLE);
     r.rheology.h = read_attribute<double>(g.get(), "h", H5T_NATIVE_DOUBLE);
+    // Files from before the sampling's stretches have neither.
+    if (H5Aexists(g.get(), "omega_mid_block_err") > 0)
+      r.rheology.omega_mid_block_err = read_attribute<double>(g.get(), "omega_mid_block_err", H5T_NATIVE_DOUBLE);
+    if (H5Lexists(g.get(), "omega_mid_blocks", H5P_DEFAULT) > 0)
+      r.rheology.omega_mid_blocks = read_dataset(g.get(), "omega_mid_blocks");
   }
   return r;
 }

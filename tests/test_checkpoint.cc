@@ -2,7 +2,9 @@
 // checkpoint gives results bit-identical to an uninterrupted run.
 #include <gtest/gtest.h>
 
+#include <cstring>
 #include <filesystem>
+#include <numeric>
 
 #include "core/checkpoint.h"
 #include "core/chute_run.h"
@@ -49,6 +51,12 @@ void expect_identical(const RunResults& a, const RunResults& b) {
   EXPECT_EQ(a.rheology.fit.kappa, b.rheology.fit.kappa);
   EXPECT_EQ(a.rheology.fit.beta, b.rheology.fit.beta);
   EXPECT_EQ(a.rheology.h, b.rheology.h);
+  EXPECT_EQ(a.rheology.omega_mid, b.rheology.omega_mid);
+  // Bit for bit, NaN (a stretch without a fit) included.
+  ASSERT_EQ(a.rheology.omega_mid_blocks.size(), b.rheology.omega_mid_blocks.size());
+  EXPECT_EQ(0, std::memcmp(a.rheology.omega_mid_blocks.data(), b.rheology.omega_mid_blocks.data(),
+                           a.rheology.omega_mid_blocks.size() * sizeof(double)));
+  EXPECT_EQ(0, std::memcmp(&a.rheology.omega_mid_block_err, &b.rheology.omega_mid_block_err, sizeof(double)));
 }
 
 class CheckpointResume : public ::testing::TestWithParam<std::pair<int, std::int64_t>> {};
@@ -79,6 +87,54 @@ INSTANTIATE_TEST_SUITE_P(Phases, CheckpointResume,
                          ::testing::Values(std::pair<int, std::int64_t>{1, 4'321},
                                            std::pair<int, std::int64_t>{1, 14'000},
                                            std::pair<int, std::int64_t>{2, 14'000}));
+
+// The profile samples of the sampling phase go to its stretches in order,
+// each sample to one: the stretches' sample counts add up to the whole's,
+// the ones already passed hold a quarter each, and so do their sums.
+TEST(Checkpoint, StretchesOfTheSamplingSplitItsProfileSamples) {
+  const RunConfig cfg = small_run();
+  const chute::test_support::TempDir dir;
+  RunControl control;
+  control.checkpoint_path = (dir / "checkpoint.h5").string();
+  control.spec_json = "{\"test\": 2}";
+  const std::int64_t per_tau = std::llround(1.0 / cfg.effective_dt());
+  // Into the last stretch: 1 tau equilibrating, 0.85 tau of the 1 tau sampled.
+  control.stop_after_step = per_tau + per_tau * 85 / 100;
+  const RunResults first = run_chute(cfg, nullptr, control);
+  ASSERT_TRUE(first.interrupted);
+  const ChuteObservers::State o = read_checkpoint(control.checkpoint_path).observers;
+  ASSERT_EQ(o.block_samples.size(), static_cast<std::size_t>(kRheologyBlocks));
+  ASSERT_EQ(o.block_sums.size(), static_cast<std::size_t>(kRheologyBlocks));
+  EXPECT_EQ(std::accumulate(o.block_samples.begin(), o.block_samples.end(), std::int64_t{0}), o.profile_samples);
+  // 0.25 tau per stretch at a sample every 0.02 tau: 12 or 13 each.
+  for (int b = 0; b < kRheologyBlocks - 1; ++b) {
+    EXPECT_GE(o.block_samples[b], 12) << b;
+    EXPECT_LE(o.block_samples[b], 13) << b;
+  }
+  EXPECT_GT(o.block_samples.back(), 0);
+  EXPECT_LT(o.block_samples.back(), 12);
+  // Sampled volume per slab: the stretches' sums make the whole's.
+  const std::vector<double>& whole = o.profile_sums.volume;
+  ASSERT_FALSE(whole.empty());
+  for (std::size_t k = 0; k < whole.size(); ++k) {
+    double parts = 0.0;
+    for (const auto& s : o.block_sums)
+      if (k < s.volume.size()) parts += s.volume[k];
+    EXPECT_NEAR(parts, whole[k], 1e-12 * (1.0 + whole[k])) << "slab " << k;
+  }
+  // Resumed and stopped again later in the last stretch: the stretches
+  // passed come back as they were saved, and the last one grows.
+  control.stop_after_step = per_tau + per_tau * 95 / 100;
+  ASSERT_TRUE(resume_chute(cfg, nullptr, control).interrupted);
+  const ChuteObservers::State later = read_checkpoint(control.checkpoint_path).observers;
+  ASSERT_EQ(later.block_samples.size(), o.block_samples.size());
+  for (int b = 0; b < kRheologyBlocks - 1; ++b) {
+    EXPECT_EQ(later.block_samples[b], o.block_samples[b]) << b;
+    EXPECT_EQ(later.block_sums[b].volume, o.block_sums[b].volume) << b;
+    EXPECT_EQ(later.block_sums[b].v, o.block_sums[b].v) << b;
+  }
+  EXPECT_GT(later.block_samples.back(), o.block_samples.back());
+}
 
 TEST(Checkpoint, RefusesAnotherJobsCheckpoint) {
   RunConfig cfg = small_run();

@@ -4,7 +4,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdlib>
+#include <limits>
 #include <filesystem>
 #include <stdexcept>
 #include <string>
@@ -37,6 +39,9 @@ RunResults known_results() {
   r.interrupted = true;
   r.wall_seconds = 12.5;
   r.particle_steps_per_second = 3.25e6;
+  r.rheology.omega_mid = 0.75;
+  r.rheology.omega_mid_blocks = {0.5, std::numeric_limits<double>::quiet_NaN(), 1.0, 0.625};
+  r.rheology.omega_mid_block_err = 0.125;
   return r;
 }
 
@@ -57,6 +62,14 @@ void expect_equal(const RunResults& a, const RunResults& b) {
   EXPECT_EQ(a.steps_equilibrate, b.steps_equilibrate);
   EXPECT_EQ(a.steps_sample, b.steps_sample);
   EXPECT_EQ(a.interrupted, b.interrupted);
+  EXPECT_EQ(a.rheology.omega_mid, b.rheology.omega_mid);
+  // NaN (no fit) reads back as NaN.
+  auto same = [](double x, double y) { return x == y || (std::isnan(x) && std::isnan(y)); };
+  EXPECT_TRUE(same(a.rheology.omega_mid_block_err, b.rheology.omega_mid_block_err));
+  ASSERT_EQ(a.rheology.omega_mid_blocks.size(), b.rheology.omega_mid_blocks.size());
+  for (std::size_t k = 0; k < a.rheology.omega_mid_blocks.size(); ++k)
+    EXPECT_TRUE(same(a.rheology.omega_mid_blocks[k], b.rheology.omega_mid_blocks[k]))
+        << k << ": " << a.rheology.omega_mid_blocks[k] << " vs " << b.rheology.omega_mid_blocks[k];
   EXPECT_EQ(a.wall_seconds, b.wall_seconds);
   EXPECT_EQ(a.particle_steps_per_second, b.particle_steps_per_second);
 }
