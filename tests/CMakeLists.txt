@@ -32,7 +32,10 @@ target_include_directories(chute_test_support PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_options(chute_test_support PRIVATE ${CHUTE_WARNINGS})
 
 chute_test(test_checkpoint PROCESSORS 2 test_checkpoint.cc)
-target_link_libraries(test_checkpoint PRIVATE chute_test_support)
+# HDF5 directly too: a test edits a checkpoint into an older chute's layout.
+target_link_libraries(test_checkpoint PRIVATE chute_test_support ${HDF5_C_LIBRARIES})
+target_include_directories(test_checkpoint PRIVATE ${HDF5_C_INCLUDE_DIRS})
+target_compile_definitions(test_checkpoint PRIVATE ${HDF5_C_DEFINITIONS})
 
 chute_test(test_results_file test_results_file.cc)
 target_link_libraries(test_results_file PRIVATE chute_test_support)

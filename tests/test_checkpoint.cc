@@ -1,10 +1,12 @@
 // Exact checkpoints: a run stopped (in either phase) and resumed from its
 // checkpoint gives results bit-identical to an uninterrupted run.
 #include <gtest/gtest.h>
+#include <hdf5.h>
 
 #include <cstring>
 #include <filesystem>
 #include <numeric>
+#include <string>
 
 #include "core/checkpoint.h"
 #include "core/chute_run.h"
@@ -134,6 +136,36 @@ TEST(Checkpoint, StretchesOfTheSamplingSplitItsProfileSamples) {
     EXPECT_EQ(later.block_sums[b].v, o.block_sums[b].v) << b;
   }
   EXPECT_GT(later.block_samples.back(), o.block_samples.back());
+}
+
+// A checkpoint written before the stretches existed (no "blocks" in its
+// observers group) still resumes; the stretches then hold only what is
+// sampled after the resume.
+TEST(Checkpoint, ResumesACheckpointWithoutStretches) {
+  const RunConfig cfg = small_run();
+  const chute::test_support::TempDir dir;
+  RunControl control;
+  control.checkpoint_path = (dir / "checkpoint.h5").string();
+  control.spec_json = "{\"test\": 3}";
+  const std::int64_t per_tau = std::llround(1.0 / cfg.effective_dt());
+  control.stop_after_step = per_tau + per_tau / 2;
+  ASSERT_TRUE(run_chute(cfg, nullptr, control).interrupted);
+  {
+    const hid_t file = H5Fopen(control.checkpoint_path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    ASSERT_GE(file, 0);
+    const hid_t g = H5Gopen2(file, "observers", H5P_DEFAULT);
+    ASSERT_GE(g, 0);
+    EXPECT_GE(H5Adelete(g, "blocks"), 0);
+    for (int b = 0; b < kRheologyBlocks; ++b)
+      EXPECT_GE(H5Ldelete(g, ("block" + std::to_string(b)).c_str(), H5P_DEFAULT), 0);
+    H5Gclose(g);
+    H5Fclose(file);
+  }
+  EXPECT_TRUE(read_checkpoint(control.checkpoint_path).observers.block_sums.empty());
+  control.stop_after_step = -1;
+  const RunResults resumed = resume_chute(cfg, nullptr, control);
+  EXPECT_FALSE(resumed.interrupted);
+  EXPECT_EQ(resumed.rheology.omega_mid_blocks.size(), static_cast<std::size_t>(kRheologyBlocks));
 }
 
 TEST(Checkpoint, RefusesAnotherJobsCheckpoint) {
