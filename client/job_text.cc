@@ -37,7 +37,9 @@ std::string omega_text(const v1::OmegaEstimate& o) {
   if (o.h_d() <= 0.0) return "Omega(h/2): not yet";
   if (!o.fit_ok())
     return "Omega(h/2): no fit (kappa and beta not separable yet), h = " + fmt("%.1f", o.h_d()) + " d";
-  std::string s = "Omega(h/2) = " + fmt("%.3g", o.omega_mid()) + " (kappa " + fmt("%.4g", o.kappa());
+  std::string s = "Omega(h/2) = " + fmt("%.3g", o.omega_mid());
+  if (o.omega_mid_block_err() > 0) s += " +- " + fmt("%.2g", o.omega_mid_block_err()) + " (stretches)";
+  s += " (kappa " + fmt("%.4g", o.kappa());
   if (o.kappa_err() > 0) s += " +- " + fmt("%.2g", o.kappa_err());
   s += ", beta " + fmt("%.4g", o.beta());
   if (o.beta_err() > 0) s += " +- " + fmt("%.2g", o.beta_err());

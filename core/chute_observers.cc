@@ -167,6 +167,8 @@ void ChuteObservers::fill_live(Progress& pr) const {
     pr.beta = fit.beta;
     pr.kappa_err = fit.kappa_err;
     pr.beta_err = fit.beta_err;
+    pr.omega_mid_block_err =
+        std::isfinite(d.rheology.omega_mid_block_err) ? d.rheology.omega_mid_block_err : 0.0;
   }
   pr.log_edges = d.bulk.log.edges();
   pr.log_density = d.bulk.log.density();

@@ -77,6 +77,7 @@ struct Progress {
   // false: too few slabs, or a law linear in gdot) its values are 0.
   bool fit_ok = false;
   double kappa_err = 0.0, beta_err = 0.0;  // standard errors
+  double omega_mid_block_err = 0.0;  // from the sampling's stretches; 0: fewer than two fitted
   // The bulk P(tau_c*) so far on the logarithmic bins (as results.h5's
   // /contacts/tau_star_log_*), so that a watcher sees the tail grow.
   std::vector<double> log_edges, log_density;

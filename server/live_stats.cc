@@ -1,6 +1,7 @@
 #include "server/live_stats.h"
 
 #include <algorithm>
+#include <cmath>
 
 namespace chute::server {
 
@@ -47,6 +48,7 @@ v1::OmegaEstimate live_omega(const Progress& p) {
   out.set_beta(p.beta);
   out.set_kappa_err(p.kappa_err);
   out.set_beta_err(p.beta_err);
+  out.set_omega_mid_block_err(p.omega_mid_block_err);
   return out;
 }
 
@@ -72,6 +74,7 @@ v1::OmegaEstimate final_omega(const RunResults& r) {
   out.set_beta(fit.beta);
   out.set_kappa_err(fit.kappa_err);
   out.set_beta_err(fit.beta_err);
+  if (std::isfinite(r.rheology.omega_mid_block_err)) out.set_omega_mid_block_err(r.rheology.omega_mid_block_err);
   return out;
 }
 

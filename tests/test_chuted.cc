@@ -204,10 +204,13 @@ TEST(Chuted, SubmitWatchFetchWithChecksums) {
         EXPECT_GT(o.kappa(), 0.0);
         EXPECT_TRUE(std::isfinite(o.kappa_err()) && o.kappa_err() > 0.0) << o.kappa_err();
         EXPECT_TRUE(std::isfinite(o.beta_err()) && o.beta_err() > 0.0) << o.beta_err();
+        EXPECT_TRUE(std::isfinite(o.omega_mid_block_err()) && o.omega_mid_block_err() >= 0.0)
+            << o.omega_mid_block_err();
       } else {
         EXPECT_EQ(o.kappa(), 0.0);
         EXPECT_EQ(o.kappa_err(), 0.0);
         EXPECT_EQ(o.beta_err(), 0.0);
+        EXPECT_EQ(o.omega_mid_block_err(), 0.0);
       }
     }
   }
