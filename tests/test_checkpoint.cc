@@ -90,20 +90,25 @@ INSTANTIATE_TEST_SUITE_P(Phases, CheckpointResume,
                                            std::pair<int, std::int64_t>{1, 14'000},
                                            std::pair<int, std::int64_t>{2, 14'000}));
 
+// small_run() stopped after `tau` tau (equilibration is 1 tau), its
+// checkpoint in dir; the control resumes it.
+RunControl stopped_after(const RunConfig& cfg, const chute::test_support::TempDir& dir, double tau) {
+  RunControl control;
+  control.checkpoint_path = (dir / "checkpoint.h5").string();
+  control.spec_json = "{\"test\": 2}";
+  control.stop_after_step = std::llround(tau / cfg.effective_dt());
+  EXPECT_TRUE(run_chute(cfg, nullptr, control).interrupted);
+  return control;
+}
+
 // The profile samples of the sampling phase go to its stretches in order,
 // each sample to one: the stretches' sample counts add up to the whole's,
 // the ones already passed hold a quarter each, and so do their sums.
 TEST(Checkpoint, StretchesOfTheSamplingSplitItsProfileSamples) {
   const RunConfig cfg = small_run();
   const chute::test_support::TempDir dir;
-  RunControl control;
-  control.checkpoint_path = (dir / "checkpoint.h5").string();
-  control.spec_json = "{\"test\": 2}";
-  const std::int64_t per_tau = std::llround(1.0 / cfg.effective_dt());
-  // Into the last stretch: 1 tau equilibrating, 0.85 tau of the 1 tau sampled.
-  control.stop_after_step = per_tau + per_tau * 85 / 100;
-  const RunResults first = run_chute(cfg, nullptr, control);
-  ASSERT_TRUE(first.interrupted);
+  // Into the last stretch: 0.85 tau of the 1 tau sampled.
+  RunControl control = stopped_after(cfg, dir, 1.85);
   const ChuteObservers::State o = read_checkpoint(control.checkpoint_path).observers;
   ASSERT_EQ(o.block_samples.size(), static_cast<std::size_t>(kRheologyBlocks));
   ASSERT_EQ(o.block_sums.size(), static_cast<std::size_t>(kRheologyBlocks));
@@ -126,7 +131,7 @@ TEST(Checkpoint, StretchesOfTheSamplingSplitItsProfileSamples) {
   }
   // Resumed and stopped again later in the last stretch: the stretches
   // passed come back as they were saved, and the last one grows.
-  control.stop_after_step = per_tau + per_tau * 95 / 100;
+  control.stop_after_step = std::llround(1.95 / cfg.effective_dt());
   ASSERT_TRUE(resume_chute(cfg, nullptr, control).interrupted);
   const ChuteObservers::State later = read_checkpoint(control.checkpoint_path).observers;
   ASSERT_EQ(later.block_samples.size(), o.block_samples.size());
@@ -144,12 +149,7 @@ TEST(Checkpoint, StretchesOfTheSamplingSplitItsProfileSamples) {
 TEST(Checkpoint, ResumesACheckpointWithoutStretches) {
   const RunConfig cfg = small_run();
   const chute::test_support::TempDir dir;
-  RunControl control;
-  control.checkpoint_path = (dir / "checkpoint.h5").string();
-  control.spec_json = "{\"test\": 3}";
-  const std::int64_t per_tau = std::llround(1.0 / cfg.effective_dt());
-  control.stop_after_step = per_tau + per_tau / 2;
-  ASSERT_TRUE(run_chute(cfg, nullptr, control).interrupted);
+  RunControl control = stopped_after(cfg, dir, 1.5);
   {
     const hid_t file = H5Fopen(control.checkpoint_path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
     ASSERT_GE(file, 0);
