@@ -64,8 +64,6 @@ ValidJob load_job(const RunOptions& opt) {
   return ValidJob{job::to_run_config(spec), job::job_spec_to_json(spec)};
 }
 
-// When the flow became steady, against when sampling began: a run whose
-// equilibration was capped may turn steady only during its sample.
 // The spread of Omega(h/2) between stretches of the sampling, when known.
 std::string block_note(const RheologyResults& rh) {
   if (!std::isfinite(rh.omega_mid_block_err)) return "";
@@ -77,6 +75,8 @@ std::string block_note(const RheologyResults& rh) {
   return buf;
 }
 
+// When the flow became steady, against when sampling began: a run whose
+// equilibration was capped may turn steady only during its sample.
 std::string steady_note(const RunResults& r) {
   const double sample_start = static_cast<double>(r.steps_equilibrate) * r.dt;
   char buf[200];
