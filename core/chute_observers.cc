@@ -27,7 +27,8 @@ ChuteObservers::ChuteObservers(const RunConfig& config, const Box& box, double t
       profile_every_(std::max<std::int64_t>(1, std::llround(config.profile_interval / dt))),
       profiles_(box, config.slab_thickness),
       sample_steps_(std::max<std::int64_t>(1, std::llround(config.sample_time / dt))),
-      block_profiles_(kRheologyBlocks, ProfileAccumulator(box, config.slab_thickness)),
+      block_profiles_(static_cast<std::size_t>(config.rheology_stretches),
+                      ProfileAccumulator(box, config.slab_thickness)),
       lifetimes_(t_col, dt, config.slab_thickness, profiles_.z_origin(), config.lifetime_linear_max,
                  config.lifetime_bin_width) {}
 
@@ -123,8 +124,8 @@ ChuteObservers::Derived ChuteObservers::derive() const {
 std::size_t ChuteObservers::block_of(std::int64_t step) const {
   // Step start_step_ + 1 is the first sampled one.
   const std::int64_t k = std::max<std::int64_t>(0, step - start_step_ - 1);
-  return static_cast<std::size_t>(
-      std::min<std::int64_t>(kRheologyBlocks - 1, k * kRheologyBlocks / sample_steps_));
+  const auto n = static_cast<std::int64_t>(block_profiles_.size());
+  return static_cast<std::size_t>(std::min<std::int64_t>(n - 1, k * n / sample_steps_));
 }
 
 void ChuteObservers::fit_blocks(RheologyResults& rh, double z_lo, double z_hi) const {

@@ -34,7 +34,7 @@ class ChuteObservers {
     std::int64_t start_step = 0;
     std::int64_t profile_samples = 0;
     ProfileAccumulator::Sums profile_sums;
-    // The same sums per stretch of the sampling (kRheologyBlocks; empty in
+    // The same sums per stretch of the sampling (rheology_stretches; empty in
     // checkpoints written before there were any).
     std::vector<std::int64_t> block_samples;
     std::vector<ProfileAccumulator::Sums> block_sums;

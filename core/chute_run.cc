@@ -54,6 +54,8 @@ void RunConfig::validate() const {
   require_in_range("output.lifetime_linear_max", lifetime_linear_max, 10.0 * lifetime_bin_width,
                    false, 1e5, false);
   require_in_range("output.tau_l_density_threshold", tau_l_threshold, 0.0, true, 1.0, true);
+  if (rheology_stretches < 2 || rheology_stretches > 64)
+    throw ValidationError("output.rheology_stretches", std::to_string(rheology_stretches), "[2, 64]");
 }
 
 namespace {

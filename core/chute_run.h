@@ -44,6 +44,7 @@ struct RunConfig {
   double lifetime_bin_width = 0.05;   // linear bins of tau_c*
   double lifetime_linear_max = 100.0; // beyond: logarithmic bins only
   double tau_l_threshold = 1e-3;      // density below which the tail counts as ended
+  int rheology_stretches = 4;         // of the sampling, refitted for Omega's error
   // Simulated time between checkpoints (when the run has a checkpoint
   // path); 0: only when the run is stopped.
   double checkpoint_interval = 0.0;   // tau
@@ -137,7 +138,7 @@ struct RheologyResults {
   double omega_mid = 0.0;       // Omega(h/2)
   double shear_rate_mid = 0.0;  // gdot(h/2) from the fitted law, 1/tau
   double gdot_tau_l_mid = 0.0;  // gdot(h/2) * tau_l (tau_l in tau)
-  // Omega(h/2) of the same fit to each of kRheologyBlocks consecutive
+  // Omega(h/2) of the same fit to each of RunConfig::rheology_stretches consecutive
   // stretches of the sampling (NaN where a stretch has no fit), and the
   // standard error of Omega(h/2) they give: their standard deviation over
   // sqrt(blocks fitted); NaN with fewer than two fits. The fit's own errors
@@ -145,9 +146,6 @@ struct RheologyResults {
   std::vector<double> omega_mid_blocks;
   double omega_mid_block_err = std::numeric_limits<double>::quiet_NaN();
 };
-
-// Stretches of the sampling phase that the rheology is refitted over.
-inline constexpr int kRheologyBlocks = 4;
 
 struct RunResults {
   TimeSeries timeseries;

@@ -105,21 +105,24 @@ RunControl stopped_after(const RunConfig& cfg, const chute::test_support::TempDi
 // each sample to one: the stretches' sample counts add up to the whole's,
 // the ones already passed hold a quarter each, and so do their sums.
 TEST(Checkpoint, StretchesOfTheSamplingSplitItsProfileSamples) {
-  const RunConfig cfg = small_run();
+  RunConfig cfg = small_run();
+  cfg.rheology_stretches = 5;  // not the default
   const chute::test_support::TempDir dir;
   // Into the last stretch: 0.85 tau of the 1 tau sampled.
   RunControl control = stopped_after(cfg, dir, 1.85);
   const ChuteObservers::State o = read_checkpoint(control.checkpoint_path).observers;
-  ASSERT_EQ(o.block_samples.size(), static_cast<std::size_t>(kRheologyBlocks));
-  ASSERT_EQ(o.block_sums.size(), static_cast<std::size_t>(kRheologyBlocks));
+  const int n = cfg.rheology_stretches;
+  ASSERT_EQ(o.block_samples.size(), static_cast<std::size_t>(n));
+  ASSERT_EQ(o.block_sums.size(), static_cast<std::size_t>(n));
   EXPECT_EQ(std::accumulate(o.block_samples.begin(), o.block_samples.end(), std::int64_t{0}), o.profile_samples);
-  // 0.25 tau per stretch at a sample every 0.02 tau: 12 or 13 each.
-  for (int b = 0; b < kRheologyBlocks - 1; ++b) {
-    EXPECT_GE(o.block_samples[b], 12) << b;
-    EXPECT_LE(o.block_samples[b], 13) << b;
+  // 0.2 tau per stretch at a sample every 0.02 tau: 10 each (one either
+  // way as the steps fall); 0.05 tau of the last one.
+  for (int b = 0; b < n - 1; ++b) {
+    EXPECT_GE(o.block_samples[b], 9) << b;
+    EXPECT_LE(o.block_samples[b], 11) << b;
   }
   EXPECT_GT(o.block_samples.back(), 0);
-  EXPECT_LT(o.block_samples.back(), 12);
+  EXPECT_LT(o.block_samples.back(), 5);
   // Sampled volume per slab: the stretches' sums make the whole's.
   const std::vector<double>& whole = o.profile_sums.volume;
   ASSERT_FALSE(whole.empty());
@@ -135,7 +138,7 @@ TEST(Checkpoint, StretchesOfTheSamplingSplitItsProfileSamples) {
   ASSERT_TRUE(resume_chute(cfg, nullptr, control).interrupted);
   const ChuteObservers::State later = read_checkpoint(control.checkpoint_path).observers;
   ASSERT_EQ(later.block_samples.size(), o.block_samples.size());
-  for (int b = 0; b < kRheologyBlocks - 1; ++b) {
+  for (int b = 0; b < n - 1; ++b) {
     EXPECT_EQ(later.block_samples[b], o.block_samples[b]) << b;
     EXPECT_EQ(later.block_sums[b].volume, o.block_sums[b].volume) << b;
     EXPECT_EQ(later.block_sums[b].v, o.block_sums[b].v) << b;
@@ -156,7 +159,7 @@ TEST(Checkpoint, ResumesACheckpointWithoutStretches) {
     const hid_t g = H5Gopen2(file, "observers", H5P_DEFAULT);
     ASSERT_GE(g, 0);
     EXPECT_GE(H5Adelete(g, "blocks"), 0);
-    for (int b = 0; b < kRheologyBlocks; ++b)
+    for (int b = 0; b < cfg.rheology_stretches; ++b)
       EXPECT_GE(H5Ldelete(g, ("block" + std::to_string(b)).c_str(), H5P_DEFAULT), 0);
     H5Gclose(g);
     H5Fclose(file);
@@ -165,7 +168,7 @@ TEST(Checkpoint, ResumesACheckpointWithoutStretches) {
   control.stop_after_step = -1;
   const RunResults resumed = resume_chute(cfg, nullptr, control);
   EXPECT_FALSE(resumed.interrupted);
-  EXPECT_EQ(resumed.rheology.omega_mid_blocks.size(), static_cast<std::size_t>(kRheologyBlocks));
+  EXPECT_EQ(resumed.rheology.omega_mid_blocks.size(), static_cast<std::size_t>(cfg.rheology_stretches));
 }
 
 TEST(Checkpoint, RefusesAnotherJobsCheckpoint) {

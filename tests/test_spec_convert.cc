@@ -55,6 +55,7 @@ void expect_same_config(const RunConfig& a, const RunConfig& b) {
   EXPECT_EQ(a.timeseries_interval, b.timeseries_interval);
   EXPECT_EQ(a.profile_interval, b.profile_interval);
   EXPECT_EQ(a.slab_thickness, b.slab_thickness);
+  EXPECT_EQ(a.rheology_stretches, b.rheology_stretches);
 }
 
 TEST(SpecConvert, DefaultsAreTheDocumentedOnes) {
@@ -77,6 +78,7 @@ TEST(SpecConvert, DefaultsAreTheDocumentedOnes) {
   EXPECT_EQ(c.timeseries_interval, defaults.timeseries_interval);
   EXPECT_EQ(c.profile_interval, defaults.profile_interval);
   EXPECT_EQ(c.slab_thickness, defaults.slab_thickness);
+  EXPECT_EQ(c.rheology_stretches, 4);
 }
 
 TEST(SpecConvert, FilledSpecWritesEveryDefaultIn) {
@@ -96,6 +98,7 @@ TEST(SpecConvert, FilledSpecWritesEveryDefaultIn) {
   EXPECT_TRUE(f.output().has_timeseries_interval_tau());
   EXPECT_TRUE(f.output().has_profile_interval_tau());
   EXPECT_TRUE(f.output().has_slab_thickness_d());
+  EXPECT_EQ(f.output().rheology_stretches(), 4);
   EXPECT_FALSE(f.derived().chute_version().empty());
   EXPECT_GT(f.derived().dt_tau(), 0.0);  // the automatic step, not 0
 }

@@ -159,6 +159,7 @@ void convert_output(const JobSpec::Output& o, RunConfig& out) {
   if (o.has_write_final_lammps_data()) out.write_final_data = o.write_final_lammps_data();
   if (o.has_tau_l_density_threshold())
     out.tau_l_threshold = finite("output.tau_l_density_threshold", o.tau_l_density_threshold());
+  if (o.has_rheology_stretches()) out.rheology_stretches = o.rheology_stretches();
 }
 
 }  // namespace
@@ -221,6 +222,7 @@ JobSpec filled_spec(const JobSpec& spec) {
   o.set_tau_l_density_threshold(c.tau_l_threshold);
   o.set_dump_interval_tau(c.dump_interval);
   o.set_write_final_lammps_data(c.write_final_data);
+  o.set_rheology_stretches(c.rheology_stretches);
 
   JobSpec::Derived& d = *out.mutable_derived();
   d.set_t_col_tau(c.contact.collision_time());
