@@ -138,11 +138,12 @@ struct RheologyResults {
   double omega_mid = 0.0;       // Omega(h/2)
   double shear_rate_mid = 0.0;  // gdot(h/2) from the fitted law, 1/tau
   double gdot_tau_l_mid = 0.0;  // gdot(h/2) * tau_l (tau_l in tau)
-  // Omega(h/2) of the same fit to each of RunConfig::rheology_stretches consecutive
-  // stretches of the sampling (NaN where a stretch has no fit), and the
-  // standard error of Omega(h/2) they give: their standard deviation over
-  // sqrt(blocks fitted); NaN with fewer than two fits. The fit's own errors
-  // assume independent slabs and leave out how the flow wanders in time.
+  // Omega(h/2) of the same fit to each of RunConfig::rheology_stretches
+  // consecutive stretches of the sampling (NaN where a stretch has no
+  // fit), and the standard error of Omega(h/2) they give: their standard
+  // deviation over sqrt(stretches fitted); NaN with fewer than two fits.
+  // The fit's own errors assume independent slabs and leave out how the
+  // flow wanders in time.
   std::vector<double> omega_mid_blocks;
   double omega_mid_block_err = std::numeric_limits<double>::quiet_NaN();
 };

@@ -164,7 +164,8 @@ RunResults read_contents(const std::string& path) {
     r.rheology.h = read_attribute<double>(g.get(), "h", H5T_NATIVE_DOUBLE);
     // Files from before the sampling's stretches have neither.
     if (H5Aexists(g.get(), "omega_mid_block_err") > 0)
-      r.rheology.omega_mid_block_err = read_attribute<double>(g.get(), "omega_mid_block_err", H5T_NATIVE_DOUBLE);
+      r.rheology.omega_mid_block_err =
+          read_attribute<double>(g.get(), "omega_mid_block_err", H5T_NATIVE_DOUBLE);
     if (H5Lexists(g.get(), "omega_mid_blocks", H5P_DEFAULT) > 0)
       r.rheology.omega_mid_blocks = read_dataset(g.get(), "omega_mid_blocks");
   }

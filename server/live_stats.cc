@@ -74,7 +74,9 @@ v1::OmegaEstimate final_omega(const RunResults& r) {
   out.set_beta(fit.beta);
   out.set_kappa_err(fit.kappa_err);
   out.set_beta_err(fit.beta_err);
-  if (std::isfinite(r.rheology.omega_mid_block_err)) out.set_omega_mid_block_err(r.rheology.omega_mid_block_err);
+  // NaN (fewer than two stretches fitted) goes out as 0, as live.
+  if (std::isfinite(r.rheology.omega_mid_block_err))
+    out.set_omega_mid_block_err(r.rheology.omega_mid_block_err);
   return out;
 }
 

@@ -114,7 +114,8 @@ TEST(Checkpoint, StretchesOfTheSamplingSplitItsProfileSamples) {
   const int n = cfg.rheology_stretches;
   ASSERT_EQ(o.block_samples.size(), static_cast<std::size_t>(n));
   ASSERT_EQ(o.block_sums.size(), static_cast<std::size_t>(n));
-  EXPECT_EQ(std::accumulate(o.block_samples.begin(), o.block_samples.end(), std::int64_t{0}), o.profile_samples);
+  EXPECT_EQ(std::accumulate(o.block_samples.begin(), o.block_samples.end(), std::int64_t{0}),
+            o.profile_samples);
   // 0.2 tau per stretch at a sample every 0.02 tau: 10 each (one either
   // way as the steps fall); 0.05 tau of the last one.
   for (int b = 0; b < n - 1; ++b) {
