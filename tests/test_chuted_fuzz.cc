@@ -347,7 +347,7 @@ TEST(ChutedFuzz, HostileRequestsGetProperCodesAndTheDaemonStaysUp) {
   grpc::GenericStub generic(d.channel());
   std::map<std::string, std::map<int, int>> codes;  // kind -> code -> count
   std::vector<std::string> failures;
-  int accepted = 0, watch_retries = 0;
+  int accepted = 0, stream_retries = 0;
   const auto start = std::chrono::steady_clock::now();
   auto check = [&](const std::string& kind, const std::string& what, const grpc::Status& s,
                    std::initializer_list<Code> allowed) {
@@ -397,9 +397,24 @@ TEST(ChutedFuzz, HostileRequestsGetProperCodesAndTheDaemonStaysUp) {
     }
   };
   bool alive = true;
+  // After such a transport cut the channel reconnects, and a check sent
+  // meanwhile fails at once; so a failed check is asked once more, waiting
+  // for the channel (a daemon that is gone still fails it).
+  auto serving_after_reconnect = [&] {
+    auto health = grpc::health::v1::Health::NewStub(d.channel());
+    grpc::health::v1::HealthCheckRequest req;
+    grpc::health::v1::HealthCheckResponse resp;
+    auto ctx = deadline_context(10);
+    ctx->set_wait_for_ready(true);
+    return health->Check(ctx.get(), req, &resp).ok() &&
+           resp.status() == grpc::health::v1::HealthCheckResponse::SERVING;
+  };
   auto health_check = [&] {
-    if (++sent % 100 == 0 && !serving(d.channel())) {
-      ADD_FAILURE() << "chuted stopped serving after request " << sent << " (seed " << seed << ")";
+    if (++sent % 100 == 0 && !serving(d.channel()) && !serving_after_reconnect()) {
+      const std::string log = d.log();
+      ADD_FAILURE() << "chuted stopped serving after request " << sent << " (seed " << seed
+                    << "); the end of its log:\n"
+                    << log.substr(log.size() > 4000 ? log.size() - 4000 : 0);
       alive = false;
     }
   };
@@ -460,7 +475,7 @@ TEST(ChutedFuzz, HostileRequestsGetProperCodesAndTheDaemonStaysUp) {
       // client resumes a cut watch, as chute watch does; the resumed one
       // must get a proper answer.
       if (s.error_code() == Code::UNAVAILABLE) {
-        ++watch_retries;
+        ++stream_retries;
         watch_all(user, req.job_id(), req.after_seq(), 10, &s);
       }
       check("WatchJob", what, s, kAnswered);
@@ -468,12 +483,22 @@ TEST(ChutedFuzz, HostileRequestsGetProperCodesAndTheDaemonStaysUp) {
       v1::FetchResultsRequest req;
       req.set_job_id(hostile_id());
       what = req.job_id().substr(0, 40);
-      auto ctx = deadline_context(10);
-      auto reader = user.FetchResults(ctx.get(), req);
-      v1::ResultChunk chunk;
-      while (reader->Read(&chunk)) {
+      auto fetch = [&] {
+        auto ctx = deadline_context(10);
+        auto reader = user.FetchResults(ctx.get(), req);
+        v1::ResultChunk chunk;
+        while (reader->Read(&chunk)) {
+        }
+        return reader->Finish();
+      };
+      // The same transport cut as a watch's (above) hits this stream too;
+      // a client fetches again, and the second fetch must be answered.
+      grpc::Status s = fetch();
+      if (s.error_code() == Code::UNAVAILABLE) {
+        ++stream_retries;
+        s = fetch();
       }
-      check("FetchResults", what, reader->Finish(), kAnswered);
+      check("FetchResults", what, s, kAnswered);
     } else if (kind < 74) {
       v1::ListJobsRequest req;
       for (int m = uniform(rng, 1, 3); m > 0; --m) mutate(req, rng, what);
@@ -520,8 +545,8 @@ TEST(ChutedFuzz, HostileRequestsGetProperCodesAndTheDaemonStaysUp) {
     std::printf("  %-20s%s\n", kind.c_str(), line.c_str());
   }
   std::printf("fuzz test: %d requests (%d one field at a time, the rest random) in %.1f s, %d submits accepted "
-              "(and cancelled), %d watch(es) cut by the transport and resumed\n",
-              sent, systematic, seconds, accepted, watch_retries);
+              "(and cancelled), %d stream(s) cut by the transport and resumed\n",
+              sent, systematic, seconds, accepted, stream_retries);
   RecordProperty("requests", sent);
 
   // Still usable: the jobs list pages, a new job runs to the end.
