@@ -18,6 +18,9 @@ double interpolate(const std::vector<double>& x, const std::vector<double>& y, d
     }
   return y.back();
 }
+
+// The weight stress at half the pile height, where Omega is quoted.
+double sigma_xz_mid(const DepthProfiles& prof, double h) { return interpolate(prof.z, prof.sigma_xz, 0.5 * h); }
 }  // namespace
 
 ChuteObservers::ChuteObservers(const RunConfig& config, const Box& box, double t_col, double dt)
@@ -111,7 +114,7 @@ ChuteObservers::Derived ChuteObservers::derive() const {
   if (rh.fit.ok) {
     for (std::size_t k = 0; k < prof.z.size(); ++k)
       prof.omega[k] = prof.sigma_xz[k] > 0.0 ? omega_at(rh.fit, prof.sigma_xz[k]) : 0.0;
-    const double sigma_mid = interpolate(prof.z, prof.sigma_xz, 0.5 * rh.h);
+    const double sigma_mid = sigma_xz_mid(prof, rh.h);
     rh.omega_mid = omega_at(rh.fit, sigma_mid);
     rh.shear_rate_mid = shear_rate_from_stress(rh.fit.kappa, rh.fit.beta, sigma_mid);
     const LifetimeSummary s = LifetimeObserver::summarize(d.bulk, config_.tau_l_threshold);
@@ -138,7 +141,7 @@ void ChuteObservers::fit_blocks(RheologyResults& rh, double z_lo, double z_hi) c
     const DepthProfiles prof = block_profiles_[b].result(config_.angle_deg, t_col_);
     const RheologyFit fit = fit_rheology(prof.z, prof.vx, prof.sigma_xz, z_lo, z_hi);
     if (!fit.ok) continue;
-    const double omega = omega_at(fit, interpolate(prof.z, prof.sigma_xz, 0.5 * rh.h));
+    const double omega = omega_at(fit, sigma_xz_mid(prof, rh.h));
     rh.omega_mid_blocks[b] = omega;
     fitted.push_back(omega);
   }

@@ -221,11 +221,12 @@ std::string http_get(const std::string& host_port, const std::string& path) {
   return out;
 }
 
-bool serving(const std::shared_ptr<grpc::Channel>& channel, double seconds) {
+bool serving(const std::shared_ptr<grpc::Channel>& channel, double seconds, bool wait_for_ready) {
   auto health = grpc::health::v1::Health::NewStub(channel);
   grpc::health::v1::HealthCheckRequest req;
   grpc::health::v1::HealthCheckResponse resp;
   auto ctx = deadline_context(seconds);
+  ctx->set_wait_for_ready(wait_for_ready);
   return health->Check(ctx.get(), req, &resp).ok() &&
          resp.status() == grpc::health::v1::HealthCheckResponse::SERVING;
 }

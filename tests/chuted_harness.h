@@ -102,7 +102,8 @@ grpc::Status submit_as(v1::ChuteService::Stub& stub, const v1::JobSpec& spec, co
 // status line and headers included ("" when it cannot connect).
 std::string http_get(const std::string& host_port, const std::string& path);
 // Whether the daemon behind `channel` answers its health check SERVING.
-bool serving(const std::shared_ptr<grpc::Channel>& channel, double seconds = 10);
+// wait_for_ready: wait for a reconnecting channel instead of failing at once.
+bool serving(const std::shared_ptr<grpc::Channel>& channel, double seconds = 10, bool wait_for_ready = false);
 // GetJob. The status goes to `status`; without one, a status other than
 // OK fails the calling test.
 v1::Job get_job(v1::ChuteService::Stub& stub, const std::string& id, grpc::Status* status = nullptr);

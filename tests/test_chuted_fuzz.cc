@@ -397,20 +397,11 @@ TEST(ChutedFuzz, HostileRequestsGetProperCodesAndTheDaemonStaysUp) {
     }
   };
   bool alive = true;
-  // After such a transport cut the channel reconnects, and a check sent
-  // meanwhile fails at once; so a failed check is asked once more, waiting
-  // for the channel (a daemon that is gone still fails it).
-  auto serving_after_reconnect = [&] {
-    auto health = grpc::health::v1::Health::NewStub(d.channel());
-    grpc::health::v1::HealthCheckRequest req;
-    grpc::health::v1::HealthCheckResponse resp;
-    auto ctx = deadline_context(10);
-    ctx->set_wait_for_ready(true);
-    return health->Check(ctx.get(), req, &resp).ok() &&
-           resp.status() == grpc::health::v1::HealthCheckResponse::SERVING;
-  };
+  // After a transport cut (see WatchJob below) the channel reconnects, and
+  // a check sent meanwhile fails at once; so a failed check is asked once
+  // more, waiting for the channel (a daemon that is gone still fails it).
   auto health_check = [&] {
-    if (++sent % 100 == 0 && !serving(d.channel()) && !serving_after_reconnect()) {
+    if (++sent % 100 == 0 && !serving(d.channel()) && !serving(d.channel(), 10, true)) {
       const std::string log = d.log();
       ADD_FAILURE() << "chuted stopped serving after request " << sent << " (seed " << seed
                     << "); the end of its log:\n"
