@@ -91,7 +91,25 @@ std::string steady_note(const RunResults& r) {
   return buf;
 }
 
-void print_summary(const RunResults& r, const fs::path& dir) {
+// How far the flow crept while it was sampled; flagged when its kinetic
+// energy moved by more than the tolerance the steady test allows between
+// neighbouring windows.
+std::string drift_note(const RunResults& r, double steady_tolerance) {
+  const SamplingDrift& d = r.drift;
+  if (!std::isfinite(d.ke_change)) return "";
+  char buf[320];
+  const int n = std::snprintf(buf, sizeof buf,
+                              "chute: over the sampling the kinetic energy changed %+.2g%% and mean vx %+.2g%% "
+                              "(least-squares lines through %lld time-series samples)",
+                              100.0 * d.ke_change, 100.0 * d.vx_mean_change, static_cast<long long>(d.samples));
+  if (std::fabs(d.ke_change) > steady_tolerance && n > 0 && static_cast<std::size_t>(n) < sizeof buf)
+    std::snprintf(buf + n, sizeof buf - static_cast<std::size_t>(n),
+                  ": more than the steady tolerance of %.2g%%, the averages mix a drifting flow",
+                  100.0 * steady_tolerance);
+  return std::string(buf) + "\n";
+}
+
+void print_summary(const RunResults& r, const RunConfig& config, const fs::path& dir) {
   const long long steps = r.steps_equilibrate + r.steps_sample;
   std::fprintf(stderr, "chute: %s %lld steps (%lld equilibrate + %lld sample) in %.1f s wall, %.3g particle-steps/s; results in %s\n",
                r.interrupted ? "interrupted after" : "done:", steps,
@@ -106,6 +124,7 @@ void print_summary(const RunResults& r, const fs::path& dir) {
                rh.h, lt.n_c, lt.bulk.mean_tau_star, lt.bulk.tau_l_star, lt.bulk.max_tau_star,
                static_cast<long long>(lt.bulk.count), static_cast<long long>(lt.censored),
                steady_note(r).c_str());
+  std::fputs(drift_note(r, config.steady_tolerance).c_str(), stderr);
   if (rh.fit.ok)
     std::fprintf(stderr,
                  "chute: fit sigma = kappa gdot^2 + beta gdot over z in [%.1f, %.1f]: kappa = %.4g +- %.2g, "
@@ -214,7 +233,7 @@ int run_command(const std::vector<std::string>& args) {
     std::error_code ignored;
     fs::remove(dir / kCheckpointFileName, ignored);
   }
-  print_summary(results, dir);
+  print_summary(results, job.config, dir);
   if (results.interrupted)
     std::fprintf(stderr, "chute: continue with: chute run --resume %s\n", dir.c_str());
   return results.interrupted ? kExitInterrupted : kExitOk;

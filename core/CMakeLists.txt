@@ -13,6 +13,7 @@ add_library(chute_core
   lifetime_observer.cc
   rheology.cc
   steady_state.cc
+  sampling_drift.cc
   chute_observers.cc
   chute_run.cc
   results_file.cc

@@ -270,7 +270,12 @@ RunResults Runner::run(const ProgressCallback& progress, bool resumed) {
   res.steady_time = steady_.steady_time();
   res.steps_equilibrate = sample_begin_ >= 0 ? sample_begin_ : sim_.step_count();
   res.steps_sample = sim_.step_count() - res.steps_equilibrate;
-  if (sample_begin_ >= 0) observers_.finish(sim_, res);
+  if (sample_begin_ >= 0) {
+    observers_.finish(sim_, res);
+    // Half a step below the first sample's time: times are sums of steps.
+    res.drift = sampling_drift(timeseries_.t, timeseries_.ke_per_particle, timeseries_.vx_mean,
+                               (static_cast<double>(sample_begin_) - 0.5) * dt_);
+  }
   res.observer_seconds = observer_seconds;
   res.stepping_seconds =
       std::chrono::duration<double>(Clock::now() - stepping_start_).count() - observer_seconds;

@@ -15,6 +15,7 @@
 #include "core/contact_params.h"
 #include "core/lifetime_observer.h"
 #include "core/rheology.h"
+#include "core/sampling_drift.h"
 
 namespace chute {
 
@@ -155,6 +156,7 @@ struct RunResults {
   RheologyResults rheology;
   bool steady_reached = false;
   double steady_time = -1.0;  // tau; -1 if never
+  SamplingDrift drift;        // of the kinetic energy and mean vx while sampling
   double observer_seconds = 0.0;   // wall time in the sampling observers
   double stepping_seconds = 0.0;   // wall time in Simulation::step
   double t_col = 0.0;    // tau

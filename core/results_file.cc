@@ -32,6 +32,8 @@ void write_contents(const std::string& file_path, const RunResults& r, const std
   write_attribute(root, "particle_steps_per_second", r.particle_steps_per_second);
   write_attribute(root, "steady_reached", r.steady_reached ? 1 : 0);
   write_attribute(root, "steady_time", r.steady_time);
+  write_attribute(root, "sample_ke_change", r.drift.ke_change);
+  write_attribute(root, "sample_vx_mean_change", r.drift.vx_mean_change);
   write_attribute(root, "observer_seconds", r.observer_seconds);
   write_attribute(root, "stepping_seconds", r.stepping_seconds);
   {
@@ -123,6 +125,11 @@ RunResults read_contents(const std::string& path) {
   r.wall_seconds = read_attribute<double>(root, "wall_seconds", H5T_NATIVE_DOUBLE);
   r.particle_steps_per_second =
       read_attribute<double>(root, "particle_steps_per_second", H5T_NATIVE_DOUBLE);
+  // Absent from the files of chutes older than these attributes.
+  if (H5Aexists(root, "sample_ke_change") > 0) {
+    r.drift.ke_change = read_attribute<double>(root, "sample_ke_change", H5T_NATIVE_DOUBLE);
+    r.drift.vx_mean_change = read_attribute<double>(root, "sample_vx_mean_change", H5T_NATIVE_DOUBLE);
+  }
   {
     Handle ts(check(H5Gopen2(root, "timeseries", H5P_DEFAULT), "group timeseries"), H5Gclose);
     r.timeseries.t = read_dataset(ts.get(), "t");

@@ -70,8 +70,9 @@ TEST(ChuteRunCli, ASimulationThatBlowsUpFailsWithAReason) {
 TEST(ChuteRunCli, TinyRunWritesSpecAndResults) {
   const TempDir dir;
   const fs::path out = dir / "results" / "tiny";  // parents are created
-  const auto result =
-      run_process({CHUTE_BIN, "run", write_spec(dir, tiny_spec()).string(), "--out", out.string()});
+  auto input = tiny_spec();
+  input.mutable_run()->set_sample_tau(0.5);  // a few time-series samples: the drift is known
+  const auto result = run_process({CHUTE_BIN, "run", write_spec(dir, input).string(), "--out", out.string()});
   ASSERT_EQ(result.exit_status, 0) << result.err;
   EXPECT_TRUE(result.out.empty()) << result.out;  // stderr only
   ASSERT_TRUE(fs::exists(out / "spec.json"));
@@ -95,13 +96,25 @@ TEST(ChuteRunCli, TinyRunWritesSpecAndResults) {
                                : r.steady_time <= sample_start + 0.5 * r.dt ? "steady from"
                                                                              : "steady only from";
   EXPECT_NE(result.err.find(expected), std::string::npos) << result.err;
+  // And how far the flow crept while it was sampled (checked against numpy below).
+  EXPECT_TRUE(std::isfinite(r.drift.ke_change) && std::isfinite(r.drift.vx_mean_change));
+  EXPECT_NE(result.err.find("over the sampling the kinetic energy changed"), std::string::npos) << result.err;
 
   const auto python = python_with_h5py();
   if (!python) GTEST_SKIP() << "no python3 with h5py; the C++ reader passed";
   const std::string command = *python +
-                              " -c 'import sys, h5py; f = h5py.File(sys.argv[1], \"r\"); "
+                              " -c 'import sys, h5py, numpy; f = h5py.File(sys.argv[1], \"r\"); "
                               "phi = f[\"/profiles/phi\"][:]; assert len(phi) > 0 and phi.max() > 0.1, phi; "
                               "assert f.attrs[\"interrupted\"] == 0; "
+                              // The drift attributes against numpy's own least-squares lines.
+                              "t = f[\"/timeseries/t\"][:]; "
+                              "s = t >= (f.attrs[\"steps_equilibrate\"] - 0.5) * f.attrs[\"dt\"]; "
+                              "assert s.sum() >= 3, t\n"
+                              "for name, attr in ((\"ke_per_particle\", \"sample_ke_change\"), "
+                              "(\"vx_mean\", \"sample_vx_mean_change\")):\n"
+                              " y = f[\"/timeseries/\" + name][s]; "
+                              "d = numpy.polyfit(t[s], y, 1)[0] * (t[s][-1] - t[s][0]) / y.mean(); "
+                              "assert abs(d - f.attrs[attr]) <= 1e-9 * max(1.0, abs(d)), (attr, d, f.attrs[attr])\n"
                               // Per-slab P on the linear bins: one row per slab, each row a
                               // density (integrating to at most 1, the part inside the bins).
                               "c = f[\"/contacts\"]; e = c[\"tau_star_edges\"][:]; "

@@ -16,6 +16,7 @@
 #include "core/profiles.h"
 #include "core/rheology.h"
 #include "core/rng.h"
+#include "core/sampling_drift.h"
 #include "core/simulation.h"
 #include "core/steady_state.h"
 #include "core/units.h"
@@ -141,6 +142,28 @@ TEST(SteadyState, ConstantEnergyIsSteadyARampIsNot) {
   SteadyStateDetector lucky(1, 0.01);
   for (double ke : {1.0, 1.5, 1.505, 2.0, 2.5}) lucky.add(0.0, ke);
   EXPECT_FALSE(lucky.steady());
+}
+
+TEST(SamplingDrift, ALineGivesItsChangeOverTheSamplingNoiseAloneLittle) {
+  // Before t = 5 the series does anything; from 5 to 10 it is 2 + 0.1 t:
+  // it changes by 0.5 about a mean of 2.75.
+  std::vector<double> t, ramp, noisy;
+  for (int k = 0; k <= 100; ++k) {
+    t.push_back(0.1 * k);
+    ramp.push_back(t.back() < 5.0 ? 100.0 * k : 2.0 + 0.1 * t.back());
+    noisy.push_back(1.0 + 0.01 * std::sin(7.0 * k));
+  }
+  EXPECT_NEAR(relative_drift(t, ramp, 4.95), 0.5 / 2.75, 1e-12);
+  // Fluctuations of 1% without a trend: a change well under them.
+  EXPECT_LT(std::abs(relative_drift(t, noisy, 4.95)), 0.005);
+  const SamplingDrift d = sampling_drift(t, ramp, noisy, 4.95);
+  EXPECT_EQ(d.samples, 51);
+  EXPECT_EQ(d.ke_change, relative_drift(t, ramp, 4.95));
+  EXPECT_EQ(d.vx_mean_change, relative_drift(t, noisy, 4.95));
+  // Undefined: fewer than three samples, or a series about zero.
+  EXPECT_TRUE(std::isnan(relative_drift(t, ramp, 9.85)));
+  EXPECT_TRUE(std::isnan(relative_drift(t, std::vector<double>(t.size(), 0.0), 0.0)));
+  EXPECT_TRUE(std::isnan(relative_drift({}, {}, 0.0)));
 }
 
 TEST(ContactLifetimes, DiluteGasCollisionsLastOneCollisionTime) {

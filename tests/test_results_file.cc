@@ -42,6 +42,8 @@ RunResults known_results() {
   r.rheology.omega_mid = 0.75;
   r.rheology.omega_mid_blocks = {0.5, std::numeric_limits<double>::quiet_NaN(), 1.0, 0.625};
   r.rheology.omega_mid_block_err = 0.125;
+  r.drift.ke_change = -0.0625;
+  r.drift.vx_mean_change = std::numeric_limits<double>::quiet_NaN();
   return r;
 }
 
@@ -66,6 +68,8 @@ void expect_equal(const RunResults& a, const RunResults& b) {
   // NaN (no fit) reads back as NaN.
   auto same = [](double x, double y) { return x == y || (std::isnan(x) && std::isnan(y)); };
   EXPECT_TRUE(same(a.rheology.omega_mid_block_err, b.rheology.omega_mid_block_err));
+  EXPECT_TRUE(same(a.drift.ke_change, b.drift.ke_change));
+  EXPECT_TRUE(same(a.drift.vx_mean_change, b.drift.vx_mean_change));
   ASSERT_EQ(a.rheology.omega_mid_blocks.size(), b.rheology.omega_mid_blocks.size());
   for (std::size_t k = 0; k < a.rheology.omega_mid_blocks.size(); ++k)
     EXPECT_TRUE(same(a.rheology.omega_mid_blocks[k], b.rheology.omega_mid_blocks[k]))
