@@ -7,7 +7,9 @@ usage: seed_scatter.py OUT_PNG LABEL=DIR[,DIR...] [LABEL=DIR[,DIR...] ...]
 prints n_c, <tau_c*>, tau_l*, gdot(h/2) tau_l and Omega(h/2) with the
 fit's error (kappa and beta errors propagated as independent) and the
 error from the fits of the sampling's stretches (/rheology/omega_mid_blocks,
-where the file has them); for every group the median and range of Omega
+where the file has them) and how far the kinetic energy and mean vx drifted
+over the sampling (the sample_*_change attributes; recomputed from
+/timeseries for files older than them); for every group the median and range of Omega
 and the mean and standard deviation of the rest. Draws Omega(h/2) against
 gdot(h/2) tau_l, a point per run, the group medians joined.
 """
@@ -22,18 +24,33 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 
+def drift(f, name):
+    """Relative change over the sampling along a least-squares line, as chute
+    writes it to the root attributes sample_ke_change, sample_vx_mean_change."""
+    attr = {"ke_per_particle": "sample_ke_change", "vx_mean": "sample_vx_mean_change"}[name]
+    if attr in f.attrs:
+        return f.attrs[attr]
+    t = f["timeseries/t"][:]
+    s = t >= (f.attrs["steps_equilibrate"] - 0.5) * f.attrs["dt"]
+    if s.sum() < 3:
+        return math.nan
+    y = f["timeseries/" + name][s]
+    return np.polyfit(t[s], y, 1)[0] * (t[s][-1] - t[s][0]) / y.mean()
+
+
 def load(path):
     with h5py.File(f"{path}/results.h5", "r") as f:
         c, r = dict(f["contacts"].attrs), dict(f["rheology"].attrs)
         blocks = f["rheology/omega_mid_blocks"][:] if "omega_mid_blocks" in f["rheology"] else None
         steady = bool(f.attrs["steady_reached"])
+        ke_drift, vx_drift = drift(f, "ke_per_particle"), drift(f, "vx_mean")
     omega = r["omega_mid"]
     # Omega = beta / (kappa gdot): relative errors of beta and kappa in quadrature.
     fit_err = abs(omega) * math.hypot(r["kappa_err"] / r["kappa"], r["beta_err"] / r["beta"]) if r["beta"] else math.nan
     return dict(path=path, n_c=c["n_c"], tau=c["mean_tau_star"], tau_l=c["tau_l_star"],
                 gdot_tau_l=r["gdot_tau_l_mid"], omega=omega, fit_err=fit_err,
                 block_err=r.get("omega_mid_block_err", math.nan), blocks=blocks, steady=steady,
-                fit_ok=bool(r["fit_ok"]))
+                fit_ok=bool(r["fit_ok"]), ke_drift=ke_drift, vx_drift=vx_drift)
 
 
 def main():
@@ -53,6 +70,7 @@ def main():
             print(f"  {r['path']}: n_c {r['n_c']:.3f}, <tau_c*> {r['tau']:.3f}, tau_l* {r['tau_l']:.3g}, "
                   f"gdot tau_l {r['gdot_tau_l']:.3g}, Omega(h/2) {r['omega']:.3g} +- {r['fit_err']:.2g} (fit)"
                   f" +- {r['block_err']:.2g} (stretches){blocks}{'' if r['steady'] else ', not steady'}"
+                  f", drift over the sampling: ke {100 * r['ke_drift']:+.1f}%, vx {100 * r['vx_drift']:+.1f}%"
                   f"{'' if r['fit_ok'] else ', NO FIT'}")
         ok = [r for r in runs if r["fit_ok"]]
         om = np.array([r["omega"] for r in ok])
