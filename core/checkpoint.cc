@@ -139,11 +139,10 @@ void write_contents(const std::string& file_path, const RunCheckpoint& c) {
     const Handle g = create_group(root, "steady");
     write_attribute(g.get(), "in_window", c.steady.in_window);
     write_attribute(g.get(), "sum", c.steady.sum);
-    write_attribute(g.get(), "previous_mean", c.steady.previous_mean);
+    write_dataset(g.get(), "recent_means", c.steady.recent, "m g d");
     write_attribute(g.get(), "steady_time", c.steady.steady_time);
     write_attribute(g.get(), "last_change", c.steady.last_change);
     write_attribute(g.get(), "steady", c.steady.steady ? 1 : 0);
-    write_attribute(g.get(), "passes", c.steady.passes);
   }
   {
     const ChuteObservers::State& o = c.observers;
@@ -228,11 +227,16 @@ RunCheckpoint read_contents(const std::string& path) {
     const Handle g = open_group(root, "steady");
     c.steady.in_window = integer(g.get(), "in_window");
     c.steady.sum = scalar(g.get(), "sum");
-    c.steady.previous_mean = scalar(g.get(), "previous_mean");
     c.steady.steady_time = scalar(g.get(), "steady_time");
     c.steady.last_change = scalar(g.get(), "last_change");
     c.steady.steady = read_attribute<int>(g.get(), "steady", H5T_NATIVE_INT) != 0;
-    c.steady.passes = integer(g.get(), "passes");
+    if (H5Lexists(g.get(), "recent_means", H5P_DEFAULT) > 0) {
+      c.steady.recent = read_dataset(g.get(), "recent_means");
+    } else if (const double previous = scalar(g.get(), "previous_mean"); previous > 0.0) {
+      // A checkpoint of a chute that kept only the last window's mean: the
+      // span starts again from it.
+      c.steady.recent = {previous};
+    }
   }
   {
     const Handle g = open_group(root, "observers");

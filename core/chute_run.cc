@@ -48,6 +48,8 @@ void RunConfig::validate() const {
   require_non_negative("run.checkpoint_interval_tau", checkpoint_interval);
   require_non_negative("output.dump_interval_tau", dump_interval);
   require_in_range("run.steady_tolerance", steady_tolerance, 0.0, true, 1.0, false);
+  if (steady_windows < 2 || steady_windows > 64)
+    throw ValidationError("run.steady_windows", std::to_string(steady_windows), "[2, 64]");
   require_in_range("output.bulk_lo_fraction", bulk_lo, 0.0, false, 1.0, true);
   require_in_range("output.bulk_hi_fraction", bulk_hi, bulk_lo, true, 1.0, false);  // > bulk_lo
   require_in_range("output.lifetime_bin_width", lifetime_bin_width, 0.0, true, 10.0, false);
@@ -92,7 +94,7 @@ class Runner {
         dt_(config.effective_dt()),
         n_flowing_(static_cast<double>(config.geometry.flowing_particles)),
         sim_(std::move(scenario.particles), scenario.box, config.contact, options()),
-        steady_(window_samples(), config.steady_tolerance),
+        steady_(window_samples(), config.steady_tolerance, config.steady_windows),
         observers_(config, scenario.box, config.contact.collision_time(), dt_) {
     base_particles_ =
         static_cast<std::int64_t>(sim_.particles().size()) - config.geometry.flowing_particles;
@@ -105,7 +107,7 @@ class Runner {
         dt_(config.effective_dt()),
         n_flowing_(static_cast<double>(config.geometry.flowing_particles)),
         sim_(std::move(cp.sim), cp.box, config.contact, options()),
-        steady_(window_samples(), config.steady_tolerance),
+        steady_(window_samples(), config.steady_tolerance, config.steady_windows),
         observers_(config, cp.box, config.contact.collision_time(), dt_),
         base_particles_(cp.base_particles),
         sample_begin_(cp.sample_begin),

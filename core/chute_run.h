@@ -30,11 +30,13 @@ struct RunConfig {
   double dt = 0.0;  // tau; 0 = automatic, ContactParams::default_dt()
   double equilibrate_time = 0.0;  // tau; with equilibrate_until_steady, the cap
   double sample_time = 1.0;       // tau
-  // Stop equilibrating once the kinetic energy is steady (window means
-  // within steady_tolerance of each other), or at equilibrate_time.
+  // Stop equilibrating once the kinetic energy is steady (the means of the
+  // last steady_windows windows within steady_tolerance of each other), or
+  // at equilibrate_time.
   bool equilibrate_until_steady = false;
   double steady_window = 5.0;      // tau per kinetic-energy window
   double steady_tolerance = 0.01;  // relative
+  int steady_windows = 4;          // consecutive windows that must agree (SteadyStateDetector)
   double skin = 0.1;              // Verlet-list skin, d
   int threads = 1;
   double timeseries_interval = 0.1;  // tau between time-series samples

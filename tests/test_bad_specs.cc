@@ -93,6 +93,8 @@ std::vector<Rejection> rejections() {
       {"AngleNaN", edited([](JobSpec& s) { s.set_angle_deg(kNaN); }), {"angle_deg = nan "}},
       {"SampleTimeInfinite", edited([](JobSpec& s) { s.mutable_run()->set_sample_tau(kInf); }),
        {"run.sample_tau = inf "}},
+      {"OneSteadyWindow", edited([](JobSpec& s) { s.mutable_run()->set_steady_windows(1); }),
+       {"run.steady_windows = 1 ", "allowed [2, 64]"}},
       {"OneRheologyStretch", edited([](JobSpec& s) { s.mutable_output()->set_rheology_stretches(1); }),
        {"output.rheology_stretches = 1 ", "allowed [2, 64]"}},
       {"BaseLengthNaN", edited([](JobSpec& s) { s.mutable_geometry()->set_base_length_d(kNaN); }),

@@ -172,6 +172,69 @@ TEST(Checkpoint, ResumesACheckpointWithoutStretches) {
   EXPECT_EQ(resumed.rheology.omega_mid_blocks.size(), static_cast<std::size_t>(cfg.rheology_stretches));
 }
 
+// Equilibrating until steady: small_run's flow is steady (0.1 tau windows
+// within 5%) at about 2.9 tau; stopped inside the span of windows that made
+// it steady, the resumed run ends its equilibration at the same step as an
+// uninterrupted one.
+RunConfig until_steady() {
+  RunConfig cfg = small_run();
+  cfg.equilibrate_time = 4.0;  // the cap
+  cfg.sample_time = 0.5;
+  cfg.equilibrate_until_steady = true;
+  cfg.steady_window = 0.1;
+  cfg.steady_tolerance = 0.05;
+  cfg.timeseries_interval = 0.05;
+  return cfg;
+}
+
+TEST(Checkpoint, ResumesTheSteadyTestWhereItStopped) {
+  const RunConfig cfg = until_steady();
+  const RunResults whole = run_chute(cfg, nullptr, RunControl{});
+  ASSERT_TRUE(whole.steady_reached);
+  ASSERT_GT(whole.steady_time, 2.2);
+  ASSERT_LT(whole.steady_time, 3.9);
+  const chute::test_support::TempDir dir;
+  // Two windows before: the saved span holds half of those that decide.
+  RunControl control = stopped_after(cfg, dir, whole.steady_time - 2 * cfg.steady_window);
+  EXPECT_EQ(read_checkpoint(control.checkpoint_path).steady.recent.size(),
+            static_cast<std::size_t>(cfg.steady_windows));
+  control.stop_after_step = -1;
+  const RunResults resumed = resume_chute(cfg, nullptr, control);
+  EXPECT_EQ(resumed.steady_time, whole.steady_time);
+  expect_identical(whole, resumed);
+}
+
+// A checkpoint of a chute that kept only the last window's mean (an
+// attribute previous_mean, no recent_means) resumes; its steady test
+// starts its span again from that mean, so it can end no earlier.
+TEST(Checkpoint, ResumesASteadyTestThatKeptOneWindow) {
+  const RunConfig cfg = until_steady();
+  const RunResults whole = run_chute(cfg, nullptr, RunControl{});
+  const chute::test_support::TempDir dir;
+  RunControl control = stopped_after(cfg, dir, 2.0);
+  const double last = read_checkpoint(control.checkpoint_path).steady.recent.back();
+  {
+    const hid_t file = H5Fopen(control.checkpoint_path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    ASSERT_GE(file, 0);
+    const hid_t g = H5Gopen2(file, "steady", H5P_DEFAULT);
+    ASSERT_GE(g, 0);
+    EXPECT_GE(H5Ldelete(g, "recent_means", H5P_DEFAULT), 0);
+    const hid_t space = H5Screate(H5S_SCALAR);
+    const hid_t a = H5Acreate2(g, "previous_mean", H5T_NATIVE_DOUBLE, space, H5P_DEFAULT, H5P_DEFAULT);
+    EXPECT_GE(H5Awrite(a, H5T_NATIVE_DOUBLE, &last), 0);
+    H5Aclose(a);
+    H5Sclose(space);
+    H5Gclose(g);
+    H5Fclose(file);
+  }
+  EXPECT_EQ(read_checkpoint(control.checkpoint_path).steady.recent, std::vector<double>{last});
+  control.stop_after_step = -1;
+  const RunResults resumed = resume_chute(cfg, nullptr, control);
+  EXPECT_FALSE(resumed.interrupted);
+  ASSERT_TRUE(resumed.steady_reached);
+  EXPECT_GE(resumed.steady_time, whole.steady_time);
+}
+
 TEST(Checkpoint, RefusesAnotherJobsCheckpoint) {
   RunConfig cfg = small_run();
   const chute::test_support::TempDir dir;

@@ -144,6 +144,43 @@ TEST(SteadyState, ConstantEnergyIsSteadyARampIsNot) {
   EXPECT_FALSE(lucky.steady());
 }
 
+TEST(SteadyState, ACreepThatEveryPairPassesAddsUpOverTheWindows) {
+  // +0.6% per window: each window within 1% of the one before, the fourth
+  // 1.8% above the first. MODEL.md's two windows call it steady at once.
+  SteadyStateDetector four(1, 0.01), two(1, 0.01, 2);
+  for (int k = 0; k < 20; ++k) {
+    four.add(k, std::pow(1.006, k));
+    two.add(k, std::pow(1.006, k));
+  }
+  EXPECT_FALSE(four.steady());
+  EXPECT_TRUE(two.steady());
+  EXPECT_EQ(two.steady_time(), 1.0);
+  // Half that creep spans 0.9% over four windows: steady at the fourth.
+  SteadyStateDetector slow(1, 0.01);
+  for (int k = 0; k < 20; ++k) slow.add(k, std::pow(1.003, k));
+  EXPECT_TRUE(slow.steady());
+  EXPECT_EQ(slow.steady_time(), 3.0);
+}
+
+TEST(SteadyState, ARelaxingFlowPassesWithinTheBoundOfItsSpan) {
+  // KE(t) = 1 - 0.5 exp(-t / T), T = 300 tau, windows of 25 tau, 2%: the
+  // test accepts a flow about tolerance x T / (window x (windows - 1)) =
+  // 8% from steady (each pair alone: 24%, as the 37 d chutes showed).
+  const double T = 300.0, dt = 0.5;
+  for (int windows : {2, 4, 8}) {
+    SteadyStateDetector d(50, 0.02, windows);
+    double t = 0.0;
+    while (!d.steady() && t < 1e4) d.add(t += dt, 1.0 - 0.5 * std::exp(-t / T));
+    ASSERT_TRUE(d.steady()) << windows;
+    const double gap = 0.5 * std::exp(-d.steady_time() / T);  // of the steady KE, 1
+    const double bound = 0.02 * T / (25.0 * (windows - 1));
+    EXPECT_LT(gap, bound) << windows;
+    // The bound is a linearisation: exp(span / T) - 1 > span / T, and the
+    // span closes at a window boundary. It is right to within a third.
+    EXPECT_GT(gap, 0.65 * bound) << windows;
+  }
+}
+
 TEST(SamplingDrift, ALineGivesItsChangeOverTheSamplingNoiseAloneLittle) {
   // Before t = 5 the series does anything; from 5 to 10 it is 2 + 0.1 t:
   // it changes by 0.5 about a mean of 2.75.

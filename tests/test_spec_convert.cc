@@ -56,6 +56,10 @@ void expect_same_config(const RunConfig& a, const RunConfig& b) {
   EXPECT_EQ(a.profile_interval, b.profile_interval);
   EXPECT_EQ(a.slab_thickness, b.slab_thickness);
   EXPECT_EQ(a.rheology_stretches, b.rheology_stretches);
+  EXPECT_EQ(a.equilibrate_until_steady, b.equilibrate_until_steady);
+  EXPECT_EQ(a.steady_window, b.steady_window);
+  EXPECT_EQ(a.steady_tolerance, b.steady_tolerance);
+  EXPECT_EQ(a.steady_windows, b.steady_windows);
 }
 
 TEST(SpecConvert, DefaultsAreTheDocumentedOnes) {
@@ -79,6 +83,7 @@ TEST(SpecConvert, DefaultsAreTheDocumentedOnes) {
   EXPECT_EQ(c.profile_interval, defaults.profile_interval);
   EXPECT_EQ(c.slab_thickness, defaults.slab_thickness);
   EXPECT_EQ(c.rheology_stretches, 4);
+  EXPECT_EQ(c.steady_windows, 4);
 }
 
 TEST(SpecConvert, FilledSpecWritesEveryDefaultIn) {
@@ -99,6 +104,7 @@ TEST(SpecConvert, FilledSpecWritesEveryDefaultIn) {
   EXPECT_TRUE(f.output().has_profile_interval_tau());
   EXPECT_TRUE(f.output().has_slab_thickness_d());
   EXPECT_EQ(f.output().rheology_stretches(), 4);
+  EXPECT_EQ(f.run().steady_windows(), 4);
   EXPECT_FALSE(f.derived().chute_version().empty());
   EXPECT_GT(f.derived().dt_tau(), 0.0);  // the automatic step, not 0
 }
@@ -144,6 +150,13 @@ TEST(SpecConvert, SpringFrameIsMapped) {
   spec.mutable_contact()->set_spring_frame(JobSpec::Contact::PROJECT);
   EXPECT_EQ(to_run_config(spec).contact.spring_frame, chute::SpringFrame::kProject);
   EXPECT_EQ(filled_spec(spec).contact().spring_frame(), JobSpec::Contact::PROJECT);
+}
+
+TEST(SpecConvert, SteadyWindowsAreMapped) {
+  JobSpec spec = minimal_spec();
+  spec.mutable_run()->set_steady_windows(7);
+  EXPECT_EQ(to_run_config(spec).steady_windows, 7);
+  EXPECT_EQ(filled_spec(spec).run().steady_windows(), 7);
 }
 
 TEST(SpecConvert, MissingRequiredFieldIsNamed) {

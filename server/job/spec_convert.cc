@@ -138,6 +138,7 @@ void convert_run(const JobSpec::Run& r, RunConfig& out) {
   if (r.has_equilibrate_until_steady()) out.equilibrate_until_steady = r.equilibrate_until_steady();
   if (r.has_steady_window_tau()) out.steady_window = finite("run.steady_window_tau", r.steady_window_tau());
   if (r.has_steady_tolerance()) out.steady_tolerance = finite("run.steady_tolerance", r.steady_tolerance());
+  if (r.has_steady_windows()) out.steady_windows = r.steady_windows();
   if (r.has_checkpoint_interval_tau())
     out.checkpoint_interval = finite("run.checkpoint_interval_tau", r.checkpoint_interval_tau());
 }
@@ -209,6 +210,7 @@ JobSpec filled_spec(const JobSpec& spec) {
   r.set_equilibrate_until_steady(c.equilibrate_until_steady);
   r.set_steady_window_tau(c.steady_window);
   r.set_steady_tolerance(c.steady_tolerance);
+  r.set_steady_windows(c.steady_windows);
   r.set_checkpoint_interval_tau(c.checkpoint_interval);
 
   JobSpec::Output& o = *out.mutable_output();
