@@ -97,7 +97,13 @@ JobStore::JobStore(const std::string& path) {
   }
   sqlite3_busy_timeout(db_, 5000);
   exec("PRAGMA journal_mode=WAL");
-  exec("PRAGMA synchronous=NORMAL");
+  // FULL: a commit is on disk before SubmitJob answers or a state change is
+  // reported. Under WAL, NORMAL survives a crash of chuted but may roll back
+  // the last commits on power loss or an OS crash: jobs already accepted
+  // would vanish. It costs an fsync per commit (0.5 ms here against 0.05;
+  // the store commits a few times per job and once a second per running
+  // job for its live figures).
+  exec("PRAGMA synchronous=FULL");
   exec(
       "CREATE TABLE IF NOT EXISTS jobs ("
       " id TEXT PRIMARY KEY, request_id TEXT NOT NULL UNIQUE, owner TEXT NOT NULL,"
