@@ -92,8 +92,8 @@ std::string steady_note(const RunResults& r) {
 }
 
 // How far the flow crept while it was sampled; flagged when its kinetic
-// energy moved by more than the tolerance the steady test allows between
-// neighbouring windows.
+// energy moved by more than the tolerance the steady test allows over its
+// span of windows.
 std::string drift_note(const RunResults& r, double steady_tolerance) {
   const SamplingDrift& d = r.drift;
   if (!std::isfinite(d.ke_change)) return "";

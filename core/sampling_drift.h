@@ -1,9 +1,9 @@
 // How much the flow still drifted while it was sampled. The steady-state
-// test compares neighbouring windows of the kinetic energy, so a flow that
-// creeps by less than the tolerance per window passes it and may still
-// change by several times the tolerance over a long sampling (seen in the
-// 88 d piles: mean vx +4% over 180 tau). Averages over such a sampling
-// mix flows; this says by how much.
+// test compares the means of a few windows of the kinetic energy, so a
+// flow that creeps by less than the tolerance over that span passes it and
+// may still change by several times the tolerance over a long sampling
+// (seen in the 37 d chutes: kinetic energy +3 to +13% over 100 tau).
+// Averages over such a sampling mix flows; this says by how much.
 #pragma once
 
 #include <cstdint>

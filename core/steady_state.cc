@@ -11,7 +11,8 @@ bool SteadyStateDetector::add(double time, double kinetic_energy) {
   const double mean = sum_ / static_cast<double>(n_);
   n_ = 0;
   sum_ = 0.0;
-  if (!recent_.empty() && recent_.back() > 0.0) last_change_ = std::abs(mean - recent_.back()) / recent_.back();
+  if (!recent_.empty() && recent_.back() > 0.0)
+    last_change_ = std::abs(mean - recent_.back()) / recent_.back();
   recent_.push_back(mean);
   if (recent_.size() > windows_) recent_.erase(recent_.begin());
   if (steady_ || recent_.size() < windows_) return false;

@@ -11,9 +11,9 @@
 // tolerance x T / window away (the 37 d chutes relax with T = 150-340
 // tau: with 25 tau windows and 2% they passed 10-13% below their steady
 // speed, and tests of each pair let that creep add up over the pairs).
-// Over a span of n windows the test accepts only (n - 1) times less; and
-// one pair passing by chance amid change is not enough (seen at kn = 2e3:
-// 'steady' at 40 tau, still speeding up at 75).
+// Over a span of n windows the distance it accepts is (n - 1) times
+// smaller; and one pair passing by chance amid change is not enough (seen
+// at kn = 2e3: 'steady' at 40 tau, still speeding up at 75).
 #pragma once
 
 #include <cstdint>
