@@ -51,4 +51,10 @@ void require_in_range(const char* field, double value, double lo, bool lo_open, 
   }
 }
 
+void require_in_range(const char* field, long long value, long long lo, long long hi) {
+  if (value < lo || value > hi)
+    throw ValidationError(field, std::to_string(value),
+                          "[" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+}
+
 }  // namespace chute

@@ -26,6 +26,8 @@ void require_finite(const char* field, double value);
 void require_non_negative(const char* field, double value);
 void require_in_range(const char* field, double value, double lo, bool lo_open, double hi,
                       bool hi_open);
+// An integer in [lo, hi].
+void require_in_range(const char* field, long long value, long long lo, long long hi);
 
 // Shortest round-trip text of a double, for error messages.
 std::string format_number(double value);
