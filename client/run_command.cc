@@ -97,16 +97,15 @@ std::string steady_note(const RunResults& r) {
 std::string drift_note(const RunResults& r, double steady_tolerance) {
   const SamplingDrift& d = r.drift;
   if (!std::isfinite(d.ke_change)) return "";
-  char buf[320];
-  const int n = std::snprintf(buf, sizeof buf,
-                              "chute: over the sampling the kinetic energy changed %+.2g%% and mean vx %+.2g%% "
-                              "(least-squares lines through %lld time-series samples)",
-                              100.0 * d.ke_change, 100.0 * d.vx_mean_change, static_cast<long long>(d.samples));
-  if (std::fabs(d.ke_change) > steady_tolerance && n > 0 && static_cast<std::size_t>(n) < sizeof buf)
-    std::snprintf(buf + n, sizeof buf - static_cast<std::size_t>(n),
-                  ": more than the steady tolerance of %.2g%%, the averages mix a drifting flow",
+  char line[200], flag[120] = "";
+  std::snprintf(line, sizeof line,
+                "chute: over the sampling the kinetic energy changed %+.2g%% and mean vx %+.2g%% "
+                "(least-squares lines through %lld time-series samples)",
+                100.0 * d.ke_change, 100.0 * d.vx_mean_change, static_cast<long long>(d.samples));
+  if (std::fabs(d.ke_change) > steady_tolerance)
+    std::snprintf(flag, sizeof flag, ": more than the steady tolerance of %.2g%%, the averages mix a drifting flow",
                   100.0 * steady_tolerance);
-  return std::string(buf) + "\n";
+  return std::string(line) + flag + "\n";
 }
 
 void print_summary(const RunResults& r, const RunConfig& config, const fs::path& dir) {

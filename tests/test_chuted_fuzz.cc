@@ -396,8 +396,22 @@ TEST(ChutedFuzz, HostileRequestsGetProperCodesAndTheDaemonStaysUp) {
       check("CancelJob(accepted)", resp.job().id(), user.CancelJob(c.get(), cancel, &j), {Code::OK});
     }
   };
+  // On a loaded machine a stream is now and then cut by the transport
+  // (UNAVAILABLE "Transport closed", about one run in three with three fuzz
+  // runs at once; the daemon stays up and answers the next call; the cause
+  // in gRPC's HTTP/2 layer is not found yet). A client resumes a cut watch
+  // (chute watch does) or repeats a cut fetch (chute fetch is safe to
+  // repeat); the second call must get a proper answer.
+  auto resumed_if_cut = [&](const std::function<grpc::Status()>& call) {
+    grpc::Status s = call();
+    if (s.error_code() == Code::UNAVAILABLE) {
+      ++stream_retries;
+      s = call();
+    }
+    return s;
+  };
   bool alive = true;
-  // After a transport cut (see WatchJob below) the channel reconnects, and
+  // After a transport cut (above) the channel reconnects, and
   // a check sent meanwhile fails at once; so a failed check is asked once
   // more, waiting for the channel (a daemon that is gone still fails it).
   auto health_check = [&] {
@@ -457,38 +471,24 @@ TEST(ChutedFuzz, HostileRequestsGetProperCodesAndTheDaemonStaysUp) {
       req.set_job_id(hostile_id());
       req.set_after_seq(chance(rng, 0.5) ? hostile_int(rng) : 0);
       what = req.job_id().substr(0, 40) + " after " + std::to_string(req.after_seq());
-      grpc::Status s;
-      watch_all(user, req.job_id(), req.after_seq(), 10, &s);
-      // On a loaded machine a watch stream is now and then cut by the
-      // transport (UNAVAILABLE "Transport closed", about one run in three
-      // with three fuzz runs at once; the daemon stays up and answers the
-      // next call; the cause in gRPC's HTTP/2 layer is not found yet). A
-      // client resumes a cut watch, as chute watch does; the resumed one
-      // must get a proper answer.
-      if (s.error_code() == Code::UNAVAILABLE) {
-        ++stream_retries;
-        watch_all(user, req.job_id(), req.after_seq(), 10, &s);
-      }
+      const grpc::Status s = resumed_if_cut([&] {
+        grpc::Status status;
+        watch_all(user, req.job_id(), req.after_seq(), 10, &status);
+        return status;
+      });
       check("WatchJob", what, s, kAnswered);
     } else if (kind < 67) {
       v1::FetchResultsRequest req;
       req.set_job_id(hostile_id());
       what = req.job_id().substr(0, 40);
-      auto fetch = [&] {
+      const grpc::Status s = resumed_if_cut([&] {
         auto ctx = deadline_context(10);
         auto reader = user.FetchResults(ctx.get(), req);
         v1::ResultChunk chunk;
         while (reader->Read(&chunk)) {
         }
         return reader->Finish();
-      };
-      // The same transport cut as a watch's (above) hits this stream too;
-      // a client fetches again, and the second fetch must be answered.
-      grpc::Status s = fetch();
-      if (s.error_code() == Code::UNAVAILABLE) {
-        ++stream_retries;
-        s = fetch();
-      }
+      });
       check("FetchResults", what, s, kAnswered);
     } else if (kind < 74) {
       v1::ListJobsRequest req;
