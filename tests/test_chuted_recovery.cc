@@ -103,7 +103,7 @@ TEST_P(Recovery, EveryJobSucceedsAndTheResumedOneMatchesAnUninterruptedRun) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Chuted, Recovery, ::testing::Values(true, false),
-                         [](const auto& info) { return info.param ? "Kill9" : "Sigterm"; });
+                         [](const auto& run) { return run.param ? "Kill9" : "Sigterm"; });
 
 // CancelJob on a RUNNING job answers OK once the cancel is in the store;
 // the worker stops the job (a checkpoint, then CANCELLED) a moment later.

@@ -170,7 +170,10 @@ TEST(SteadyState, ARelaxingFlowPassesWithinTheBoundOfItsSpan) {
   for (int windows : {2, 4, 8}) {
     SteadyStateDetector d(50, 0.02, windows);
     double t = 0.0;
-    while (!d.steady() && t < 1e4) d.add(t += dt, 1.0 - 0.5 * std::exp(-t / T));
+    while (!d.steady() && t < 1e4) {
+      t += dt;
+      d.add(t, 1.0 - 0.5 * std::exp(-t / T));
+    }
     ASSERT_TRUE(d.steady()) << windows;
     const double gap = 0.5 * std::exp(-d.steady_time() / T);  // of the steady KE, 1
     const double bound = 0.02 * T / (25.0 * (windows - 1));
