@@ -206,6 +206,7 @@ int run_command(const std::vector<std::string>& args) {
   RunControl control;
   control.stop = &install_stop_handlers();
   control.checkpoint_path = (dir / kCheckpointFileName).string();
+  control.checkpoint_wall_seconds = 60.0 * opt.checkpoint_wall_minutes;
   control.spec_json = job.spec_json;
   control.dump_path = (dir / kTrajectoryFileName).string();
   control.final_data_path = (dir / kFinalDataFileName).string();

@@ -6,7 +6,8 @@ namespace chute::cli {
 
 const char* const kRunUsage =
     "usage: chute run SPEC.json --out DIR [--threads N] [--force]\n"
-    "       chute run --resume DIR\n"
+    "                 [--checkpoint-wall-minutes M]\n"
+    "       chute run --resume DIR [--checkpoint-wall-minutes M]\n"
     "\n"
     "Runs the chute job described by SPEC.json and writes DIR/spec.json (the\n"
     "spec with every default and derived value filled in) and DIR/results.h5.\n"
@@ -18,14 +19,28 @@ const char* const kRunUsage =
     "                replacing them (refused if DIR holds anything else)\n"
     "  --resume DIR  continue the stopped run in DIR from DIR/checkpoint.h5,\n"
     "                exactly as if it had never stopped\n"
+    "  --checkpoint-wall-minutes M\n"
+    "                write DIR/checkpoint.h5 every M minutes of wall time\n"
+    "                (default 15; 0: never), so that a crash or a kill loses\n"
+    "                at most that much; it does not change the results\n"
     "  -h, --help    this text\n"
     "\n"
     "Ctrl-C (SIGINT) or SIGTERM stops the run after the current step; the\n"
     "results so far are written with interrupted = 1, with DIR/checkpoint.h5 to\n"
     "resume from, and the exit status is 130. run.checkpoint_interval_tau\n"
-    "also writes checkpoints while the run goes on.\n";
+    "also writes checkpoints while the run goes on. A finished run removes\n"
+    "its checkpoint.\n";
 
 namespace {
+
+double parse_minutes(const std::string& text) {
+  double value = 0.0;
+  const char* end = text.data() + text.size();
+  const auto [ptr, ec] = std::from_chars(text.data(), end, value);
+  if (ec != std::errc() || ptr != end || !(value >= 0.0) || value > 1e9)
+    throw UsageError("--checkpoint-wall-minutes " + text + ": expected a number of minutes >= 0");
+  return value;
+}
 
 int parse_threads(const std::string& text) {
   int value = 0;
@@ -63,6 +78,8 @@ RunOptions parse_run_options(const std::vector<std::string>& args) {
     } else if (auto resume = value_of("--resume")) {
       if (resume->empty()) throw UsageError("--resume needs a directory");
       opt.resume_dir = *resume;
+    } else if (auto minutes = value_of("--checkpoint-wall-minutes")) {
+      opt.checkpoint_wall_minutes = parse_minutes(*minutes);
     } else if (auto threads = value_of("--threads")) {
       opt.threads = parse_threads(*threads);
     } else if (arg.starts_with("-") && arg != "-") {

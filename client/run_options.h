@@ -14,6 +14,7 @@ struct RunOptions {
   std::optional<int> threads;  // overrides run.threads
   bool force = false;          // replace an earlier run's results in out_dir
   std::string resume_dir;      // continue the run saved in this results directory
+  double checkpoint_wall_minutes = 15.0;  // wall time between checkpoints; 0: none
   bool help = false;
 };
 

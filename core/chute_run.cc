@@ -229,6 +229,10 @@ RunResults Runner::run(const ProgressCallback& progress, bool resumed) {
       std::chrono::duration<double>(control_.progress_interval_seconds));
   // The first report waits one interval, when the rate means something.
   auto next_report = Clock::now() + report_every;
+  const bool wall_cp = control_.checkpoint_wall_seconds > 0.0 && !control_.checkpoint_path.empty();
+  const auto wall_cp_every = std::chrono::duration_cast<Clock::duration>(
+      std::chrono::duration<double>(wall_cp ? control_.checkpoint_wall_seconds : 0.0));
+  auto next_wall_cp = Clock::now() + wall_cp_every;
   double observer_seconds = 0.0;
   while (sample_begin_ < 0 || sim_.step_count() < sample_begin_ + n_sample) {
     const bool asked = control_.stop && control_.stop->load(std::memory_order_relaxed);
@@ -250,7 +254,10 @@ RunResults Runner::run(const ProgressCallback& progress, bool resumed) {
       observers_.after_step(sim_);
       observer_seconds += std::chrono::duration<double>(Clock::now() - t0).count();
     }
-    if (every_cp > 0 && s % every_cp == 0) checkpoint();
+    if ((every_cp > 0 && s % every_cp == 0) || (wall_cp && Clock::now() >= next_wall_cp)) {
+      checkpoint();
+      next_wall_cp = Clock::now() + wall_cp_every;
+    }
     if (every_dump > 0 && s % every_dump == 0) dump->write(s, sim_.box(), sim_.particles());
     if (Clock::now() >= next_report) {
       report(progress, sample_begin_ >= 0 ? Phase::kSample : Phase::kEquilibrate, total_now());

@@ -182,6 +182,12 @@ struct RunControl {
   const std::atomic<bool>* stop = nullptr;
   double progress_interval_seconds = 0.5;  // wall time between progress calls
   std::string checkpoint_path;             // empty: no checkpoints
+  // With a checkpoint path, also checkpoint once this much wall time has
+  // passed since the last checkpoint (or the start), whatever the spec's
+  // simulated interval: a crash then loses at most this much work, also in
+  // stiff runs whose tau takes hours. 0: no such checkpoints. Where a run
+  // checkpoints does not change its results (the checkpoints are exact).
+  double checkpoint_wall_seconds = 0.0;
   std::string spec_json;                   // kept in checkpoints; a resume must match it
   std::int64_t stop_after_step = -1;       // for tests: stop as if asked after this step
   // Where the trajectory (config.dump_interval > 0) and the final LAMMPS

@@ -119,6 +119,7 @@ JobOutcome run_job(const std::string& job_id, const fs::path& dir, const std::st
     control.stop = &stop;
     control.progress_interval_seconds = options.progress_interval_seconds;
     control.checkpoint_path = (dir / kJobCheckpointFile).string();
+    control.checkpoint_wall_seconds = 60.0 * options.checkpoint_wall_minutes;
     control.spec_json = spec_json;
     control.dump_path = (dir / "trajectory.lammpstrj").string();
     control.final_data_path = (dir / "final.data").string();

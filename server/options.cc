@@ -16,7 +16,8 @@ const char* const kChutedUsage =
     "              [--retention-hours H] [--unfetched-retention-hours H]\n"
     "              [--min-free-disk-mb N] [--metrics-listen HOST:PORT]\n"
     "              [--histogram-interval SECONDS] [--progress-interval SECONDS]\n"
-    "              [--checkpoint-interval-tau TAU] [--log-level LEVEL]\n"
+    "              [--checkpoint-interval-tau TAU] [--checkpoint-wall-minutes M]\n"
+    "              [--log-level LEVEL]\n"
     "              [--token-file FILE | --insecure-no-auth]\n"
     "              [--tls-cert FILE --tls-key FILE] [--config FILE]\n"
     "       chuted --hash-token < TOKEN\n"
@@ -31,7 +32,9 @@ const char* const kChutedUsage =
     "--max-job-particle-steps 1e12 --retention-hours 168 (after the first\n"
     "fetch) --unfetched-retention-hours 720 (after the end, never fetched)\n"
     "--min-free-disk-mb 1024 --metrics-listen '' (off) --histogram-interval 5\n"
-    "--progress-interval 0.5 --checkpoint-interval-tau 1 --log-level info.\n"
+    "--progress-interval 0.5 --checkpoint-interval-tau 1 (for specs that set\n"
+    "none) --checkpoint-wall-minutes 15 (every job, whatever its spec)\n"
+    "--log-level info.\n"
     "--metrics-listen serves Prometheus text on GET /metrics (port 0 picks a\n"
     "free one, written to DATA_DIR/metrics.addr).\n"
     "--config FILE reads flags from FILE, one per line (# comments).\n"
@@ -140,7 +143,7 @@ void apply(Options& o, const std::vector<std::string>& args, int depth) {
     }
     static const char* const kKnown[] = {"--listen", "--data-dir", "--workers", "--threads-per-job",
                                          "--queue-limit", "--histogram-interval", "--progress-interval",
-                                         "--checkpoint-interval-tau", "--log-level", "--config",
+                                         "--checkpoint-interval-tau", "--checkpoint-wall-minutes", "--log-level", "--config",
                                          "--token-file", "--tls-cert", "--tls-key",
                                          "--max-queued-per-user", "--max-running-per-user",
                                          "--max-spec-bytes", "--max-job-particle-steps", "--retention-hours",
@@ -168,6 +171,7 @@ void apply(Options& o, const std::vector<std::string>& args, int depth) {
     else if (flag == "--histogram-interval") o.histogram_interval_seconds = to_positive(flag, value);
     else if (flag == "--progress-interval") o.progress_interval_seconds = to_positive(flag, value);
     else if (flag == "--checkpoint-interval-tau") o.checkpoint_interval_tau = to_positive(flag, value);
+    else if (flag == "--checkpoint-wall-minutes") o.checkpoint_wall_minutes = to_positive(flag, value);
     else if (flag == "--log-level") o.log_level = value;
     else if (flag == "--token-file") o.token_file = value;
     else if (flag == "--tls-cert") o.tls_cert = value;

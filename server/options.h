@@ -37,6 +37,9 @@ struct Options {
   // Simulated time between checkpoints for jobs whose spec asks for none
   // (run.checkpoint_interval_tau = 0), so that a crash loses little.
   double checkpoint_interval_tau = 1.0;
+  // Wall time between checkpoints of every running job, whatever its
+  // simulated interval (as GROMACS's mdrun -cpt): a crash loses at most this.
+  double checkpoint_wall_minutes = 15.0;
   std::string log_level = "info";
   // Identity: the token file (see token_file.h), reread on SIGHUP; or no
   // authentication at all, every caller the one local user.

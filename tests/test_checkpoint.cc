@@ -3,10 +3,12 @@
 #include <gtest/gtest.h>
 #include <hdf5.h>
 
+#include <algorithm>
 #include <cstring>
 #include <filesystem>
 #include <numeric>
 #include <string>
+#include <vector>
 
 #include "core/checkpoint.h"
 #include "core/chute_run.h"
@@ -233,6 +235,47 @@ TEST(Checkpoint, ResumesASteadyTestThatKeptOneWindow) {
   EXPECT_FALSE(resumed.interrupted);
   ASSERT_TRUE(resumed.steady_reached);
   EXPECT_GE(resumed.steady_time, whole.steady_time);
+}
+
+// Checkpoints on wall time (RunControl::checkpoint_wall_seconds): written
+// as the run goes, with the spec asking for none; they change nothing; the
+// last one, which a crash would have left, resumes to the same results;
+// and 0 writes none.
+TEST(Checkpoint, WallClockCheckpointsComeAsTheRunGoesAndChangeNothing) {
+  const RunConfig cfg = small_run();
+  ASSERT_EQ(cfg.checkpoint_interval, 0.0);
+  const RunResults whole = run_chute(cfg, nullptr, RunControl{});
+
+  const chute::test_support::TempDir dir;
+  RunControl control;
+  control.checkpoint_path = (dir / "checkpoint.h5").string();
+  control.spec_json = "{\"test\": 3}";
+  control.checkpoint_wall_seconds = 0.02;
+  control.progress_interval_seconds = 0.005;
+  std::vector<std::int64_t> seen;  // the steps of the checkpoints found at progress reports
+  const RunResults with = run_chute(cfg,
+                                    [&](const Progress&) {
+                                      if (!std::filesystem::exists(control.checkpoint_path)) return;
+                                      const std::int64_t step = read_checkpoint(control.checkpoint_path).sim.step;
+                                      if (seen.empty() || seen.back() != step) seen.push_back(step);
+                                    },
+                                    control);
+  ASSERT_GE(seen.size(), 2u) << "a 2 tau run of 300 spheres takes longer than 0.04 s";
+  EXPECT_TRUE(std::is_sorted(seen.begin(), seen.end()));
+  EXPECT_LT(seen.front(), with.steps_equilibrate + with.steps_sample);
+  expect_identical(whole, with);
+
+  const std::int64_t left = read_checkpoint(control.checkpoint_path).sim.step;
+  EXPECT_GE(left, seen.back());
+  const RunResults resumed = resume_chute(cfg, nullptr, control);
+  expect_identical(whole, resumed);
+
+  const chute::test_support::TempDir none;
+  RunControl off;
+  off.checkpoint_path = (none / "checkpoint.h5").string();
+  off.spec_json = "{\"test\": 3}";
+  run_chute(cfg, nullptr, off);
+  EXPECT_FALSE(std::filesystem::exists(off.checkpoint_path)) << "checkpoint_wall_seconds = 0 writes none";
 }
 
 TEST(Checkpoint, RefusesAnotherJobsCheckpoint) {

@@ -154,9 +154,10 @@ TEST(ChuteRunCli, SigintStopsCleanlyWithPartialResults) {
   EXPECT_NE(result.err.find("interrupted"), std::string::npos) << result.err;
 }
 
-// Ctrl-C at a random moment, then --resume: the results equal those of a
+// Ctrl-C at a random moment (or kill -9, after which the last checkpoint on
+// wall time is what is left), then --resume: the results equal those of a
 // run that was never stopped.
-TEST(ChuteRunCli, InterruptedRunResumesToTheUninterruptedResults) {
+void interrupted_run_resumes_to_the_uninterrupted_results(bool kill9) {
   const TempDir dir;
   auto spec = tiny_spec();
   spec.mutable_geometry()->set_base_length_d(6.0);
@@ -169,16 +170,23 @@ TEST(ChuteRunCli, InterruptedRunResumesToTheUninterruptedResults) {
   ASSERT_EQ(run_process({CHUTE_BIN, "run", job.string(), "--out", whole.string()}).exit_status, 0);
   EXPECT_FALSE(fs::exists(whole / "checkpoint.h5"));  // finished: nothing to resume
 
-  ChildProcess child({CHUTE_BIN, "run", job.string(), "--out", parts.string()});
+  std::vector<std::string> argv = {CHUTE_BIN, "run", job.string(), "--out", parts.string()};
+  if (kill9) argv.insert(argv.end(), {"--checkpoint-wall-minutes", "0.002"});  // 0.12 s
+  ChildProcess child(argv);
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
   while (!fs::exists(parts / "spec.json") && std::chrono::steady_clock::now() < deadline)
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   std::this_thread::sleep_for(std::chrono::milliseconds(800));
-  child.send_signal(SIGINT);
+  child.send_signal(kill9 ? SIGKILL : SIGINT);
   const auto stopped = child.wait(60.0);
-  ASSERT_EQ(stopped.exit_status, 130) << stopped.err;
+  if (kill9) {
+    ASSERT_EQ(stopped.signal, SIGKILL) << stopped.err;
+    ASSERT_FALSE(fs::exists(parts / "results.h5"));
+  } else {
+    ASSERT_EQ(stopped.exit_status, 130) << stopped.err;
+    EXPECT_NE(stopped.err.find("--resume"), std::string::npos) << stopped.err;
+  }
   ASSERT_TRUE(fs::exists(parts / "checkpoint.h5"));
-  EXPECT_NE(stopped.err.find("--resume"), std::string::npos) << stopped.err;
 
   const auto resumed = run_process({CHUTE_BIN, "run", "--resume", parts.string()});
   ASSERT_EQ(resumed.exit_status, 0) << resumed.err;
@@ -199,6 +207,24 @@ TEST(ChuteRunCli, InterruptedRunResumesToTheUninterruptedResults) {
   const auto again = run_process({CHUTE_BIN, "run", "--resume", parts.string()});
   EXPECT_EQ(again.exit_status, 2);
   EXPECT_EQ(lines_of(again.err).size(), 1u) << again.err;
+}
+
+TEST(ChuteRunCli, InterruptedRunResumesToTheUninterruptedResults) {
+  interrupted_run_resumes_to_the_uninterrupted_results(false);
+}
+
+TEST(ChuteRunCli, KilledRunResumesFromItsWallClockCheckpoint) {
+  interrupted_run_resumes_to_the_uninterrupted_results(true);
+}
+
+TEST(ChuteRunCli, ABadCheckpointIntervalIsRefusedNamingTheFlag) {
+  const TempDir dir;
+  const auto r = run_process({CHUTE_BIN, "run", write_spec(dir, tiny_spec()).string(), "--out",
+                              (dir / "out").string(), "--checkpoint-wall-minutes", "-1"});
+  EXPECT_EQ(r.exit_status, 2);
+  EXPECT_EQ(lines_of(r.err).size(), 1u) << r.err;
+  EXPECT_NE(r.err.find("--checkpoint-wall-minutes -1: expected a number of minutes >= 0"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "out"));
 }
 
 // A job that starts from a LAMMPS data file (relative to the spec), writes

@@ -1,12 +1,13 @@
 // chuted stopped by SIGTERM or killed with SIGKILL while jobs run and
 // queue: at the next start on the same data directory every job finishes,
-// and the interrupted one, resumed from its checkpoint, gives exactly the
-// results of an uninterrupted run. A cancel accepted for a running job
+// and the interrupted one, resumed from its checkpoint (on simulated or on
+// wall time), gives exactly the results of an uninterrupted run. A cancel accepted for a running job
 // holds across a kill that comes before the job has stopped.
 #include <gtest/gtest.h>
 
 #include <cstdio>
 #include <filesystem>
+#include <ostream>
 #include <thread>
 
 #include "core/results_file.h"
@@ -61,13 +62,24 @@ RunResults reference_run(const fs::path& spec_json, const fs::path& out) {
   return read_results_file((out / "results.h5").string());
 }
 
-class Recovery : public ::testing::TestWithParam<bool> {};  // true: kill -9, false: SIGTERM
+struct Interruption {
+  bool crash;       // kill -9, or SIGTERM
+  bool wall_clock;  // checkpoints on wall time only (the simulated interval far beyond the run)
+};
+void PrintTo(const Interruption& i, std::ostream* os) {
+  *os << (i.crash ? "kill -9" : "SIGTERM") << (i.wall_clock ? ", checkpoints on wall time" : "");
+}
+class Recovery : public ::testing::TestWithParam<Interruption> {};
 
 TEST_P(Recovery, EveryJobSucceedsAndTheResumedOneMatchesAnUninterruptedRun) {
-  const bool crash = GetParam();
+  const bool crash = GetParam().crash;
   TempDir dir;
   const fs::path data = dir / "data";
-  const std::vector<std::string> flags = {"--checkpoint-interval-tau", "0.2", "--progress-interval", "0.1"};
+  const std::vector<std::string> flags =
+      GetParam().wall_clock
+          ? std::vector<std::string>{"--checkpoint-interval-tau", "1e6", "--checkpoint-wall-minutes", "0.005",
+                                     "--progress-interval", "0.1"}
+          : std::vector<std::string>{"--checkpoint-interval-tau", "0.2", "--progress-interval", "0.1"};
   std::string long_id, queued_id;
   {
     Chuted d(data, flags);
@@ -102,8 +114,13 @@ TEST_P(Recovery, EveryJobSucceedsAndTheResumedOneMatchesAnUninterruptedRun) {
   expect_same_results(resumed, uninterrupted);
 }
 
-INSTANTIATE_TEST_SUITE_P(Chuted, Recovery, ::testing::Values(true, false),
-                         [](const auto& run) { return run.param ? "Kill9" : "Sigterm"; });
+INSTANTIATE_TEST_SUITE_P(Chuted, Recovery,
+                         ::testing::Values(Interruption{true, false}, Interruption{false, false},
+                                           Interruption{true, true}),
+                         [](const auto& run) {
+                           return std::string(run.param.crash ? "Kill9" : "Sigterm") +
+                                  (run.param.wall_clock ? "WallClockCheckpoints" : "");
+                         });
 
 // CancelJob on a RUNNING job answers OK once the cancel is in the store;
 // the worker stops the job (a checkpoint, then CANCELLED) a moment later.

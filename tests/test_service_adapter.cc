@@ -276,6 +276,9 @@ TEST(Options, FlagsAndAFlagsFileLaterFlagsWin) {
   EXPECT_THROW(server::parse_options({"--retention-hours", "-1"}), server::OptionsError);
   EXPECT_THROW(server::parse_options({"--max-queued-per-user", "-1"}), server::OptionsError);
   EXPECT_THROW(server::parse_options({"--workers", "0"}), server::OptionsError);
+  EXPECT_EQ(o.checkpoint_wall_minutes, 15.0);
+  EXPECT_EQ(server::parse_options({"--checkpoint-wall-minutes", "0.5"}).checkpoint_wall_minutes, 0.5);
+  EXPECT_THROW(server::parse_options({"--checkpoint-wall-minutes", "0"}), server::OptionsError);
   EXPECT_THROW(server::parse_options({"--config", (dir / "missing").string()}), server::OptionsError);
 }
 
