@@ -1,8 +1,9 @@
 // chuted stopped by SIGTERM or killed with SIGKILL while jobs run and
 // queue: at the next start on the same data directory every job finishes,
 // and the interrupted one, resumed from its checkpoint (on simulated or on
-// wall time), gives exactly the results of an uninterrupted run. A cancel accepted for a running job
-// holds across a kill that comes before the job has stopped.
+// wall time), gives exactly the results of an uninterrupted run. A cancel
+// accepted for a running job holds across a kill that comes before the job
+// has stopped.
 #include <gtest/gtest.h>
 
 #include <cstdio>
