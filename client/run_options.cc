@@ -1,6 +1,8 @@
 #include "client/run_options.h"
 
 #include <charconv>
+#include <limits>
+#include <string>
 
 namespace chute::cli {
 
@@ -33,21 +35,15 @@ const char* const kRunUsage =
 
 namespace {
 
-double parse_minutes(const std::string& text) {
-  double value = 0.0;
+// FLAG's value TEXT, a whole T in [lo, hi], or a UsageError saying what
+// was expected.
+template <class T>
+T parse_value(const char* flag, const std::string& text, T lo, T hi, const char* expected) {
+  T value{};
   const char* end = text.data() + text.size();
   const auto [ptr, ec] = std::from_chars(text.data(), end, value);
-  if (ec != std::errc() || ptr != end || !(value >= 0.0) || value > 1e9)
-    throw UsageError("--checkpoint-wall-minutes " + text + ": expected a number of minutes >= 0");
-  return value;
-}
-
-int parse_threads(const std::string& text) {
-  int value = 0;
-  const char* end = text.data() + text.size();
-  const auto [ptr, ec] = std::from_chars(text.data(), end, value);
-  if (ec != std::errc() || ptr != end || value < 1)
-    throw UsageError("--threads " + text + ": expected an integer >= 1");
+  if (ec != std::errc() || ptr != end || !(value >= lo) || !(value <= hi))
+    throw UsageError(std::string(flag) + " " + text + ": expected " + expected);
   return value;
 }
 
@@ -79,9 +75,9 @@ RunOptions parse_run_options(const std::vector<std::string>& args) {
       if (resume->empty()) throw UsageError("--resume needs a directory");
       opt.resume_dir = *resume;
     } else if (auto minutes = value_of("--checkpoint-wall-minutes")) {
-      opt.checkpoint_wall_minutes = parse_minutes(*minutes);
+      opt.checkpoint_wall_minutes = parse_value("--checkpoint-wall-minutes", *minutes, 0.0, 1e9, "a number of minutes >= 0");
     } else if (auto threads = value_of("--threads")) {
-      opt.threads = parse_threads(*threads);
+      opt.threads = parse_value("--threads", *threads, 1, std::numeric_limits<int>::max(), "an integer >= 1");
     } else if (arg.starts_with("-") && arg != "-") {
       throw UsageError("unknown option " + arg + " (see chute run --help)");
     } else if (opt.spec_path.empty()) {

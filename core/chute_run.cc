@@ -254,12 +254,14 @@ RunResults Runner::run(const ProgressCallback& progress, bool resumed) {
       observers_.after_step(sim_);
       observer_seconds += std::chrono::duration<double>(Clock::now() - t0).count();
     }
-    if ((every_cp > 0 && s % every_cp == 0) || (wall_cp && Clock::now() >= next_wall_cp)) {
+    // One clock read a step serves both wall-time tests.
+    const auto now = Clock::now();
+    if ((every_cp > 0 && s % every_cp == 0) || (wall_cp && now >= next_wall_cp)) {
       checkpoint();
       next_wall_cp = Clock::now() + wall_cp_every;
     }
     if (every_dump > 0 && s % every_dump == 0) dump->write(s, sim_.box(), sim_.particles());
-    if (Clock::now() >= next_report) {
+    if (now >= next_report) {
       report(progress, sample_begin_ >= 0 ? Phase::kSample : Phase::kEquilibrate, total_now());
       next_report = Clock::now() + report_every;
     }
