@@ -8,6 +8,7 @@ add_executable(chute
   run_command.cc
   run_options.cc
   stop_signal.cc
+  terminal_text.cc
   # the commands that talk to chuted
   cancel_command.cc
   client_config.cc

@@ -40,6 +40,10 @@ target_compile_definitions(test_checkpoint PRIVATE ${HDF5_C_DEFINITIONS})
 chute_test(test_results_file test_results_file.cc)
 target_link_libraries(test_results_file PRIVATE chute_test_support)
 
+# What the CLI does to text a daemon sends before printing it.
+chute_test(test_terminal_text test_terminal_text.cc ${PROJECT_SOURCE_DIR}/client/terminal_text.cc)
+target_include_directories(test_terminal_text PRIVATE ${PROJECT_SOURCE_DIR})
+
 chute_test(test_spec_convert test_spec_convert.cc)
 target_link_libraries(test_spec_convert PRIVATE chute_job)
 
