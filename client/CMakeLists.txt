@@ -7,6 +7,7 @@ add_executable(chute
   results_dir.cc
   run_command.cc
   run_options.cc
+  spec_file.cc
   stop_signal.cc
   terminal_text.cc
   # the commands that talk to chuted
@@ -21,6 +22,7 @@ add_executable(chute
   submit_command.cc
   submit_jobs.cc
   sweep_command.cc
+  sweep_view.cc
   watch_command.cc
   watch_view.cc
 )

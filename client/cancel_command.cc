@@ -6,6 +6,7 @@
 #include "client/remote.h"
 #include "client/remote_commands.h"
 #include "client/run_options.h"
+#include "client/sweep_view.h"
 
 namespace chute::cli {
 
@@ -20,12 +21,17 @@ int cancel_command(const std::vector<std::string>& args) {
   }
   if (ro.help) {
     std::fputs("usage: chute cancel ID... [REMOTE FLAGS]\n"
-               "A queued job ends at once; a running one after its current step.\n", stdout);
+               "A queued job ends at once; a running one after its current step.\n"
+               "A sweep id (sw-...) cancels every unfinished job of the sweep.\n", stdout);
     std::fputs(kRemoteFlagsUsage, stdout);
     return kExitOk;
   }
   Remote remote(ro);
   for (const auto& id : ro.rest) {
+    if (is_sweep_id(id)) {
+      if (const int s = sweep_cancel(remote, id); s != kExitOk) return s;
+      continue;
+    }
     v1::CancelJobRequest req;
     req.set_job_id(id);
     v1::Job job;

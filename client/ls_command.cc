@@ -8,12 +8,14 @@
 #include "client/remote.h"
 #include "client/remote_commands.h"
 #include "client/run_options.h"
+#include "client/sweep_view.h"
 
 namespace chute::cli {
 
 int ls_command(const std::vector<std::string>& args) {
   RemoteOptions ro;
   v1::ListJobsRequest req;
+  bool sweeps = false;
   try {
     ro = parse_remote_options(args);
     for (std::size_t i = 0; i < ro.rest.size(); ++i) {
@@ -23,6 +25,8 @@ int ls_command(const std::vector<std::string>& args) {
         if (!v1::Job::State_Parse(ro.rest[++i], &s)) throw UsageError("--state " + ro.rest[i] + ": not a state (QUEUED, RUNNING, SUCCEEDED, FAILED, CANCELLED)");
         req.add_states(s);
       } else if (a == "--owner" && i + 1 < ro.rest.size()) req.set_owner(ro.rest[++i]);
+      else if (a == "--sweep" && i + 1 < ro.rest.size()) req.set_sweep_id(ro.rest[++i]);
+      else if (a == "--sweeps") sweeps = true;
       else throw UsageError("ls: unexpected argument " + a);
     }
   } catch (const UsageError& e) {
@@ -30,13 +34,17 @@ int ls_command(const std::vector<std::string>& args) {
     return kExitUsage;
   }
   if (ro.help) {
-    std::fputs("usage: chute ls [--state STATE]... [--owner NAME] [REMOTE FLAGS]\n"
-               "Your jobs, oldest first; with an admin token everybody's, or NAME's with --owner.\n",
+    std::fputs("usage: chute ls [--state STATE]... [--owner NAME] [--sweep ID] [REMOTE FLAGS]\n"
+               "       chute ls --sweeps [--owner NAME] [REMOTE FLAGS]\n"
+               "Your jobs, oldest first; with an admin token everybody's, or NAME's with --owner.\n"
+               "  --sweep ID  only the jobs of sweep ID\n"
+               "  --sweeps    the sweeps instead, with their counts of jobs by state\n",
                stdout);
     std::fputs(kRemoteFlagsUsage, stdout);
     return kExitOk;
   }
   Remote remote(ro);
+  if (sweeps) return list_sweeps(remote, req.owner());
   req.set_page_size(500);
   for (;;) {
     v1::ListJobsResponse resp;

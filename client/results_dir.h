@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <stdexcept>
+#include <string>
 #include <string_view>
 
 namespace chute::cli {
@@ -31,6 +32,17 @@ class ResultsDirError : public std::runtime_error {
 // wipe unrelated data. Throws ResultsDirError, or
 // std::filesystem::filesystem_error on an I/O failure.
 void prepare_results_dir(const std::filesystem::path& dir, bool force);
+
+// The one rule for naming a job's results directory from its name (which
+// anyone may choose: 70 kB long, CJK, '/', control characters): letters,
+// digits and "._=+-" kept, valid non-ASCII UTF-8 kept (so CJK stays
+// readable), anything else '_'; a leading '.' becomes '_'; a name longer
+// than kMaxDirNameBytes is cut at a character boundary and gets "~" and 8
+// hex digits of its SHA-256 so that long names stay distinct. `suffix`
+// (e.g. "-j1a2b...") is appended as it is. The result is never empty and
+// always far below the 255 bytes a file name may have.
+inline constexpr std::size_t kMaxDirNameBytes = 96;
+std::string results_dir_name(std::string_view name, std::string_view suffix = "");
 
 // Writes `text` to `path.tmp` and renames it onto `path`, so that a reader
 // sees the old file or the whole new one. Throws std::runtime_error.

@@ -14,12 +14,14 @@
 #include "client/exit_status.h"
 #include "client/progress_bar.h"
 #include "client/results_dir.h"
+#include "client/spec_file.h"
 #include "client/run_options.h"
 #include "client/stop_signal.h"
 #include "core/chute_run.h"
 #include "core/results_file.h"
 #include "server/job/job_spec_json.h"
 #include "server/job/spec_convert.h"
+#include "server/job/sweep_grid.h"
 
 namespace chute::cli {
 
@@ -27,39 +29,33 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// "-" reads the spec from standard input.
-std::string read_spec_text(const std::string& path) {
-  std::ostringstream text;
-  if (path == "-") {
-    text << std::cin.rdbuf();
-    return text.str();
-  }
-  if (fs::is_directory(path)) throw std::runtime_error("cannot read: is a directory");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error("cannot read: " + std::string(std::strerror(errno)));
-  text << in.rdbuf();
-  return text.str();
-}
+// "-" reads the spec from standard input; bounded, as every spec read.
+std::string read_spec_text(const std::string& path) { return read_bounded(path, kMaxSpecFileBytes); }
 
 struct ValidJob {
   RunConfig config;
   std::string spec_json;  // the filled spec, stored as spec.json and in results.h5
 };
 
-// Everything that can be wrong with the spec is found here, before the
-// results directory exists.
-ValidJob load_job(const RunOptions& opt) {
+// The spec as written, with --threads applied and a relative initial
+// state made relative to the spec file, stored absolute so that spec.json
+// means the same from any directory.
+v1::JobSpec read_base_spec(const RunOptions& opt) {
   v1::JobSpec spec = job::parse_job_spec_json(read_spec_text(opt.spec_path));
   if (opt.threads) spec.mutable_run()->set_threads(*opt.threads);
-  // A relative initial state is relative to the spec file; stored absolute,
-  // so that spec.json means the same from any directory.
   auto& geometry = *spec.mutable_geometry();
   if (geometry.has_initial_state_lammps_data()) {
     fs::path data = geometry.initial_state_lammps_data();
     if (data.is_relative() && opt.spec_path != "-") data = fs::path(opt.spec_path).parent_path() / data;
     geometry.set_initial_state_lammps_data(fs::absolute(data).lexically_normal().string());
   }
-  spec = job::filled_spec(spec);
+  return spec;
+}
+
+// Everything that can be wrong with the spec is found here, before the
+// results directory exists.
+ValidJob load_job(const RunOptions& opt) {
+  v1::JobSpec spec = job::filled_spec(read_base_spec(opt));
   // Run what was stored: the filled spec converts to the same config.
   return ValidJob{job::to_run_config(spec), job::job_spec_to_json(spec)};
 }
@@ -151,6 +147,135 @@ void print_summary(const RunResults& r, const RunConfig& config, const fs::path&
                r.stepping_seconds > 0.0 ? 100.0 * r.observer_seconds / r.stepping_seconds : 0.0);
 }
 
+// Runs (or resumes) one job in `dir`, whose spec.json is written already.
+int run_job(const ValidJob& job, const fs::path& dir, bool resume, const RunOptions& opt) {
+  RunControl control;
+  control.stop = &install_stop_handlers();
+  control.checkpoint_path = (dir / kCheckpointFileName).string();
+  control.checkpoint_wall_seconds = 60.0 * opt.checkpoint_wall_minutes;
+  control.spec_json = job.spec_json;
+  control.dump_path = (dir / kTrajectoryFileName).string();
+  control.final_data_path = (dir / kFinalDataFileName).string();
+  ProgressBar bar(stderr);
+  RunResults results;
+  try {
+    const auto show = [&bar](const Progress& p) { bar.update(p); };
+    results = resume ? resume_chute(job.config, show, control) : run_chute(job.config, show, control);
+  } catch (const std::exception& e) {
+    bar.finish();
+    print_error(std::string("run failed: ") + e.what());
+    return kExitFailure;
+  }
+  bar.finish();
+
+  try {
+    write_results_file((dir / kResultsFileName).string(), results, job.spec_json);
+  } catch (const std::exception& e) {
+    print_error(e.what());
+    return kExitFailure;
+  }
+  // A finished run has nothing left to resume.
+  if (!results.interrupted) {
+    std::error_code ignored;
+    fs::remove(dir / kCheckpointFileName, ignored);
+  }
+  print_summary(results, job.config, dir);
+  return results.interrupted ? kExitInterrupted : kExitOk;
+}
+
+// chute run SPEC --set ... / --points FILE --out DIR: the sweep's points one
+// after another, each in DIR/<job-name>/ as `chute fetch SWEEP --into DIR`
+// lays them out. Every point is checked before the first runs. A point
+// whose directory holds its finished results (same spec, no checkpoint) is
+// skipped, one with a checkpoint resumed, so that the same command after an
+// interruption carries on where it stopped.
+int run_sweep(const RunOptions& opt) {
+  std::vector<std::pair<std::string, ValidJob>> jobs;  // directory name, job
+  const std::string& where = opt.points_path.empty() ? opt.spec_path : opt.points_path;
+  try {
+    job::SweepGrid grid;
+    grid.base = read_base_spec(opt);
+    for (const auto& s : opt.sets) grid.axes.push_back(job::parse_axis(s));
+    if (!opt.points_path.empty()) {
+      try {
+        job::parse_points_csv(read_bounded(opt.points_path, kMaxSpecFileBytes), grid.point_fields, grid.points);
+      } catch (const job::SweepGridError&) {
+        throw;
+      } catch (const std::exception& e) {
+        throw job::SweepGridError(e.what());
+      }
+    }
+    const auto points = job::expand_sweep(grid);
+    const auto filled = job::filled_points(points);
+    for (std::size_t i = 0; i < points.size(); ++i)
+      jobs.emplace_back(results_dir_name(points[i].name), ValidJob{job::to_run_config(filled[i]), job::job_spec_to_json(filled[i])});
+  } catch (const job::SweepGridError& e) {
+    print_error(where + ": " + e.what());
+    return kExitUsage;
+  } catch (const job::SweepPointError& e) {
+    print_error(where + ": " + e.what() + "; nothing was run");
+    return kExitUsage;
+  } catch (const std::exception& e) {
+    print_error(opt.spec_path + ": " + e.what());
+    return kExitUsage;
+  }
+  const fs::path root = opt.out_dir;
+  // What is in the way is found before anything runs.
+  std::vector<char> state(jobs.size(), 'n');  // n: new, d: done, r: resume
+  // Its own spec.json and nothing else of use (killed before a checkpoint):
+  // started afresh in place.
+  std::vector<char> own(jobs.size(), 0);
+  for (std::size_t i = 0; i < jobs.size(); ++i) {
+    const fs::path dir = root / jobs[i].first;
+    std::error_code ec;
+    if (!fs::exists(dir / kSpecFileName, ec)) continue;
+    std::string stored;
+    try {
+      stored = read_spec_text((dir / kSpecFileName).string());
+    } catch (const std::exception&) {
+    }
+    if (stored != jobs[i].second.spec_json) {
+      if (opt.force) continue;
+      print_error(dir.string() + " holds the results of another spec (--force replaces them)");
+      return kExitUsage;
+    }
+    own[i] = 1;
+    if (fs::exists(dir / kCheckpointFileName, ec)) state[i] = 'r';
+    else if (fs::exists(dir / kResultsFileName, ec)) state[i] = 'd';
+  }
+  int failed = 0;
+  for (std::size_t i = 0; i < jobs.size(); ++i) {
+    const fs::path dir = root / jobs[i].first;
+    std::fprintf(stderr, "chute: point %zu of %zu: %s\n", i + 1, jobs.size(), dir.c_str());
+    if (state[i] == 'd') {
+      std::fprintf(stderr, "chute: %s: done already, skipped\n", dir.c_str());
+      continue;
+    }
+    if (state[i] == 'n') {
+      try {
+        prepare_results_dir(dir, opt.force || own[i]);
+        write_file_atomically(dir / kSpecFileName, jobs[i].second.spec_json);
+      } catch (const ResultsDirError& e) {
+        print_error(e.what());
+        return kExitUsage;
+      } catch (const std::exception& e) {
+        print_error(e.what());
+        return kExitFailure;
+      }
+    }
+    const int rc = run_job(jobs[i].second, dir, state[i] == 'r', opt);
+    if (rc == kExitInterrupted) {
+      std::fprintf(stderr, "chute: sweep stopped at point %zu of %zu; the same command carries on from there\n",
+                   i + 1, jobs.size());
+      return rc;
+    }
+    if (rc != kExitOk) ++failed;
+  }
+  std::fprintf(stderr, "chute: sweep of %zu points in %s: %zu succeeded, %d failed\n", jobs.size(), root.c_str(),
+               jobs.size() - static_cast<std::size_t>(failed), failed);
+  return failed ? kExitFailure : kExitOk;
+}
+
 }  // namespace
 
 int run_command(const std::vector<std::string>& args) {
@@ -166,6 +291,7 @@ int run_command(const std::vector<std::string>& args) {
     return kExitOk;
   }
 
+  if (!opt.sets.empty() || !opt.points_path.empty()) return run_sweep(opt);
   const bool resume = !opt.resume_dir.empty();
   const fs::path dir = resume ? opt.resume_dir : opt.out_dir;
   ValidJob job;
@@ -203,40 +329,9 @@ int run_command(const std::vector<std::string>& args) {
     }
   }
 
-  RunControl control;
-  control.stop = &install_stop_handlers();
-  control.checkpoint_path = (dir / kCheckpointFileName).string();
-  control.checkpoint_wall_seconds = 60.0 * opt.checkpoint_wall_minutes;
-  control.spec_json = job.spec_json;
-  control.dump_path = (dir / kTrajectoryFileName).string();
-  control.final_data_path = (dir / kFinalDataFileName).string();
-  ProgressBar bar(stderr);
-  RunResults results;
-  try {
-    const auto show = [&bar](const Progress& p) { bar.update(p); };
-    results = resume ? resume_chute(job.config, show, control) : run_chute(job.config, show, control);
-  } catch (const std::exception& e) {
-    bar.finish();
-    print_error(std::string("run failed: ") + e.what());
-    return kExitFailure;
-  }
-  bar.finish();
-
-  try {
-    write_results_file((dir / kResultsFileName).string(), results, job.spec_json);
-  } catch (const std::exception& e) {
-    print_error(e.what());
-    return kExitFailure;
-  }
-  // A finished run has nothing left to resume.
-  if (!results.interrupted) {
-    std::error_code ignored;
-    fs::remove(dir / kCheckpointFileName, ignored);
-  }
-  print_summary(results, job.config, dir);
-  if (results.interrupted)
-    std::fprintf(stderr, "chute: continue with: chute run --resume %s\n", dir.c_str());
-  return results.interrupted ? kExitInterrupted : kExitOk;
+  const int rc = run_job(job, dir, resume, opt);
+  if (rc == kExitInterrupted) std::fprintf(stderr, "chute: continue with: chute run --resume %s\n", dir.c_str());
+  return rc;
 }
 
 }  // namespace chute::cli

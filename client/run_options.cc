@@ -9,6 +9,8 @@ namespace chute::cli {
 const char* const kRunUsage =
     "usage: chute run SPEC.json --out DIR [--threads N] [--force]\n"
     "                 [--checkpoint-wall-minutes M]\n"
+    "       chute run SPEC.json (--set FIELD=V1,V2,... ... | --points FILE.csv) --out DIR\n"
+    "                 [--threads N] [--force] [--checkpoint-wall-minutes M]\n"
     "       chute run --resume DIR [--checkpoint-wall-minutes M]\n"
     "\n"
     "Runs the chute job described by SPEC.json and writes DIR/spec.json (the\n"
@@ -25,6 +27,12 @@ const char* const kRunUsage =
     "                write DIR/checkpoint.h5 every M minutes of wall time\n"
     "                (default 15; 0: never), so that a crash or a kill loses\n"
     "                at most that much; it does not change the results\n"
+    "  --set FIELD=V1,V2,...  run a sweep here: the grid of every --set (as\n"
+    "                `chute sweep`; LO..HI for replicas), one point after another,\n"
+    "                each in DIR/<job-name>/ with its spec.json and results.h5;\n"
+    "                every point is checked first. Run again, the same command\n"
+    "                skips finished points and resumes a stopped one\n"
+    "  --points FILE.csv  the sweep's points as a list (header: field paths)\n"
     "  -h, --help    this text\n"
     "\n"
     "Ctrl-C (SIGINT) or SIGTERM stops the run after the current step; the\n"
@@ -76,6 +84,11 @@ RunOptions parse_run_options(const std::vector<std::string>& args) {
       opt.resume_dir = *resume;
     } else if (auto minutes = value_of("--checkpoint-wall-minutes")) {
       opt.checkpoint_wall_minutes = parse_value("--checkpoint-wall-minutes", *minutes, 0.0, 1e9, "a number of minutes >= 0");
+    } else if (auto set = value_of("--set")) {
+      opt.sets.push_back(*set);
+    } else if (auto points = value_of("--points")) {
+      if (points->empty() || !opt.points_path.empty()) throw UsageError("--points needs one FILE.csv");
+      opt.points_path = *points;
     } else if (auto threads = value_of("--threads")) {
       opt.threads = parse_value("--threads", *threads, 1, std::numeric_limits<int>::max(), "an integer >= 1");
     } else if (arg.starts_with("-") && arg != "-") {
@@ -90,12 +103,14 @@ RunOptions parse_run_options(const std::vector<std::string>& args) {
   if (!opt.resume_dir.empty()) {
     // The spec, the directory and the thread count are the stopped run's:
     // another thread count would sum forces in another order.
-    if (!opt.spec_path.empty() || have_out || opt.threads || opt.force)
-      throw UsageError("--resume DIR takes no SPEC.json, --out, --threads or --force");
+    if (!opt.spec_path.empty() || have_out || opt.threads || opt.force || !opt.sets.empty() ||
+        !opt.points_path.empty())
+      throw UsageError("--resume DIR takes no SPEC.json, --out, --threads, --force, --set or --points");
     return opt;
   }
   if (opt.spec_path.empty()) throw UsageError("missing SPEC.json (usage: chute run SPEC.json --out DIR)");
   if (!have_out) throw UsageError("missing --out DIR (usage: chute run SPEC.json --out DIR)");
+  if (!opt.sets.empty() && !opt.points_path.empty()) throw UsageError("--set and --points do not go together");
   return opt;
 }
 

@@ -15,6 +15,10 @@ struct RunOptions {
   bool force = false;          // replace an earlier run's results in out_dir
   std::string resume_dir;      // continue the run saved in this results directory
   double checkpoint_wall_minutes = 15.0;  // wall time between checkpoints; 0: none
+  // A sweep run here: grid axes as --set gives them ("FIELD=V1,V2"), or a
+  // CSV list of points; each point in out_dir/<job-name>/.
+  std::vector<std::string> sets;
+  std::string points_path;
   bool help = false;
 };
 

@@ -7,6 +7,7 @@
 #include "client/remote.h"
 #include "client/remote_commands.h"
 #include "client/run_options.h"
+#include "client/sweep_view.h"
 
 namespace chute::cli {
 
@@ -20,12 +21,17 @@ int status_command(const std::vector<std::string>& args) {
     return kExitUsage;
   }
   if (ro.help) {
-    std::fputs("usage: chute status ID... [REMOTE FLAGS]\n", stdout);
+    std::fputs("usage: chute status ID... [REMOTE FLAGS]\n"
+               "A sweep id (sw-...) shows each of its jobs on a line and a summary.\n", stdout);
     std::fputs(kRemoteFlagsUsage, stdout);
     return kExitOk;
   }
   Remote remote(ro);
   for (const auto& id : ro.rest) {
+    if (is_sweep_id(id)) {
+      if (const int s = sweep_status(remote, id); s != kExitOk) return s;
+      continue;
+    }
     v1::GetJobRequest req;
     req.set_job_id(id);
     v1::Job job;

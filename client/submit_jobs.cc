@@ -2,12 +2,6 @@
 
 #include <unistd.h>
 
-#include <cerrno>
-#include <chrono>
-#include <cstdlib>
-#include <cstring>
-#include <filesystem>
-#include <fstream>
 #include <random>
 #include <sstream>
 
@@ -15,34 +9,10 @@
 #include "client/exit_status.h"
 #include "client/job_follow.h"
 #include "client/run_options.h"
+#include "client/terminal_text.h"
 #include "client/watch_view.h"
-#include "server/job/job_spec_json.h"
 
 namespace chute::cli {
-
-namespace fs = std::filesystem;
-
-v1::JobSpec read_spec_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in || fs::is_directory(path)) throw std::runtime_error(path + ": cannot read: " + std::strerror(errno));
-  std::ostringstream text;
-  text << in.rdbuf();
-  v1::JobSpec spec;
-  try {
-    spec = job::parse_job_spec_json(text.str());
-  } catch (const std::exception& e) {
-    throw std::runtime_error(path + ": " + e.what());
-  }
-  auto& g = *spec.mutable_geometry();
-  if (g.has_initial_state_lammps_data()) {
-    fs::path data = g.initial_state_lammps_data();
-    if (data.is_relative()) data = fs::path(path).parent_path() / data;
-    g.set_initial_state_lammps_data(fs::absolute(data).lexically_normal().string());
-  }
-  return spec;
-}
-
-namespace {
 
 std::string new_request_id() {
   char host[256] = "host";
@@ -53,7 +23,13 @@ std::string new_request_id() {
   return s.str();
 }
 
-}  // namespace
+v1::DataFile data_file(const InitialState& state) {
+  v1::DataFile f;
+  f.set_name(state.name);
+  f.set_content(state.content);
+  f.set_sha256_hex(state.sha256_hex);
+  return f;
+}
 
 int parse_priority(const std::string& text) {
   std::size_t used = 0;
@@ -67,27 +43,75 @@ int parse_priority(const std::string& text) {
   return p;
 }
 
-int submit_and_follow(Remote& remote, const std::vector<v1::JobSpec>& specs, const SubmitFlags& flags) {
-  std::vector<std::string> ids;
-  for (const auto& spec : specs) {
-    v1::SubmitJobRequest req;
+namespace {
+
+// "jobs[3]: spec.contact..." from SubmitJobs names the spec by its index:
+// here that becomes its file.
+std::string name_the_file(const std::string& message, const std::vector<SpecFile>& specs) {
+  if (message.rfind("jobs[", 0) != 0) return message;
+  const auto close = message.find("]: ");
+  if (close == std::string::npos) return message;
+  std::size_t index = 0;
+  try {
+    index = std::stoul(message.substr(5, close - 5));
+  } catch (const std::exception&) {
+    return message;
+  }
+  if (index >= specs.size()) return message;
+  return specs[index].path + ": " + message.substr(close + 3);
+}
+
+}  // namespace
+
+int submit_and_follow(Remote& remote, const std::vector<SpecFile>& specs, const SubmitFlags& flags) {
+  v1::SubmitJobsRequest batch;
+  for (const auto& s : specs) {
+    auto& req = *batch.add_jobs();
     req.set_request_id(new_request_id());
     req.set_owner(flags.owner);  // empty: chuted makes the caller the owner
     req.set_priority(flags.priority);
-    *req.mutable_spec() = spec;
-    v1::SubmitJobResponse resp;
-    grpc::Status status;
-    for (int attempt = 0; attempt < 2; ++attempt) {
-      auto ctx = remote.context();
-      status = remote.stub().SubmitJob(ctx.get(), req, &resp);
-      if (status.error_code() != grpc::StatusCode::DEADLINE_EXCEEDED) break;
+    *req.mutable_spec() = s.spec;
+    if (s.initial_state) *req.mutable_initial_state() = data_file(*s.initial_state);
+  }
+  std::vector<v1::SubmitJobResponse> created;
+  grpc::Status status;
+  for (int attempt = 0; attempt < 2; ++attempt) {
+    auto ctx = remote.context();
+    created.clear();
+    if (batch.jobs_size() == 1) {
+      // One spec keeps to SubmitJob, which every chuted serves.
+      v1::SubmitJobResponse resp;
+      status = remote.stub().SubmitJob(ctx.get(), batch.jobs(0), &resp);
+      created.push_back(std::move(resp));
+    } else {
+      v1::SubmitJobsResponse resp;
+      status = remote.stub().SubmitJobs(ctx.get(), batch, &resp);
+      created.assign(resp.jobs().begin(), resp.jobs().end());
     }
-    if (!status.ok()) return remote.fail(status, "submit " + (spec.name().empty() ? "job" : spec.name()));
+    if (status.error_code() != grpc::StatusCode::DEADLINE_EXCEEDED) break;
+  }
+  if (!status.ok()) {
+    const std::string what = specs.size() == 1 ? "submit " + specs[0].path : "submit";
+    const grpc::Status named(status.error_code(),
+                             specs.size() == 1 ? status.error_message() : name_the_file(status.error_message(), specs));
+    if (specs.size() > 1) {
+      const int rc = remote.fail(named, what);
+      std::fprintf(stderr, "chute: none of the %zu jobs was submitted\n", specs.size());
+      return rc;
+    }
+    return remote.fail(named, what);
+  }
+  std::vector<std::string> ids;
+  for (const auto& resp : created) {
     ids.push_back(resp.job().id());
     if (remote.options().json) std::printf("%s\n", to_json(resp).c_str());
-    else std::printf("%s\n", resp.job().id().c_str());
-    std::fflush(stdout);
+    else std::printf("%s\n", printable(resp.job().id()).c_str());
   }
+  std::fflush(stdout);
+  return follow_jobs(remote, ids, flags);
+}
+
+int follow_jobs(Remote& remote, const std::vector<std::string>& ids, const SubmitFlags& flags) {
   if (!flags.wait && !flags.watch) return kExitOk;
   bool all_ok = true;
   for (const auto& id : ids) {
@@ -97,12 +121,13 @@ int submit_and_follow(Remote& remote, const std::vector<v1::JobSpec>& specs, con
     };
     const FollowResult r = follow_job(remote, id, on);
     if (flags.watch) view.finish();
-    if (!r.reached_end) return remote.fail(r.error, "watch " + id);
+    if (!r.reached_end) return remote.fail(r.error, "watch " + printable(id));
     if (r.state != v1::Job::SUCCEEDED) all_ok = false;
     if (remote.options().json)
-      std::printf("{\"job_id\":\"%s\",\"state\":\"%s\"}\n", id.c_str(), state_text(r.state).c_str());
+      std::printf("{\"job_id\":\"%s\",\"state\":\"%s\"}\n", printable(id).c_str(), state_text(r.state).c_str());
     else
-      std::fprintf(stderr, "chute: job %s %s (%s)\n", id.c_str(), state_text(r.state).c_str(), r.reason.c_str());
+      std::fprintf(stderr, "chute: job %s %s (%s)\n", printable(id).c_str(), state_text(r.state).c_str(),
+                   printable(r.reason).c_str());
   }
   return all_ok ? kExitOk : kExitFailure;
 }

@@ -2,11 +2,13 @@
 // what `chute submit` and `chute sweep` share.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "chute/v1/job_spec.pb.h"
 #include "client/remote.h"
+#include "client/spec_file.h"
 
 namespace chute::cli {
 
@@ -20,14 +22,21 @@ struct SubmitFlags {
 // --priority N, for submit and sweep. Throws UsageError.
 int parse_priority(const std::string& text);
 
-// A spec file read and parsed here, so that a bad file is reported before
-// anything is sent; a relative geometry.initial_state_lammps_data is made
-// absolute. Throws std::runtime_error (the message names the file).
-v1::JobSpec read_spec_file(const std::string& path);
+// A fresh request_id (host, process and random bits): a retry with the
+// same one never makes two jobs.
+std::string new_request_id();
 
-// Submits each spec with a fresh request_id (retried once after a deadline
-// with the same one, so a retry never makes two jobs), prints the job ids
-// (or JSON), then follows them as the flags say. Returns the exit status.
-int submit_and_follow(Remote& remote, const std::vector<v1::JobSpec>& specs, const SubmitFlags& flags);
+// The upload of a spec's initial state.
+v1::DataFile data_file(const InitialState& state);
+
+// Submits every spec, all or none (SubmitJobs; one spec alone goes by
+// SubmitJob), with fresh request_ids (retried once after a deadline with
+// the same ones), prints the job ids (or JSON), then follows them as the
+// flags say. A refusal names the file (SpecFile::path) of the spec it is
+// about. Returns the exit status.
+int submit_and_follow(Remote& remote, const std::vector<SpecFile>& specs, const SubmitFlags& flags);
+
+// Follows the jobs as --wait/--watch say; returns the exit status.
+int follow_jobs(Remote& remote, const std::vector<std::string>& ids, const SubmitFlags& flags);
 
 }  // namespace chute::cli

@@ -1,130 +1,83 @@
-// chute sweep SPEC.json --set FIELD=a,b,c [--set ...] [--wait] [--watch]:
-// one job per point of the grid, each named for its parameters.
-#include <google/protobuf/descriptor.h>
-#include <google/protobuf/message.h>
-
+// chute sweep SPEC.json (--set FIELD=V1,V2,... ... | --points FILE.csv):
+// one sweep, stored by chuted with its base spec and grid, one job per
+// point, each named for its values. Every point is expanded and checked
+// here first, and again by chuted, which creates all the jobs or none.
 #include <cstdio>
-#include <cstdlib>
 
 #include "client/error_line.h"
 #include "client/exit_status.h"
 #include "client/remote_commands.h"
 #include "client/run_options.h"
+#include "client/spec_file.h"
 #include "client/submit_jobs.h"
+#include "client/sweep_view.h"
+#include "client/terminal_text.h"
+#include "server/job/sweep_grid.h"
 
 namespace chute::cli {
 
 namespace {
 
 const char* const kUsage =
-    "usage: chute sweep SPEC.json --set FIELD=V1,V2,... [--set ...] [--wait] [--watch]\n"
-    "                   [--owner NAME] [--priority N] [REMOTE FLAGS]\n"
-    "Submits one job per combination of the values (the grid of all --set),\n"
-    "FIELD a spec field path such as contact.kn_mg_per_d or angle_deg; each\n"
-    "job is named NAME-FIELD=V-... after the spec's name and its values.\n";
-
-struct Axis {
-  std::string field;
-  std::vector<std::string> values;
-};
-
-std::vector<std::string> split(const std::string& s, char sep) {
-  std::vector<std::string> out;
-  std::size_t start = 0;
-  for (;;) {
-    const auto at = s.find(sep, start);
-    out.push_back(s.substr(start, at - start));
-    if (at == std::string::npos) return out;
-    start = at + 1;
-  }
-}
-
-// Sets the scalar field at `path` (dot-separated) from text. Throws UsageError.
-void set_field(google::protobuf::Message& root, const std::string& path, const std::string& text) {
-  using google::protobuf::FieldDescriptor;
-  google::protobuf::Message* m = &root;
-  const auto parts = split(path, '.');
-  for (std::size_t i = 0; i < parts.size(); ++i) {
-    const FieldDescriptor* f = m->GetDescriptor()->FindFieldByName(parts[i]);
-    if (!f || f->is_repeated()) throw UsageError("--set " + path + ": no such field");
-    const auto* r = m->GetReflection();
-    if (i + 1 < parts.size()) {
-      if (f->cpp_type() != FieldDescriptor::CPPTYPE_MESSAGE) throw UsageError("--set " + path + ": no such field");
-      m = r->MutableMessage(m, f);
-      continue;
-    }
-    char* end = nullptr;
-    const auto bad = [&] { return UsageError("--set " + path + "=" + text + ": not a valid value"); };
-    switch (f->cpp_type()) {
-      case FieldDescriptor::CPPTYPE_DOUBLE: {
-        const double v = std::strtod(text.c_str(), &end);
-        if (text.empty() || *end) throw bad();
-        r->SetDouble(m, f, v);
-        break;
-      }
-      case FieldDescriptor::CPPTYPE_FLOAT: {
-        const float v = std::strtof(text.c_str(), &end);
-        if (text.empty() || *end) throw bad();
-        r->SetFloat(m, f, v);
-        break;
-      }
-      case FieldDescriptor::CPPTYPE_INT32:
-      case FieldDescriptor::CPPTYPE_INT64:
-      case FieldDescriptor::CPPTYPE_UINT32:
-      case FieldDescriptor::CPPTYPE_UINT64: {
-        const long long v = std::strtoll(text.c_str(), &end, 10);
-        if (text.empty() || *end) throw bad();
-        if (f->cpp_type() == FieldDescriptor::CPPTYPE_INT32) r->SetInt32(m, f, static_cast<std::int32_t>(v));
-        else if (f->cpp_type() == FieldDescriptor::CPPTYPE_INT64) r->SetInt64(m, f, v);
-        else if (f->cpp_type() == FieldDescriptor::CPPTYPE_UINT32) r->SetUInt32(m, f, static_cast<std::uint32_t>(v));
-        else r->SetUInt64(m, f, static_cast<std::uint64_t>(v));
-        break;
-      }
-      case FieldDescriptor::CPPTYPE_BOOL:
-        if (text != "true" && text != "false") throw bad();
-        r->SetBool(m, f, text == "true");
-        break;
-      case FieldDescriptor::CPPTYPE_STRING:
-        r->SetString(m, f, text);
-        break;
-      case FieldDescriptor::CPPTYPE_ENUM: {
-        const auto* v = f->enum_type()->FindValueByName(text);
-        if (!v) throw bad();
-        r->SetEnum(m, f, v);
-        break;
-      }
-      default:
-        throw UsageError("--set " + path + ": not a scalar field");
-    }
-  }
-}
+    "usage: chute sweep SPEC.json --set FIELD=V1,V2,... [--set ...] [FLAGS] [REMOTE FLAGS]\n"
+    "       chute sweep SPEC.json --points FILE.csv [FLAGS] [REMOTE FLAGS]\n"
+    "Creates one sweep on chuted and prints its id (sw-...) first, then one job\n"
+    "id per point. Each job is the spec with the point's values set, named\n"
+    "NAME-FIELD=V-... after the spec's name and the last part of each field.\n"
+    "  --set FIELD=V1,V2,...  an axis of the grid (the product of all --set, the\n"
+    "                first slowest). FIELD is any single-valued spec field by its\n"
+    "                path (angle_deg, contact.kn_mg_per_d, contact.law, run.sample_tau);\n"
+    "                LO..HI is the integers LO to HI, for replicas: --set geometry.seed=1..4\n"
+    "  --points FILE.csv  a list of points instead of a grid: the header names the\n"
+    "                fields, each further row is one job ('#' lines are comments)\n"
+    "  --dry-run     print the points' names and check them; submit nothing\n"
+    "  --wait        wait for every job to end; exit 0 if all SUCCEEDED, else 1\n"
+    "  --watch       one live line per job until all have ended (implies --wait)\n"
+    "  --owner NAME  submit on behalf of NAME (admin tokens only)\n"
+    "  --priority N  order within the owner's own queue, higher first (default 0)\n"
+    "A sweep with one bad point (a field that does not exist, a value out of\n"
+    "range) is refused whole, naming the file, the point and the field (exit 2).\n"
+    "The same grid runs here with: chute run SPEC.json --set ... --out DIR.\n"
+    "Then: chute status ID, chute watch ID, chute ls --sweep ID, chute cancel ID,\n"
+    "chute fetch ID --into DIR (DIR/<job-name>/, resumable).\n";
 
 }  // namespace
 
 int sweep_command(const std::vector<std::string>& args) {
   RemoteOptions ro;
   SubmitFlags flags;
-  std::string path;
-  std::vector<Axis> axes;
+  std::string path, points_path;
+  bool dry_run = false;
+  job::SweepGrid grid;
   try {
     ro = parse_remote_options(args);
     for (std::size_t i = 0; i < ro.rest.size(); ++i) {
       const std::string& a = ro.rest[i];
+      const bool has_value = i + 1 < ro.rest.size();
       if (a == "--wait") flags.wait = true;
       else if (a == "--watch") flags.watch = true;
-      else if (a == "--owner" && i + 1 < ro.rest.size()) flags.owner = ro.rest[++i];
-      else if (a == "--priority" && i + 1 < ro.rest.size()) flags.priority = parse_priority(ro.rest[++i]);
-      else if (a == "--set" && i + 1 < ro.rest.size()) {
-        const std::string& kv = ro.rest[++i];
-        const auto eq = kv.find('=');
-        if (eq == std::string::npos || eq == 0 || eq + 1 == kv.size())
-          throw UsageError("--set " + kv + ": expected FIELD=V1,V2,...");
-        axes.push_back({kv.substr(0, eq), split(kv.substr(eq + 1), ',')});
+      else if (a == "--dry-run") dry_run = true;
+      else if (a == "--owner" && has_value) flags.owner = ro.rest[++i];
+      else if (a == "--priority" && has_value) flags.priority = parse_priority(ro.rest[++i]);
+      else if (a == "--points" && has_value) {
+        if (!points_path.empty()) throw UsageError("--points: one FILE.csv only");
+        points_path = ro.rest[++i];
+      } else if (a == "--set" && has_value) {
+        try {
+          grid.axes.push_back(job::parse_axis(ro.rest[++i]));
+        } catch (const job::SweepGridError& e) {
+          throw UsageError(std::string("--set ") + e.what());
+        }
       } else if (a.rfind("--", 0) == 0) throw UsageError("sweep: unknown flag or missing value: " + a);
       else if (path.empty()) path = a;
       else throw UsageError("sweep: one SPEC.json only");
     }
-    if (!ro.help && (path.empty() || axes.empty())) throw UsageError("sweep: needs SPEC.json and at least one --set");
+    if (!ro.help) {
+      if (path.empty()) throw UsageError("sweep: needs SPEC.json (see chute sweep --help)");
+      if (grid.axes.empty() == points_path.empty())
+        throw UsageError(grid.axes.empty() ? "sweep: needs --set FIELD=V1,V2,... or --points FILE.csv"
+                                           : "sweep: --set and --points do not go together");
+    }
   } catch (const UsageError& e) {
     print_error(e.what());
     return kExitUsage;
@@ -134,33 +87,76 @@ int sweep_command(const std::vector<std::string>& args) {
     std::fputs(kRemoteFlagsUsage, stdout);
     return kExitOk;
   }
-  std::vector<v1::JobSpec> specs;
+  SpecFile base;
+  std::vector<job::SweepPointSpec> points;
+  // The file a bad point is reported against: the CSV for a list.
+  const std::string& where = points_path.empty() ? path : points_path;
   try {
-    const v1::JobSpec base = read_spec_file(path);
-    std::vector<std::size_t> index(axes.size(), 0);
-    for (;;) {
-      v1::JobSpec spec = base;
-      std::string name = base.name().empty() ? "sweep" : base.name();
-      for (std::size_t a = 0; a < axes.size(); ++a) {
-        set_field(spec, axes[a].field, axes[a].values[index[a]]);
-        const auto dot = axes[a].field.rfind('.');
-        name += "-" + axes[a].field.substr(dot == std::string::npos ? 0 : dot + 1) + "=" + axes[a].values[index[a]];
+    base = read_spec_file(path, true);
+    grid.base = base.spec;
+    if (!points_path.empty()) {
+      try {
+        job::parse_points_csv(read_bounded(points_path, kMaxSpecFileBytes), grid.point_fields, grid.points);
+      } catch (const std::exception& e) {
+        throw std::runtime_error(points_path + ": " + e.what());
       }
-      spec.set_name(name);
-      specs.push_back(std::move(spec));
-      std::size_t a = axes.size();
-      while (a > 0 && ++index[a - 1] == axes[a - 1].values.size()) index[--a] = 0;
-      if (a == 0) break;
     }
-  } catch (const UsageError& e) {
-    print_error(e.what());
+    points = job::expand_sweep(grid);
+    (void)job::filled_points(points);
+  } catch (const job::SweepGridError& e) {
+    print_error(where + ": " + e.what());
+    return kExitUsage;
+  } catch (const job::SweepPointError& e) {
+    print_error(where + ": " + e.what() + "; nothing was submitted");
     return kExitUsage;
   } catch (const std::exception& e) {
     print_error(e.what());
     return kExitUsage;
   }
+  if (dry_run) {
+    for (const auto& p : points) std::printf("%s\n", printable(p.name, 0).c_str());
+    std::fprintf(stderr, "chute: %zu points, all valid; nothing submitted (--dry-run)\n", points.size());
+    return kExitOk;
+  }
+
+  v1::CreateSweepRequest req;
+  req.set_request_id(new_request_id());
+  *req.mutable_base_spec() = base.spec;
+  for (const auto& a : grid.axes) {
+    auto& axis = *req.add_axes();
+    axis.set_field(a.field);
+    for (const auto& v : a.values) axis.add_values(v);
+  }
+  for (const auto& f : grid.point_fields) req.add_point_fields(f);
+  for (const auto& row : grid.points) {
+    auto& p = *req.add_points();
+    for (const auto& v : row) p.add_values(v);
+  }
+  req.set_owner(flags.owner);
+  req.set_priority(flags.priority);
+  if (base.initial_state) *req.mutable_initial_state() = data_file(*base.initial_state);
+
   Remote remote(ro);
-  return submit_and_follow(remote, specs, flags);
+  v1::Sweep sweep;
+  grpc::Status status;
+  for (int attempt = 0; attempt < 2; ++attempt) {
+    auto ctx = remote.context(std::max(60.0, ro.timeout_seconds));
+    status = remote.stub().CreateSweep(ctx.get(), req, &sweep);
+    if (status.error_code() != grpc::StatusCode::DEADLINE_EXCEEDED) break;
+  }
+  if (!status.ok()) return remote.fail(status, "sweep " + where);
+  if (ro.json) std::printf("%s\n", to_json(sweep).c_str());
+  else {
+    std::printf("%s\n", printable(sweep.id()).c_str());
+    for (const auto& j : sweep.jobs()) std::printf("%s\n", printable(j.id()).c_str());
+  }
+  std::fflush(stdout);
+  std::fprintf(stderr, "chute: sweep %s: %d jobs (%s)\n", printable(sweep.id()).c_str(), sweep.jobs_size(),
+               sweep_grid_text(sweep).c_str());
+  if (flags.watch) return sweep_watch(remote, sweep.id());
+  std::vector<std::string> ids;
+  for (const auto& j : sweep.jobs()) ids.push_back(j.id());
+  return follow_jobs(remote, ids, flags);
 }
 
 }  // namespace chute::cli

@@ -7,6 +7,7 @@
 #include "client/remote.h"
 #include "client/remote_commands.h"
 #include "client/run_options.h"
+#include "client/sweep_view.h"
 #include "client/watch_view.h"
 
 namespace chute::cli {
@@ -23,11 +24,14 @@ int watch_command(const std::vector<std::string>& args) {
   if (ro.help) {
     std::fputs("usage: chute watch ID [REMOTE FLAGS]\n"
                "Shows the job live until it ends; with --json, every snapshot and event\n"
-               "as one JSON line. Exit 0 if it SUCCEEDED, else 1.\n", stdout);
+               "as one JSON line. Exit 0 if it SUCCEEDED, else 1.\n"
+               "A sweep id (sw-...): one live line per job until all have ended\n"
+               "(with --json, the sweep once a second); exit 0 if all SUCCEEDED.\n", stdout);
     std::fputs(kRemoteFlagsUsage, stdout);
     return kExitOk;
   }
   Remote remote(ro);
+  if (is_sweep_id(ro.rest[0])) return sweep_watch(remote, ro.rest[0]);
   WatchView view(ro.json ? stdout : stderr, ro.json);
   const FollowResult r = follow_job(remote, ro.rest[0], [&](const v1::WatchJobResponse& m) { view.on(m); });
   view.finish();

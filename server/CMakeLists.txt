@@ -38,6 +38,7 @@ add_library(chute_server STATIC
   retention.cc
   rpc_metrics.cc
   scheduler.cc
+  sweep_service.cc
   token_file.cc
 )
 target_include_directories(chute_server PUBLIC ${PROJECT_SOURCE_DIR})

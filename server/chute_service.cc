@@ -99,51 +99,73 @@ void ChuteServiceImpl::ensure_terminal_event(const v1::Job& job, std::chrono::mi
     }
 }
 
+ChuteServiceImpl::Admitted ChuteServiceImpl::admit(const Caller& caller, const v1::SubmitJobRequest& req) {
+  // The owner is who the token says, never what the request claims
+  // (except for an admin submitting on someone's behalf).
+  Admitted a;
+  a.owner = owner_for_submit(caller, req.owner());
+  if (draining_) throw DrainingError("chuted is shutting down; submit again later");
+  if (req.request_id().empty()) throw BadRequestError("request_id is required");
+  if (!req.has_spec()) throw BadRequestError("spec is required");
+  check_length("request_id", req.request_id(), kMaxIdBytes);
+  check_length("owner", req.owner(), kMaxIdBytes);
+  a.filled = admit_spec(req.spec());
+  a.spec_json = job::job_spec_to_json(a.filled);
+  return a;
+}
+
+v1::JobSpec ChuteServiceImpl::admit_spec(const v1::JobSpec& spec) {
+  // The admin's limits and the spec's validity before anything is stored.
+  const auto spec_bytes = static_cast<std::int64_t>(spec.ByteSizeLong());
+  if (spec_bytes > options_.max_spec_bytes)
+    throw LimitError("spec is " + std::to_string(spec_bytes) + " bytes, above the limit of " +
+                     std::to_string(options_.max_spec_bytes) + " (--max-spec-bytes)");
+  check_length("spec.name", spec.name(), kMaxNameBytes);
+  v1::JobSpec filled = job::filled_spec(spec);
+  check_cost(job::job_cost(job::to_run_config(filled)));
+  check_free_disk();
+  return filled;
+}
+
+void ChuteServiceImpl::announce(const v1::Job& job, const std::string& spec_json) {
+  const std::string& id = job.id();
+  fs::create_directories(jobs_dir_ / id);
+  {
+    std::ofstream out(jobs_dir_ / id / kJobSpecFile, std::ios::binary | std::ios::trunc);
+    out << spec_json;
+  }
+  hub_.append_state(id, v1::Job::QUEUED, "submitted");
+  spdlog::info("job={} user={} queued (name '{}', priority {}{}{})", id, job.owner(), job.name(), job.priority(),
+               job.sweep_id().empty() ? "" : ", sweep ", job.sweep_id());
+}
+
+void ChuteServiceImpl::check_retry(const Caller& caller, const JobStore::Inserted& inserted,
+                                   const std::string& owner, const v1::JobSpec& filled,
+                                   const std::string& request_id) {
+  if (inserted.created) return;
+  // A request_id is global: someone else's must not hand out their job.
+  require_access(caller, inserted.job.owner(), "request_id " + request_id);
+  // A retry must be the same request: a reused request_id with another
+  // spec (or for another owner) would otherwise silently get a job that
+  // is not the one asked for.
+  if (inserted.job.owner() != owner ||
+      !google::protobuf::util::MessageDifferencer::Equals(inserted.job.spec(), filled))
+    throw ConflictError("request_id '" + request_id + "' was already used for a different job; use a new request_id");
+}
+
 grpc::Status ChuteServiceImpl::SubmitJob(grpc::ServerContext* ctx, const v1::SubmitJobRequest* req,
                                          v1::SubmitJobResponse* resp) {
   return guarded([&] {
     const Caller caller = auth_.authenticate(*ctx);
-    // The owner is who the token says, never what the request claims
-    // (except for an admin submitting on someone's behalf).
-    const std::string owner = owner_for_submit(caller, req->owner());
-    if (draining_) throw DrainingError("chuted is shutting down; submit again later");
-    if (req->request_id().empty()) throw BadRequestError("request_id is required");
-    if (!req->has_spec()) throw BadRequestError("spec is required");
-    // The admin's limits and the spec's validity before anything is stored.
-    const auto spec_bytes = static_cast<std::int64_t>(req->spec().ByteSizeLong());
-    if (spec_bytes > options_.max_spec_bytes)
-      throw LimitError("spec is " + std::to_string(spec_bytes) + " bytes, above the limit of " +
-                       std::to_string(options_.max_spec_bytes) + " (--max-spec-bytes)");
-    check_length("request_id", req->request_id(), kMaxIdBytes);
-    check_length("owner", req->owner(), kMaxIdBytes);
-    check_length("spec.name", req->spec().name(), kMaxNameBytes);
-    const v1::JobSpec filled = job::filled_spec(req->spec());
-    check_cost(job::job_cost(job::to_run_config(filled)));
-    check_free_disk();
-    const std::string spec_json = job::job_spec_to_json(filled);
-    auto inserted = store_.insert(req->request_id(), owner, filled.name(), spec_json, options_.queue_limit,
+    const Admitted a = admit(caller, *req);
+    auto inserted = store_.insert(req->request_id(), a.owner, a.filled.name(), a.spec_json, options_.queue_limit,
                                   options_.max_queued_per_user, req->priority());
-    const std::string& id = inserted.job.id();
-    // A request_id is global: someone else's must not hand out their job.
-    if (!inserted.created) require_access(caller, inserted.job.owner(), "request_id " + req->request_id());
-    // A retry must be the same request: a reused request_id with another
-    // spec (or for another owner) would otherwise silently get a job that
-    // is not the one asked for.
-    if (!inserted.created && (inserted.job.owner() != owner ||
-                              !google::protobuf::util::MessageDifferencer::Equals(inserted.job.spec(), filled)))
-      throw ConflictError("request_id '" + req->request_id() +
-                          "' was already used for a different job; use a new request_id");
+    check_retry(caller, inserted, a.owner, a.filled, req->request_id());
     if (inserted.created) {
-      fs::create_directories(jobs_dir_ / id);
-      {
-        std::ofstream out(jobs_dir_ / id / kJobSpecFile, std::ios::binary | std::ios::trunc);
-        out << spec_json;
-      }
-      hub_.append_state(id, v1::Job::QUEUED, "submitted");
-      spdlog::info("job={} user={} queued (name '{}', priority {})", id, owner, filled.name(), req->priority());
+      announce(inserted.job, a.spec_json);
       scheduler_.wake();
     }
-    inserted.job.set_last_seq(hub_.last_seq(id));
+    inserted.job.set_last_seq(hub_.last_seq(inserted.job.id()));
     *resp->mutable_job() = std::move(inserted.job);
     resp->set_created(inserted.created);
     return grpc::Status::OK;
@@ -163,7 +185,7 @@ grpc::Status ChuteServiceImpl::ListJobs(grpc::ServerContext* ctx, const v1::List
     const std::string owner = owner_for_list(auth_.authenticate(*ctx), req->owner());
     std::vector<v1::Job::State> states;
     for (int s : req->states()) states.push_back(static_cast<v1::Job::State>(s));
-    auto page = store_.list(states, owner, req->page_token(), req->page_size());
+    auto page = store_.list(states, owner, req->page_token(), req->page_size(), req->sweep_id());
     for (auto& j : page.jobs) *resp->add_jobs() = std::move(j);
     resp->set_next_page_token(page.next_token);
     return grpc::Status::OK;

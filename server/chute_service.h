@@ -37,8 +37,32 @@ class ChuteServiceImpl final : public v1::ChuteService::Service {
                         grpc::ServerWriter<v1::WatchJobResponse>*) override;
   grpc::Status FetchResults(grpc::ServerContext*, const v1::FetchResultsRequest*,
                             grpc::ServerWriter<v1::ResultChunk>*) override;
+  // Sweeps and batches (sweep_service.cc).
+  grpc::Status SubmitJobs(grpc::ServerContext*, const v1::SubmitJobsRequest*, v1::SubmitJobsResponse*) override;
+  grpc::Status CreateSweep(grpc::ServerContext*, const v1::CreateSweepRequest*, v1::Sweep*) override;
+  grpc::Status GetSweep(grpc::ServerContext*, const v1::GetSweepRequest*, v1::Sweep*) override;
+  grpc::Status ListSweeps(grpc::ServerContext*, const v1::ListSweepsRequest*, v1::ListSweepsResponse*) override;
+  grpc::Status CancelSweep(grpc::ServerContext*, const v1::CancelSweepRequest*, v1::Sweep*) override;
 
  private:
+  // A submit's checks, all before anything is stored: who owns it, the
+  // request's fields, the spec (filled), the admin's limits. Throws.
+  struct Admitted {
+    std::string owner;
+    v1::JobSpec filled;
+    std::string spec_json;
+  };
+  Admitted admit(const Caller& caller, const v1::SubmitJobRequest& req);
+  // The spec's part of admit(): size, name, validity, cost, free disk.
+  v1::JobSpec admit_spec(const v1::JobSpec& spec);
+  // A retried request_id must be the caller's and the same job. Throws.
+  void check_retry(const Caller& caller, const JobStore::Inserted& inserted, const std::string& owner,
+                   const v1::JobSpec& filled, const std::string& request_id);
+  // A job just created: its directory, spec file and first event.
+  void announce(const v1::Job& job, const std::string& spec_json);
+  // GetSweep's lookup: NOT_FOUND for none and for another user's.
+  v1::Sweep find_sweep_for(const Caller& caller, const std::string& id);
+
   v1::Job find(const std::string& id);
   // find(), then PermissionError unless the caller may act on the job.
   v1::Job find_for(const Caller& caller, const std::string& id);

@@ -4,6 +4,7 @@
 
 #include "core/validation_error.h"
 #include "server/job/spec_error.h"
+#include "server/job/sweep_grid.h"
 #include "server/service_errors.h"
 
 namespace chute::server {
@@ -19,6 +20,11 @@ grpc::Status to_grpc_status(std::exception_ptr error) {
     return {grpc::StatusCode::INVALID_ARGUMENT, std::string("spec.") + e.what()};
   } catch (const job::SpecParseError& e) {
     return {grpc::StatusCode::INVALID_ARGUMENT, std::string("spec: ") + e.what()};
+  } catch (const job::SweepPointError& e) {
+    // Names the point and the field.
+    return {grpc::StatusCode::INVALID_ARGUMENT, e.what()};
+  } catch (const job::SweepGridError& e) {
+    return {grpc::StatusCode::INVALID_ARGUMENT, std::string("sweep: ") + e.what()};
   } catch (const BadRequestError& e) {
     return {grpc::StatusCode::INVALID_ARGUMENT, e.what()};
   } catch (const NotFoundError& e) {

@@ -82,9 +82,51 @@ std::string new_job_id() {
   return id;
 }
 
+std::string new_sweep_id() {
+  // "sw-" and hex: never the form of a job id ("j" and hex).
+  return "sw-" + new_job_id().substr(1);
+}
+
 constexpr const char* kColumns =
     "id, request_id, owner, name, state, reason, create_ms, start_ms, end_ms, spec_json, live, rowid,"
-    " priority, fetch_ms, removed_ms";
+    " priority, fetch_ms, removed_ms, sweep_id";
+
+constexpr const char* kSweepColumns = "id, request_id, owner, name, create_ms, definition";
+
+// A transaction on a store's connection (whose mutex the caller holds):
+// rolled back unless committed.
+class Transaction {
+ public:
+  explicit Transaction(sqlite3* db) : db_(db) { run("BEGIN IMMEDIATE"); }
+  ~Transaction() {
+    if (!done_) sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
+  }
+  void commit() {
+    run("COMMIT");
+    done_ = true;
+  }
+
+ private:
+  void run(const char* sql) {
+    char* err = nullptr;
+    if (sqlite3_exec(db_, sql, nullptr, nullptr, &err) != SQLITE_OK) {
+      const std::string msg = err ? err : "error";
+      sqlite3_free(err);
+      throw std::runtime_error(std::string("jobs.db: ") + msg);
+    }
+  }
+  sqlite3* db_;
+  bool done_ = false;
+};
+
+// The same error with where it happened in front.
+[[noreturn]] void rethrow_at(const std::string& where) {
+  try {
+    throw;
+  } catch (const QueueFullError& e) {
+    throw QueueFullError(where + ": " + e.what());
+  }
+}
 
 }  // namespace
 
@@ -123,6 +165,17 @@ JobStore::JobStore(const std::string& path) {
     if (std::find(have.begin(), have.end(), column) == have.end())
       exec((std::string("ALTER TABLE jobs ADD COLUMN ") + column + " INTEGER NOT NULL DEFAULT 0").c_str());
   exec("CREATE INDEX IF NOT EXISTS jobs_state_owner ON jobs(state, owner)");
+  // Sweeps, since the version that has them: every job of an older store
+  // belongs to none.
+  if (std::find(have.begin(), have.end(), "sweep_id") == have.end())
+    exec("ALTER TABLE jobs ADD COLUMN sweep_id TEXT NOT NULL DEFAULT ''");
+  exec("CREATE INDEX IF NOT EXISTS jobs_sweep ON jobs(sweep_id)");
+  // definition: the Sweep message with base_spec, axes, point_fields and
+  // points (protobuf binary).
+  exec(
+      "CREATE TABLE IF NOT EXISTS sweeps ("
+      " id TEXT PRIMARY KEY, request_id TEXT NOT NULL UNIQUE, owner TEXT NOT NULL,"
+      " name TEXT NOT NULL, create_ms INTEGER NOT NULL, definition BLOB NOT NULL)");
 }
 
 JobStore::~JobStore() { sqlite3_close(db_); }
@@ -153,6 +206,7 @@ v1::Job JobStore::row_to_job(void* stmt, bool with_spec) {
   j.set_priority(sqlite3_column_int(s, 12));
   j.set_fetch_time_unix_ms(sqlite3_column_int64(s, 13));
   j.set_removed_time_unix_ms(sqlite3_column_int64(s, 14));
+  j.set_sweep_id(text_col(s, 15));
   return j;
 }
 
@@ -160,9 +214,14 @@ JobStore::Inserted JobStore::insert(const std::string& request_id, const std::st
                                     const std::string& name, const std::string& spec_json,
                                     int queue_limit, int max_queued_per_user, int priority) {
   std::lock_guard lock(mutex_);
+  return insert_locked({request_id, owner, name, spec_json, priority}, queue_limit, max_queued_per_user, "");
+}
+
+JobStore::Inserted JobStore::insert_locked(const NewJob& job, int queue_limit, int max_queued_per_user,
+                                           const std::string& sweep_id) {
   {
     Stmt q(db_, (std::string("SELECT ") + kColumns + " FROM jobs WHERE request_id = ?").c_str());
-    q.bind(1, request_id);
+    q.bind(1, job.request_id);
     if (q.step()) return {row_to_job(q.get(), true), false};
   }
   {
@@ -175,24 +234,136 @@ JobStore::Inserted JobStore::insert(const std::string& request_id, const std::st
   }
   if (max_queued_per_user > 0) {
     Stmt c(db_, "SELECT COUNT(*) FROM jobs WHERE state = ? AND owner = ?");
-    c.bind(1, std::int64_t{v1::Job::QUEUED}).bind(2, owner);
+    c.bind(1, std::int64_t{v1::Job::QUEUED}).bind(2, job.owner);
     c.step();
     if (c.int64(0) >= max_queued_per_user)
-      throw QueueFullError("owner '" + owner + "' has " + std::to_string(c.int64(0)) +
+      throw QueueFullError("owner '" + job.owner + "' has " + std::to_string(c.int64(0)) +
                            " jobs queued already (--max-queued-per-user " +
                            std::to_string(max_queued_per_user) + ")");
   }
   const std::string id = new_job_id();
   Stmt ins(db_,
-           "INSERT INTO jobs (id, request_id, owner, name, spec_json, state, reason, create_ms, priority)"
-           " VALUES (?, ?, ?, ?, ?, ?, 'submitted', ?, ?)");
-  ins.bind(1, id).bind(2, request_id).bind(3, owner).bind(4, name).bind(5, spec_json);
-  ins.bind(6, std::int64_t{v1::Job::QUEUED}).bind(7, now_unix_ms()).bind(8, std::int64_t{priority});
+           "INSERT INTO jobs (id, request_id, owner, name, spec_json, state, reason, create_ms, priority, sweep_id)"
+           " VALUES (?, ?, ?, ?, ?, ?, 'submitted', ?, ?, ?)");
+  ins.bind(1, id).bind(2, job.request_id).bind(3, job.owner).bind(4, job.name).bind(5, job.spec_json);
+  ins.bind(6, std::int64_t{v1::Job::QUEUED}).bind(7, now_unix_ms()).bind(8, std::int64_t{job.priority});
+  ins.bind(9, sweep_id);
   ins.step();
   Stmt q(db_, (std::string("SELECT ") + kColumns + " FROM jobs WHERE id = ?").c_str());
   q.bind(1, id);
   q.step();
   return {row_to_job(q.get(), true), true};
+}
+
+std::vector<JobStore::Inserted> JobStore::insert_all(const std::vector<NewJob>& jobs, int queue_limit,
+                                                     int max_queued_per_user) {
+  std::lock_guard lock(mutex_);
+  Transaction tx(db_);
+  std::vector<Inserted> out;
+  for (std::size_t i = 0; i < jobs.size(); ++i) {
+    try {
+      out.push_back(insert_locked(jobs[i], queue_limit, max_queued_per_user, ""));
+    } catch (const QueueFullError&) {
+      rethrow_at("jobs[" + std::to_string(i) + "]");
+    }
+  }
+  tx.commit();
+  return out;
+}
+
+JobStore::InsertedSweep JobStore::insert_sweep(const std::string& request_id, const v1::Sweep& def,
+                                               const std::vector<NewJob>& jobs, int queue_limit,
+                                               int max_queued_per_user) {
+  std::unique_lock lock(mutex_);
+  {
+    Stmt q(db_, "SELECT id FROM sweeps WHERE request_id = ?");
+    q.bind(1, request_id);
+    if (q.step()) {
+      const std::string id = q.text(0);
+      lock.unlock();
+      return {*get_sweep(id), false};
+    }
+  }
+  const std::string id = new_sweep_id();
+  {
+    Transaction tx(db_);
+    v1::Sweep stored;
+    *stored.mutable_base_spec() = def.base_spec();
+    *stored.mutable_axes() = def.axes();
+    *stored.mutable_point_fields() = def.point_fields();
+    *stored.mutable_points() = def.points();
+    Stmt ins(db_, "INSERT INTO sweeps (id, request_id, owner, name, create_ms, definition) VALUES (?, ?, ?, ?, ?, ?)");
+    ins.bind(1, id).bind(2, request_id).bind(3, def.owner()).bind(4, def.name()).bind(5, now_unix_ms());
+    ins.bind_blob(6, stored.SerializeAsString());
+    ins.step();
+    for (std::size_t i = 0; i < jobs.size(); ++i) {
+      try {
+        NewJob job = jobs[i];
+        // The sweep's own: unique, as the sweep id is.
+        if (job.request_id.empty()) job.request_id = id + "/" + std::to_string(i);
+        if (!insert_locked(job, queue_limit, max_queued_per_user, id).created)
+          throw ConflictError("request_id '" + job.request_id + "' is a job's already");
+      } catch (const QueueFullError&) {
+        rethrow_at("the sweep's job " + std::to_string(i + 1) + " of " + std::to_string(jobs.size()));
+      }
+    }
+    tx.commit();
+  }
+  lock.unlock();
+  return {*get_sweep(id), true};
+}
+
+v1::Sweep JobStore::row_to_sweep(void* stmt, bool with_jobs) {
+  auto* s = static_cast<sqlite3_stmt*>(stmt);
+  v1::Sweep sweep;
+  sweep.ParseFromString(text_col(s, 5));
+  if (!with_jobs) sweep.clear_base_spec();
+  sweep.set_id(text_col(s, 0));
+  sweep.set_owner(text_col(s, 2));
+  sweep.set_name(text_col(s, 3));
+  sweep.set_create_time_unix_ms(sqlite3_column_int64(s, 4));
+  {
+    Stmt c(db_, "SELECT state, COUNT(*) FROM jobs WHERE sweep_id = ? GROUP BY state");
+    c.bind(1, sweep.id());
+    auto& n = *sweep.mutable_counts();
+    while (c.step()) {
+      const int k = static_cast<int>(c.int64(1));
+      switch (static_cast<v1::Job::State>(c.int64(0))) {
+        case v1::Job::QUEUED: n.set_queued(k); break;
+        case v1::Job::RUNNING: n.set_running(k); break;
+        case v1::Job::SUCCEEDED: n.set_succeeded(k); break;
+        case v1::Job::FAILED: n.set_failed(k); break;
+        case v1::Job::CANCELLED: n.set_cancelled(k); break;
+        default: break;
+      }
+    }
+  }
+  if (with_jobs) {
+    Stmt q(db_, (std::string("SELECT ") + kColumns + " FROM jobs WHERE sweep_id = ? ORDER BY rowid").c_str());
+    q.bind(1, sweep.id());
+    while (q.step()) *sweep.add_jobs() = row_to_job(q.get(), false);
+  }
+  return sweep;
+}
+
+std::optional<v1::Sweep> JobStore::get_sweep(const std::string& id) {
+  std::lock_guard lock(mutex_);
+  Stmt q(db_, (std::string("SELECT ") + kSweepColumns + " FROM sweeps WHERE id = ?").c_str());
+  q.bind(1, id);
+  if (!q.step()) return std::nullopt;
+  return row_to_sweep(q.get(), true);
+}
+
+std::vector<v1::Sweep> JobStore::list_sweeps(const std::string& owner) {
+  std::lock_guard lock(mutex_);
+  std::string sql = std::string("SELECT ") + kSweepColumns + " FROM sweeps";
+  if (!owner.empty()) sql += " WHERE owner = ?";
+  sql += " ORDER BY rowid";
+  Stmt q(db_, sql.c_str());
+  if (!owner.empty()) q.bind(1, owner);
+  std::vector<v1::Sweep> out;
+  while (q.step()) out.push_back(row_to_sweep(q.get(), false));
+  return out;
 }
 
 std::optional<v1::Job> JobStore::get(const std::string& id, bool with_spec) {
@@ -212,7 +383,7 @@ std::string JobStore::spec_json(const std::string& id) {
 }
 
 JobStore::Page JobStore::list(const std::vector<v1::Job::State>& states, const std::string& owner,
-                              const std::string& page_token, int page_size) {
+                              const std::string& page_token, int page_size, const std::string& sweep_id) {
   std::int64_t after = 0;
   if (!page_token.empty()) {
     std::size_t used = 0;
@@ -227,6 +398,7 @@ JobStore::Page JobStore::list(const std::vector<v1::Job::State>& states, const s
   if (page_size > 1000) page_size = 1000;
   std::string sql = std::string("SELECT ") + kColumns + " FROM jobs WHERE rowid > ?";
   if (!owner.empty()) sql += " AND owner = ?";
+  if (!sweep_id.empty()) sql += " AND sweep_id = ?";
   if (!states.empty()) {
     sql += " AND state IN (";
     for (std::size_t i = 0; i < states.size(); ++i) sql += i ? ",?" : "?";
@@ -238,6 +410,7 @@ JobStore::Page JobStore::list(const std::vector<v1::Job::State>& states, const s
   int i = 1;
   q.bind(i++, after);
   if (!owner.empty()) q.bind(i++, owner);
+  if (!sweep_id.empty()) q.bind(i++, sweep_id);
   for (auto s : states) q.bind(i++, std::int64_t{s});
   q.bind(i++, std::int64_t{page_size} + 1);
   Page page;

@@ -2,8 +2,9 @@
 // request_id (unique), owner, name, the filled spec as JSON, state, reason,
 // priority, timestamps (submit, start, end, first fetch, files removed),
 // whether a cancel was accepted while it ran, and the latest live
-// statistics. A database of an earlier version gets the
-// columns it lacks when opened. The store is the truth about a
+// statistics, and the sweep it belongs to. Sweeps (base spec, grid) have
+// their own table in the same database. A database of an earlier version
+// gets the columns and tables it lacks when opened. The store is the truth about a
 // job's state; state changes are compare-and-set so that a cancel and a
 // worker cannot both win. Thread-safe.
 #pragma once
@@ -42,6 +43,32 @@ class JobStore {
                   const std::string& name, const std::string& spec_json, int queue_limit,
                   int max_queued_per_user = 0, int priority = 0);
 
+  // A job to create in a batch.
+  struct NewJob {
+    std::string request_id, owner, name, spec_json;
+    int priority = 0;
+  };
+  // All of `jobs` in one transaction, all or none: each as insert() would
+  // (an existing request_id returns its job); the queue limits count the
+  // batch's own jobs. Throws as insert(), the message naming the job's
+  // place in the batch; then nothing was stored.
+  std::vector<Inserted> insert_all(const std::vector<NewJob>& jobs, int queue_limit, int max_queued_per_user = 0);
+
+  struct InsertedSweep {
+    v1::Sweep sweep;  // with its jobs and counts
+    bool created = false;
+  };
+  // A sweep (`def`: owner, name, base_spec, axes or points; the id and
+  // create time are made here) and its jobs, in one transaction; or the
+  // existing sweep with this request_id. A job's empty request_id becomes
+  // "SWEEP-ID/INDEX".
+  InsertedSweep insert_sweep(const std::string& request_id, const v1::Sweep& def, const std::vector<NewJob>& jobs,
+                             int queue_limit, int max_queued_per_user = 0);
+  // With its jobs (without their specs) in point order and its counts.
+  std::optional<v1::Sweep> get_sweep(const std::string& id);
+  // Oldest first, without base_spec and jobs, with counts; "" owner: all.
+  std::vector<v1::Sweep> list_sweeps(const std::string& owner);
+
   // Without `with_spec` the spec is left empty.
   std::optional<v1::Job> get(const std::string& id, bool with_spec = true);
   std::string spec_json(const std::string& id);
@@ -52,7 +79,7 @@ class JobStore {
   };
   // Oldest first. Throws BadRequestError for a malformed token.
   Page list(const std::vector<v1::Job::State>& states, const std::string& owner,
-            const std::string& page_token, int page_size);
+            const std::string& page_token, int page_size, const std::string& sweep_id = "");
 
   // Sets the state if it is one of `from`; false otherwise. RUNNING sets the
   // start time, a terminal state the end time.
@@ -88,6 +115,9 @@ class JobStore {
  private:
   void exec(const char* sql);
   v1::Job row_to_job(void* stmt, bool with_spec);
+  // insert() without the lock, inside the caller's transaction.
+  Inserted insert_locked(const NewJob& job, int queue_limit, int max_queued_per_user, const std::string& sweep_id);
+  v1::Sweep row_to_sweep(void* stmt, bool with_jobs);
 
   std::mutex mutex_;
   sqlite3* db_ = nullptr;

@@ -91,3 +91,20 @@ chute_test(test_chuted_auth PROCESSORS 2 test_chuted_auth.cc)
 target_link_libraries(test_chuted_auth PRIVATE chute_server chute_chuted_harness)
 target_compile_definitions(test_chuted_auth PRIVATE CHUTED_BIN="$<TARGET_FILE:chuted>")
 add_dependencies(test_chuted_auth chuted)
+
+# Sweeps: the grid expansion and results directory names (quick), and the
+# sweep, submit and fetch commands end to end through a real chuted
+# (daemon). Registered by hand for their labels.
+foreach(sweep_test test_sweep_grid test_chute_sweeps)
+  add_executable(${sweep_test} ${sweep_test}.cc)
+  target_link_libraries(${sweep_test} PRIVATE chute_core chute_job chute_digest GTest::gtest GTest::gtest_main)
+  target_compile_options(${sweep_test} PRIVATE ${CHUTE_WARNINGS})
+endforeach()
+target_sources(test_sweep_grid PRIVATE ${PROJECT_SOURCE_DIR}/client/results_dir.cc)
+target_link_libraries(test_sweep_grid PRIVATE chute_test_support)
+gtest_discover_tests(test_sweep_grid DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120 LABELS quick)
+# The migration test writes an old store with SQLite itself.
+target_link_libraries(test_chute_sweeps PRIVATE chute_chuted_harness chute_server)
+target_compile_definitions(test_chute_sweeps PRIVATE CHUTE_BIN="$<TARGET_FILE:chute>")
+add_dependencies(test_chute_sweeps chute chuted)
+gtest_discover_tests(test_chute_sweeps DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 PROCESSORS 2 LABELS daemon)

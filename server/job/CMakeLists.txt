@@ -3,6 +3,7 @@
 add_library(chute_job STATIC
   job_cost.cc
   job_spec_json.cc
+  sweep_grid.cc
   spec_convert.cc
 )
 target_include_directories(chute_job PUBLIC ${PROJECT_SOURCE_DIR})
