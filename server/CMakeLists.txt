@@ -28,6 +28,7 @@ add_library(chute_server STATIC
   event_hub.cc
   fair_share.cc
   grpc_status.cc
+  job_intake.cc
   job_runner.cc
   job_store.cc
   listen_credentials.cc

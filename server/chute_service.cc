@@ -1,15 +1,10 @@
 #include "server/chute_service.h"
 
-#include <google/protobuf/util/message_differencer.h>
 #include <spdlog/spdlog.h>
 
-#include <cstdio>
 #include <fstream>
 
 #include "server/grpc_status.h"
-#include "server/job/job_cost.h"
-#include "server/job/job_spec_json.h"
-#include "server/job/spec_convert.h"
 #include "server/job_runner.h"
 #include "server/service_errors.h"
 #include "server/sha256.h"
@@ -23,17 +18,6 @@ namespace {
 // newest (16 s worth at the default interval).
 constexpr int kMaxProgressBacklog = 32;
 
-// The longest request_id, owner and spec.name. Every job of a ListJobs page
-// carries them, and a full page (1000 jobs) must stay well under gRPC's
-// 4 MB message limit, else a few huge ones would break ListJobs for all.
-constexpr std::size_t kMaxIdBytes = 256;
-constexpr std::size_t kMaxNameBytes = 1024;
-
-void check_length(const char* field, const std::string& value, std::size_t max) {
-  if (value.size() > max)
-    throw BadRequestError(std::string(field) + " is " + std::to_string(value.size()) +
-                          " bytes long: allowed at most " + std::to_string(max));
-}
 }  // namespace
 
 ChuteServiceImpl::ChuteServiceImpl(const Options& options, fs::path jobs_dir, JobStore& store, EventHub& hub,
@@ -43,7 +27,8 @@ ChuteServiceImpl::ChuteServiceImpl(const Options& options, fs::path jobs_dir, Jo
       jobs_dir_(std::move(jobs_dir)),
       store_(store),
       hub_(hub),
-      scheduler_(scheduler) {}
+      scheduler_(scheduler),
+      intake_(options, auth_, jobs_dir_, store, hub, scheduler) {}
 
 v1::Job ChuteServiceImpl::find(const std::string& id) {
   if (id.empty()) throw BadRequestError("job_id is required");
@@ -57,32 +42,6 @@ v1::Job ChuteServiceImpl::find_for(const Caller& caller, const std::string& id) 
   v1::Job job = find(id);
   require_access(caller, job.owner(), "job " + id);
   return job;
-}
-
-void ChuteServiceImpl::check_cost(const job::JobCost& cost) const {
-  if (cost.particle_steps <= static_cast<double>(options_.max_job_particle_steps)) return;
-  char text[256];
-  std::snprintf(text, sizeof text,
-                "the job costs %.4g particle-steps (%lld flowing spheres x %lld steps), above the limit of "
-                "%.4g (--max-job-particle-steps)",
-                cost.particle_steps, static_cast<long long>(cost.flowing_particles),
-                static_cast<long long>(cost.steps), static_cast<double>(options_.max_job_particle_steps));
-  throw LimitError(text);
-}
-
-void ChuteServiceImpl::check_free_disk() const {
-  if (options_.min_free_disk_mb <= 0) return;
-  // The jobs directory, or the nearest parent that exists yet.
-  fs::path where = jobs_dir_;
-  while (where.has_parent_path() && where != where.parent_path() && !fs::exists(where)) where = where.parent_path();
-  std::error_code ec;
-  const auto space = fs::space(where, ec);
-  if (ec) throw std::runtime_error(jobs_dir_.string() + ": cannot tell the free disk space: " + ec.message());
-  const auto free_mb = static_cast<std::int64_t>(space.available / (1024 * 1024));
-  if (free_mb < options_.min_free_disk_mb)
-    throw LimitError("the data directory's disk has " + std::to_string(free_mb) + " MB free, under the limit of " +
-                     std::to_string(options_.min_free_disk_mb) +
-                     " MB (--min-free-disk-mb); no new jobs until space is freed");
 }
 
 void ChuteServiceImpl::ensure_terminal_event(const v1::Job& job, std::chrono::milliseconds wait) {
@@ -102,50 +61,7 @@ void ChuteServiceImpl::ensure_terminal_event(const v1::Job& job, std::chrono::mi
 grpc::Status ChuteServiceImpl::SubmitJob(grpc::ServerContext* ctx, const v1::SubmitJobRequest* req,
                                          v1::SubmitJobResponse* resp) {
   return guarded([&] {
-    const Caller caller = auth_.authenticate(*ctx);
-    // The owner is who the token says, never what the request claims
-    // (except for an admin submitting on someone's behalf).
-    const std::string owner = owner_for_submit(caller, req->owner());
-    if (draining_) throw DrainingError("chuted is shutting down; submit again later");
-    if (req->request_id().empty()) throw BadRequestError("request_id is required");
-    if (!req->has_spec()) throw BadRequestError("spec is required");
-    // The admin's limits and the spec's validity before anything is stored.
-    const auto spec_bytes = static_cast<std::int64_t>(req->spec().ByteSizeLong());
-    if (spec_bytes > options_.max_spec_bytes)
-      throw LimitError("spec is " + std::to_string(spec_bytes) + " bytes, above the limit of " +
-                       std::to_string(options_.max_spec_bytes) + " (--max-spec-bytes)");
-    check_length("request_id", req->request_id(), kMaxIdBytes);
-    check_length("owner", req->owner(), kMaxIdBytes);
-    check_length("spec.name", req->spec().name(), kMaxNameBytes);
-    const v1::JobSpec filled = job::filled_spec(req->spec());
-    check_cost(job::job_cost(job::to_run_config(filled)));
-    check_free_disk();
-    const std::string spec_json = job::job_spec_to_json(filled);
-    auto inserted = store_.insert(req->request_id(), owner, filled.name(), spec_json, options_.queue_limit,
-                                  options_.max_queued_per_user, req->priority());
-    const std::string& id = inserted.job.id();
-    // A request_id is global: someone else's must not hand out their job.
-    if (!inserted.created) require_access(caller, inserted.job.owner(), "request_id " + req->request_id());
-    // A retry must be the same request: a reused request_id with another
-    // spec (or for another owner) would otherwise silently get a job that
-    // is not the one asked for.
-    if (!inserted.created && (inserted.job.owner() != owner ||
-                              !google::protobuf::util::MessageDifferencer::Equals(inserted.job.spec(), filled)))
-      throw ConflictError("request_id '" + req->request_id() +
-                          "' was already used for a different job; use a new request_id");
-    if (inserted.created) {
-      fs::create_directories(jobs_dir_ / id);
-      {
-        std::ofstream out(jobs_dir_ / id / kJobSpecFile, std::ios::binary | std::ios::trunc);
-        out << spec_json;
-      }
-      hub_.append_state(id, v1::Job::QUEUED, "submitted");
-      spdlog::info("job={} user={} queued (name '{}', priority {})", id, owner, filled.name(), req->priority());
-      scheduler_.wake();
-    }
-    inserted.job.set_last_seq(hub_.last_seq(id));
-    *resp->mutable_job() = std::move(inserted.job);
-    resp->set_created(inserted.created);
+    *resp = intake_.submit(auth_.authenticate(*ctx), *req);
     return grpc::Status::OK;
   });
 }

@@ -11,7 +11,7 @@
 #include "chute/v1/chute_service.grpc.pb.h"
 #include "server/authenticator.h"
 #include "server/event_hub.h"
-#include "server/job/job_cost.h"
+#include "server/job_intake.h"
 #include "server/job_store.h"
 #include "server/options.h"
 #include "server/scheduler.h"
@@ -27,7 +27,10 @@ class ChuteServiceImpl final : public v1::ChuteService::Service {
   Authenticator& authenticator() { return auth_; }
 
   // From now on SubmitJob answers UNAVAILABLE and watch streams end.
-  void set_draining() { draining_ = true; }
+  void set_draining() {
+    draining_ = true;
+    intake_.set_draining();
+  }
 
   grpc::Status SubmitJob(grpc::ServerContext*, const v1::SubmitJobRequest*, v1::SubmitJobResponse*) override;
   grpc::Status GetJob(grpc::ServerContext*, const v1::GetJobRequest*, v1::Job*) override;
@@ -42,9 +45,6 @@ class ChuteServiceImpl final : public v1::ChuteService::Service {
   v1::Job find(const std::string& id);
   // find(), then PermissionError unless the caller may act on the job.
   v1::Job find_for(const Caller& caller, const std::string& id);
-  // Throw LimitError naming the limit and the job's figure.
-  void check_cost(const job::JobCost& cost) const;
-  void check_free_disk() const;
   // The store records a job's end first, its terminal event follows by
   // moments; a crash in between leaves a finished job whose events never
   // end (and its watchers waiting for ever). For a `job` finished in the
@@ -57,6 +57,8 @@ class ChuteServiceImpl final : public v1::ChuteService::Service {
   JobStore& store_;
   EventHub& hub_;
   Scheduler& scheduler_;
+  // SubmitJob's policy (and any batch submit's).
+  JobIntake intake_;
   std::atomic<bool> draining_{false};
 };
 

@@ -1,0 +1,79 @@
+// What a submitted job must pass before the daemon takes it, and taking it:
+// the policy behind SubmitJob (and behind any RPC that submits several jobs
+// at once). prepare() checks one request against everything (request
+// fields, the spec, the admin's limits, the caller's right to the owner,
+// free disk) and creates nothing, so a batch can prepare every request
+// before it creates any; create() stores a prepared job, writes its
+// directory and queues it.
+//
+// The queue limits (--queue-limit, --max-queued-per-user) are not checked
+// here: JobStore::insert checks and inserts in one transaction, so that two
+// submits at once cannot both take the last place. A batch that must be
+// all or none needs the store to insert all its jobs in one transaction.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <filesystem>
+#include <string>
+
+#include "chute/v1/chute_service.pb.h"
+#include "server/authenticator.h"
+#include "server/event_hub.h"
+#include "server/job_store.h"
+#include "server/options.h"
+#include "server/scheduler.h"
+
+namespace chute::server {
+
+// A request that passed every check, ready for create().
+struct PreparedJob {
+  std::string request_id;
+  std::string owner;  // as the caller may submit for (never taken on trust)
+  int priority = 0;
+  v1::JobSpec spec;       // filled: every default written in, `derived` set
+  std::string spec_json;  // spec as stored (spec.json)
+};
+
+class JobIntake {
+ public:
+  JobIntake(const Options& options, const Authenticator& auth, std::filesystem::path jobs_dir, JobStore& store,
+            EventHub& hub, Scheduler& scheduler);
+
+  // From now on prepare() throws DrainingError.
+  void set_draining() { draining_ = true; }
+
+  // Validates the request and creates nothing. Throws the service errors
+  // (service_errors.h) and the spec's (spec_error.h, ValidationError), each
+  // naming the field or the flag: DrainingError; BadRequestError for a
+  // missing request_id or spec, or an over-long field; LimitError for a
+  // spec over --max-spec-bytes, a job over --max-job-particle-steps, a disk
+  // under --min-free-disk-mb; PermissionError for an owner the caller may
+  // not submit for.
+  PreparedJob prepare(const Caller& caller, const v1::SubmitJobRequest& request) const;
+
+  // Stores the prepared job and queues it, or, for a request_id already
+  // used, returns that job (created = false) if it is the same request.
+  // Throws QueueFullError (the store's limits), ConflictError for a
+  // request_id used for another job, PermissionError for one of another
+  // owner's (an admin's excepted).
+  v1::SubmitJobResponse create(const Caller& caller, const PreparedJob& job);
+
+  // prepare, then create: SubmitJob.
+  v1::SubmitJobResponse submit(const Caller& caller, const v1::SubmitJobRequest& request) {
+    return create(caller, prepare(caller, request));
+  }
+
+ private:
+  void check_free_disk() const;
+
+  const Options& options_;
+  const Authenticator& auth_;
+  std::filesystem::path jobs_dir_;
+  JobStore& store_;
+  EventHub& hub_;
+  Scheduler& scheduler_;
+  std::atomic<bool> draining_{false};
+};
+
+}  // namespace chute::server
