@@ -11,7 +11,7 @@
 #include "chute/v1/chute_service.grpc.pb.h"
 #include "server/authenticator.h"
 #include "server/event_hub.h"
-#include "server/job/job_cost.h"
+#include "server/job_intake.h"
 #include "server/job_store.h"
 #include "server/options.h"
 #include "server/scheduler.h"
@@ -27,7 +27,10 @@ class ChuteServiceImpl final : public v1::ChuteService::Service {
   Authenticator& authenticator() { return auth_; }
 
   // From now on SubmitJob answers UNAVAILABLE and watch streams end.
-  void set_draining() { draining_ = true; }
+  void set_draining() {
+    draining_ = true;
+    intake_.set_draining();
+  }
 
   grpc::Status SubmitJob(grpc::ServerContext*, const v1::SubmitJobRequest*, v1::SubmitJobResponse*) override;
   grpc::Status GetJob(grpc::ServerContext*, const v1::GetJobRequest*, v1::Job*) override;
@@ -45,30 +48,12 @@ class ChuteServiceImpl final : public v1::ChuteService::Service {
   grpc::Status CancelSweep(grpc::ServerContext*, const v1::CancelSweepRequest*, v1::Sweep*) override;
 
  private:
-  // A submit's checks, all before anything is stored: who owns it, the
-  // request's fields, the spec (filled), the admin's limits. Throws.
-  struct Admitted {
-    std::string owner;
-    v1::JobSpec filled;
-    std::string spec_json;
-  };
-  Admitted admit(const Caller& caller, const v1::SubmitJobRequest& req);
-  // The spec's part of admit(): size, name, validity, cost, free disk.
-  v1::JobSpec admit_spec(const v1::JobSpec& spec);
-  // A retried request_id must be the caller's and the same job. Throws.
-  void check_retry(const Caller& caller, const JobStore::Inserted& inserted, const std::string& owner,
-                   const v1::JobSpec& filled, const std::string& request_id);
-  // A job just created: its directory, spec file and first event.
-  void announce(const v1::Job& job, const std::string& spec_json);
   // GetSweep's lookup: NOT_FOUND for none and for another user's.
   v1::Sweep find_sweep_for(const Caller& caller, const std::string& id);
 
   v1::Job find(const std::string& id);
   // find(), then PermissionError unless the caller may act on the job.
   v1::Job find_for(const Caller& caller, const std::string& id);
-  // Throw LimitError naming the limit and the job's figure.
-  void check_cost(const job::JobCost& cost) const;
-  void check_free_disk() const;
   // The store records a job's end first, its terminal event follows by
   // moments; a crash in between leaves a finished job whose events never
   // end (and its watchers waiting for ever). For a `job` finished in the
@@ -81,6 +66,8 @@ class ChuteServiceImpl final : public v1::ChuteService::Service {
   JobStore& store_;
   EventHub& hub_;
   Scheduler& scheduler_;
+  // SubmitJob's policy (and any batch submit's).
+  JobIntake intake_;
   std::atomic<bool> draining_{false};
 };
 

@@ -255,8 +255,9 @@ JobStore::Inserted JobStore::insert_locked(const NewJob& job, int queue_limit, i
   return {row_to_job(q.get(), true), true};
 }
 
-std::vector<JobStore::Inserted> JobStore::insert_all(const std::vector<NewJob>& jobs, int queue_limit,
-                                                     int max_queued_per_user) {
+std::vector<JobStore::Inserted> JobStore::insert_all(
+    const std::vector<NewJob>& jobs, int queue_limit, int max_queued_per_user,
+    const std::function<void(std::size_t, const Inserted&)>& check_existing) {
   std::lock_guard lock(mutex_);
   Transaction tx(db_);
   std::vector<Inserted> out;
@@ -266,6 +267,7 @@ std::vector<JobStore::Inserted> JobStore::insert_all(const std::vector<NewJob>& 
     } catch (const QueueFullError&) {
       rethrow_at("jobs[" + std::to_string(i) + "]");
     }
+    if (!out.back().created && check_existing) check_existing(i, out.back());
   }
   tx.commit();
   return out;

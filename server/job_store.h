@@ -10,6 +10,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <mutex>
 #include <optional>
@@ -52,7 +53,10 @@ class JobStore {
   // (an existing request_id returns its job); the queue limits count the
   // batch's own jobs. Throws as insert(), the message naming the job's
   // place in the batch; then nothing was stored.
-  std::vector<Inserted> insert_all(const std::vector<NewJob>& jobs, int queue_limit, int max_queued_per_user = 0);
+  // `check_existing` sees each job found by its request_id (created =
+  // false) inside the transaction; what it throws undoes the batch.
+  std::vector<Inserted> insert_all(const std::vector<NewJob>& jobs, int queue_limit, int max_queued_per_user = 0,
+                                   const std::function<void(std::size_t, const Inserted&)>& check_existing = {});
 
   struct InsertedSweep {
     v1::Sweep sweep;  // with its jobs and counts

@@ -5,6 +5,7 @@
 #include <spdlog/spdlog.h>
 
 #include "server/chute_service.h"
+#include "server/job_intake.h"
 #include "server/grpc_status.h"
 #include "server/job/sweep_grid.h"
 #include "server/service_errors.h"
@@ -32,36 +33,15 @@ grpc::Status ChuteServiceImpl::SubmitJobs(grpc::ServerContext* ctx, const v1::Su
     if (static_cast<std::size_t>(req->jobs_size()) > job::kMaxSweepPoints)
       throw BadRequestError("jobs: " + std::to_string(req->jobs_size()) + " in one call, at most " +
                             std::to_string(job::kMaxSweepPoints));
-    std::vector<Admitted> admitted;
-    std::vector<JobStore::NewJob> jobs;
+    std::vector<PreparedJob> prepared;
     for (int i = 0; i < req->jobs_size(); ++i) {
       try {
-        admitted.push_back(admit(caller, req->jobs(i)));
-      } catch (...) {
-        return failed_at("jobs[" + std::to_string(i) + "]");
-      }
-      const auto& a = admitted.back();
-      jobs.push_back({req->jobs(i).request_id(), a.owner, a.filled.name(), a.spec_json, req->jobs(i).priority()});
-    }
-    auto inserted = store_.insert_all(jobs, options_.queue_limit, options_.max_queued_per_user);
-    // A retried batch finds its jobs; one whose request_id is someone
-    // else's, or another job's, fails the call (and the batch created
-    // nothing new only if every job was found).
-    for (std::size_t i = 0; i < inserted.size(); ++i) {
-      try {
-        check_retry(caller, inserted[i], admitted[i].owner, admitted[i].filled, jobs[i].request_id);
+        prepared.push_back(intake_.prepare(caller, req->jobs(i)));
       } catch (...) {
         return failed_at("jobs[" + std::to_string(i) + "]");
       }
     }
-    for (std::size_t i = 0; i < inserted.size(); ++i) {
-      if (inserted[i].created) announce(inserted[i].job, admitted[i].spec_json);
-      inserted[i].job.set_last_seq(hub_.last_seq(inserted[i].job.id()));
-      auto& r = *resp->add_jobs();
-      *r.mutable_job() = std::move(inserted[i].job);
-      r.set_created(inserted[i].created);
-    }
-    scheduler_.wake();
+    for (auto& r : intake_.create_all(caller, prepared)) *resp->add_jobs() = std::move(r);
     return grpc::Status::OK;
   });
 }
@@ -70,10 +50,9 @@ grpc::Status ChuteServiceImpl::CreateSweep(grpc::ServerContext* ctx, const v1::C
                                            v1::Sweep* resp) {
   return guarded([&] {
     const Caller caller = auth_.authenticate(*ctx);
-    const std::string owner = owner_for_submit(caller, req->owner());
-    if (draining_) throw DrainingError("chuted is shutting down; submit again later");
     if (req->request_id().empty()) throw BadRequestError("request_id is required");
-    if (req->request_id().size() > 200) throw BadRequestError("request_id: longer than 200 bytes");
+    if (req->request_id().size() > kMaxFieldBytes)
+      throw BadRequestError("request_id: longer than " + std::to_string(kMaxFieldBytes) + " bytes");
     if (!req->has_base_spec()) throw BadRequestError("base_spec is required");
     // The grid as sent, bounded before it is expanded.
     job::SweepGrid grid;
@@ -90,7 +69,8 @@ grpc::Status ChuteServiceImpl::CreateSweep(grpc::ServerContext* ctx, const v1::C
       for (const auto& v : a.values()) {
         check_text("axes.values", v);
         grid.axes.back().values.push_back(v);
-        if (++values > job::kMaxSweepPoints) throw BadRequestError("axes: more than " + std::to_string(job::kMaxSweepPoints) + " values");
+        if (++values > job::kMaxSweepPoints)
+          throw BadRequestError("axes: more than " + std::to_string(job::kMaxSweepPoints) + " values");
       }
     }
     for (const auto& f : req->point_fields()) {
@@ -107,41 +87,29 @@ grpc::Status ChuteServiceImpl::CreateSweep(grpc::ServerContext* ctx, const v1::C
       }
     }
     const auto points = job::expand_sweep(grid);  // SweepGridError, SweepPointError
-    std::vector<JobStore::NewJob> jobs;
-    std::vector<std::string> specs_json;
+    // Every point passes what a SubmitJob of it would, before any is made.
+    std::vector<PreparedJob> prepared;
     for (std::size_t i = 0; i < points.size(); ++i) {
+      v1::SubmitJobRequest one;
+      one.set_request_id(req->request_id());  // the jobs get the sweep's own ids
+      *one.mutable_spec() = points[i].spec;
+      one.set_owner(req->owner());
+      one.set_priority(req->priority());
+      if (req->has_initial_state()) *one.mutable_initial_state() = req->initial_state();
       try {
-        const v1::JobSpec filled = admit_spec(points[i].spec);
-        specs_json.push_back(job::job_spec_to_json(filled));
-        jobs.push_back({"", owner, filled.name(), specs_json.back(), req->priority()});
+        prepared.push_back(intake_.prepare(caller, one));
       } catch (...) {
         return failed_at(job::sweep_point_label(i, points.size(), points[i]));
       }
     }
     v1::Sweep def;
-    def.set_owner(owner);
+    def.set_owner(prepared.front().owner);
     def.set_name(req->base_spec().name());
     *def.mutable_base_spec() = req->base_spec();
     *def.mutable_axes() = req->axes();
     *def.mutable_point_fields() = req->point_fields();
     *def.mutable_points() = req->points();
-    auto inserted = store_.insert_sweep(req->request_id(), def, jobs, options_.queue_limit,
-                                        options_.max_queued_per_user);
-    if (!inserted.created) {
-      // A retry: only its owner's, and the same sweep.
-      if (!caller.admin && inserted.sweep.owner() != caller.user)
-        throw ConflictError("request_id '" + req->request_id() + "' was already used; use a new request_id");
-      if (inserted.sweep.owner() != owner || inserted.sweep.jobs_size() != static_cast<int>(jobs.size()))
-        throw ConflictError("request_id '" + req->request_id() +
-                            "' was already used for a different sweep; use a new request_id");
-    } else {
-      for (int i = 0; i < inserted.sweep.jobs_size(); ++i)
-        announce(inserted.sweep.jobs(i), specs_json[static_cast<std::size_t>(i)]);
-      spdlog::info("sweep={} user={} created with {} jobs (name '{}')", inserted.sweep.id(), owner,
-                   inserted.sweep.jobs_size(), inserted.sweep.name());
-      scheduler_.wake();
-    }
-    *resp = std::move(inserted.sweep);
+    *resp = intake_.create_sweep(caller, req->request_id(), def, prepared);
     return grpc::Status::OK;
   });
 }
