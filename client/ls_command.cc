@@ -45,6 +45,11 @@ int ls_command(const std::vector<std::string>& args) {
   }
   Remote remote(ro);
   if (sweeps) return list_sweeps(remote, req.owner());
+  if (!req.sweep_id().empty()) {
+    // An unknown sweep is an error, not an empty list.
+    v1::Sweep sweep;
+    if (const auto st = get_sweep(remote, req.sweep_id(), sweep); !st.ok()) return remote.fail(st, "ls --sweep");
+  }
   req.set_page_size(500);
   for (;;) {
     v1::ListJobsResponse resp;

@@ -26,7 +26,7 @@ const char* const kUsage =
     "NAME-FIELD=V-... after the spec's name and the last part of each field.\n"
     "  --set FIELD=V1,V2,...  an axis of the grid (the product of all --set, the\n"
     "                first slowest). FIELD is any single-valued spec field by its\n"
-    "                path (angle_deg, contact.kn_mg_per_d, contact.law, run.sample_tau);\n"
+    "                path (angle_deg, contact.kn_mg_per_d, contact.model, run.sample_tau);\n"
     "                LO..HI is the integers LO to HI, for replicas: --set geometry.seed=1..4\n"
     "  --points FILE.csv  a list of points instead of a grid: the header names the\n"
     "                fields, each further row is one job ('#' lines are comments)\n"

@@ -145,12 +145,16 @@ grpc::Status ChuteServiceImpl::CancelSweep(grpc::ServerContext* ctx, const v1::C
   return guarded([&] {
     const Caller caller = auth_.authenticate(*ctx);
     const v1::Sweep sweep = find_sweep_for(caller, req->sweep_id());
+    // The queued first, so that a worker a cancelled job frees does not
+    // start one of them meanwhile (it would be cancelled too, but run a
+    // step first).
     int cancelled = 0;
-    for (const auto& j : sweep.jobs())
-      if (!is_terminal(j.state())) {
-        (void)scheduler_.cancel(j.id());
-        ++cancelled;
-      }
+    for (const bool running : {false, true})
+      for (const auto& j : sweep.jobs())
+        if (!is_terminal(j.state()) && (j.state() == v1::Job::RUNNING) == running) {
+          (void)scheduler_.cancel(j.id());
+          ++cancelled;
+        }
     spdlog::info("sweep={} user={} cancel: {} unfinished jobs", sweep.id(), caller.user, cancelled);
     *resp = find_sweep_for(caller, req->sweep_id());
     return grpc::Status::OK;

@@ -127,7 +127,7 @@ TEST(ChuteAuthCli, RefusedTokensAndOthersJobsSayWhatToDo) {
     ASSERT_EQ(lines_of(r.err).size(), 1u) << command[0] << ": " << r.err;
     EXPECT_NE(r.err.find("permission denied"), std::string::npos) << r.err;
   }
-  EXPECT_FALSE(fs::exists(dir / "got" / ("quick-" + job.id()) / "results.h5"));
+  EXPECT_FALSE(fs::exists(dir / "got" / "results.h5"));
   // Nor may Bob submit in Alice's name.
   r = chute(home, {}, {"submit", write_spec(dir / "q.json", quick_spec()).string(), "--owner", "alice", "--server",
                        d.address(), "--token", kBob.token});
@@ -192,7 +192,7 @@ TEST_F(ChuteTls, AClientWithTheRightCaConnects) {
                        {"fetch", job.id(), "--into", (dir_ / "got").string(), "--server", "127.0.0.1:" + port_,
                         "--token", kAlice.token});
   EXPECT_EQ(f.exit_status, 0) << f.err;
-  EXPECT_TRUE(fs::exists(dir_ / "got" / ("quick-" + job.id()) / "results.h5"));
+  EXPECT_TRUE(fs::exists(dir_ / "got" / "results.h5"));  // --into: the job's directory itself
 }
 
 TEST_F(ChuteTls, WithoutTheCaOrWithAWrongOneTheClientFailsWithAClearMessage) {

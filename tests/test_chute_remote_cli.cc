@@ -47,12 +47,14 @@ TEST(ChuteRemoteCli, SubmitWaitStatusLsFetch) {
   EXPECT_EQ(r.exit_status, 0) << r.err;
   EXPECT_NE(r.out.find("\"id\":\"" + id + "\""), std::string::npos) << r.out;
 
-  // Fetch twice: the second replaces the first with the same files.
+  // Fetch twice: the second finds the first complete. --into is the
+  // job's directory itself.
   for (int i = 0; i < 2; ++i) {
     r = chute(d.address(), {"fetch", id, "--into", (dir / "results").string()});
     ASSERT_EQ(r.exit_status, 0) << r.err;
   }
-  const fs::path got = dir / "results" / ("quick-" + id);
+  EXPECT_NE(r.err.find("up to date"), std::string::npos) << r.err;
+  const fs::path got = dir / "results";
   for (const char* name : {"spec.json", "results.h5", "events.jsonl"}) {
     ASSERT_TRUE(fs::exists(got / name)) << name;
     EXPECT_EQ(server::sha256_file(got / name).sha256_hex,
@@ -71,7 +73,8 @@ TEST(ChuteRemoteCli, SweepSubmitsTheGridWithNamedJobs) {
                                "contact.kn_mg_per_d=1e5,2e5", "--wait"},
                  240);
   ASSERT_EQ(r.exit_status, 0) << r.err;
-  EXPECT_EQ(lines_of(r.out).size(), 4u);
+  EXPECT_EQ(lines_of(r.out).size(), 5u);  // the sweep's id, then its jobs'
+  EXPECT_EQ(lines_of(r.out).at(0).rfind("sw-", 0), 0u) << r.out;
   r = chute(d.address(), {"ls"});
   EXPECT_NE(r.out.find("quick-angle_deg=22-kn_mg_per_d=1e5"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("quick-angle_deg=24-kn_mg_per_d=2e5"), std::string::npos) << r.out;

@@ -155,7 +155,9 @@ TEST(ChuteSweeps, AGridWithReplicasIsOneSweepThatEveryCommandTakes) {
   EXPECT_NE(r.err.find(lost.string() + ": 3 files, 1 written, 2 already there"), std::string::npos) << r.err;
   for (const auto& [path, id] : before) {
     const bool rewritten = path == hit / "results.h5" || path == lost / "events.jsonl";
-    if (!rewritten) EXPECT_EQ(file_id(path), id) << path << " was written again";
+    if (!rewritten) {
+      EXPECT_EQ(file_id(path), id) << path << " was written again";
+    }
   }
   EXPECT_EQ(server::sha256_file(hit / "results.h5").sha256_hex,
             server::sha256_file(dir / "data" / "jobs" / listed.jobs(1).id() / "results.h5").sha256_hex);

@@ -52,10 +52,10 @@ TEST(SweepGrid, AFieldThatIsNotThereNamesThePointAndTheField) {
     EXPECT_NE(std::string(e.what()).find("contact.kn_per_d: no such spec field"), std::string::npos) << e.what();
   }
   try {
-    (void)job::expand_sweep(grid_of({"contact.law=HOOKE,SPRINGY"}));
+    (void)job::expand_sweep(grid_of({"contact.model=HOOKE,SPRINGY"}));
     FAIL() << "expanded";
   } catch (const job::SweepPointError& e) {
-    EXPECT_NE(std::string(e.what()).find("point 2 of 2 (contact.law=SPRINGY)"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("point 2 of 2 (contact.model=SPRINGY)"), std::string::npos) << e.what();
   }
   EXPECT_THROW(job::expand_sweep(grid_of({"geometry.seed=-1"})), job::SweepPointError);
   EXPECT_THROW(job::expand_sweep(grid_of({"angle_deg=nan"})), job::SweepPointError);
