@@ -354,6 +354,33 @@ TEST(ChuteSweeps, SubmitIsAllOrNone) {
   EXPECT_EQ(all_jobs(d).jobs_size(), 5);
 }
 
+// The LAMMPS data file a spec starts from is read by `chute` (relative to
+// the spec's directory, bounded) to be uploaded with the job, never left
+// for the daemon to open.
+TEST(ChuteSweeps, TheInitialStateIsReadByTheClient) {
+  TempDir dir;
+  Chuted d(dir / "data");
+  auto spec = quick_spec();
+  spec.mutable_geometry()->set_initial_state_lammps_data("state.data");
+  const auto path = write_spec(dir / "s.json", spec);
+  for (const char* command : {"submit", "sweep"}) {
+    std::vector<std::string> args = {command, path.string()};
+    if (std::string(command) == "sweep") args.insert(args.end(), {"--set", "angle_deg=22,24"});
+    auto r = chute(d.address(), args);
+    EXPECT_EQ(r.exit_status, 2) << r.err;
+    EXPECT_NE(r.err.find(path.string() + ": geometry.initial_state_lammps_data " + (dir / "state.data").string() +
+                         ": cannot read"),
+              std::string::npos)
+        << r.err;
+  }
+  std::ofstream(dir / "state.data").close();
+  fs::resize_file(dir / "state.data", 65u << 20);  // sparse: read as zeros
+  const auto r = chute(d.address(), {"submit", path.string()});
+  EXPECT_EQ(r.exit_status, 2) << r.err;
+  EXPECT_NE(r.err.find("more than 64 MiB"), std::string::npos) << r.err;
+  EXPECT_EQ(all_jobs(d).jobs_size(), 0);
+}
+
 // Names nobody would pick for a directory: 250 characters, 90 CJK ones.
 TEST(ChuteSweeps, LongAndCjkNamesFetch) {
   TempDir dir;
