@@ -6,6 +6,8 @@
 #include <grpcpp/server_context.h>
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
+
 #include "server/service_errors.h"
 
 namespace chute::server {
@@ -61,6 +63,12 @@ Caller Authenticator::authenticate_header(std::optional<std::string_view> author
   return {entry->user, entry->admin};
 }
 
+bool Authenticator::knows_user(const std::string& user) const {
+  if (insecure_) return true;
+  const auto t = table();
+  return std::any_of(t->begin(), t->end(), [&](const TokenEntry& e) { return e.user == user; });
+}
+
 bool Authenticator::reload() {
   if (insecure_) {
     spdlog::info("SIGHUP: --insecure-no-auth, no token file to reload");
@@ -83,9 +91,11 @@ bool Authenticator::reload() {
 
 void require_access(const Caller& caller, const std::string& owner, const std::string& what) {
   if (caller.admin || caller.user == owner) return;
-  throw PermissionError(what + " belongs to another user; '" + caller.user +
-                        "' may act only on their own jobs (an admin token may act on all)");
+  // Word for word what a missing one gets, so that ids cannot be probed.
+  throw NotFoundError(not_found_message(what));
 }
+
+std::string not_found_message(const std::string& what) { return "no " + what; }
 
 std::string owner_for_submit(const Caller& caller, const std::string& requested) {
   if (requested.empty() || requested == caller.user) return caller.user;

@@ -40,6 +40,11 @@ class Authenticator {
   // The same from the header's value (nullopt: no header).
   Caller authenticate_header(std::optional<std::string_view> authorization) const;
 
+  // Whether the token file has a line for `user` (as last read). With
+  // --insecure-no-auth there is no list of users: every name is known (an
+  // owner is then only a label for the fair share).
+  bool knows_user(const std::string& user) const;
+
   // Re-reads the token file (SIGHUP). A malformed file leaves the table as
   // it was and returns false (and logs why); a token no longer in the file
   // is refused from the next call on.
@@ -55,9 +60,13 @@ class Authenticator {
   std::shared_ptr<const std::vector<TokenEntry>> table_;
 };
 
-// Throws PermissionError unless `caller` owns the job or is an admin;
-// `what` names the job in the message.
+// Throws NotFoundError unless `caller` owns the thing or is an admin:
+// another user's job (or sweep) is answered exactly as one that does not
+// exist, so that a user cannot tell which ids exist. `what` names it ("job
+// j1a2b3"); the message is not_found_message(what).
 void require_access(const Caller& caller, const std::string& owner, const std::string& what);
+// "no job j1a2b3": the one message for a missing and a hidden `what`.
+std::string not_found_message(const std::string& what);
 
 // The owner a submitted job gets: the caller, or, when an admin asks, the
 // requested one. A user naming someone else gets PermissionError (so

@@ -5,6 +5,7 @@
 #include <fstream>
 
 #include "server/grpc_status.h"
+#include "server/job_files.h"
 #include "server/job_runner.h"
 #include "server/service_errors.h"
 #include "server/sha256.h"
@@ -17,6 +18,58 @@ namespace {
 // Progress samples a live watcher may have waiting before it gets only the
 // newest (16 s worth at the default interval).
 constexpr int kMaxProgressBacklog = 32;
+
+// ListJobsRequest.states, each a state a job can be in: a number no state
+// has (the wire carries any) would otherwise match nothing and answer an
+// empty OK, as if there were no such jobs.
+std::vector<v1::Job::State> list_states(const v1::ListJobsRequest& req) {
+  std::vector<v1::Job::State> states;
+  for (int k = 0; k < req.states_size(); ++k) {
+    const int s = req.states(k);
+    if (!v1::Job::State_IsValid(s) || s == v1::Job::STATE_UNSPECIFIED) {
+      std::string allowed;
+      for (int v = v1::Job::State_MIN + 1; v <= v1::Job::State_MAX; ++v)
+        if (v1::Job::State_IsValid(v)) allowed += (allowed.empty() ? "" : ", ") + state_name(static_cast<v1::Job::State>(v));
+      throw BadRequestError("states[" + std::to_string(k) + "] = " + std::to_string(s) +
+                            " is not a job state: allowed " + allowed);
+    }
+    states.push_back(static_cast<v1::Job::State>(s));
+  }
+  return states;
+}
+
+// Streams DIR/NAME in chunks, the first with its size and SHA-256; false
+// when the client has gone.
+bool send_file(const fs::path& dir, const char* name, grpc::ServerWriter<v1::ResultChunk>& writer) {
+  const fs::path path = dir / name;
+  const FileDigest digest = sha256_file(path);
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error(path.string() + ": cannot read");
+  constexpr std::size_t kChunk = 64 * 1024;
+  std::string buffer(kChunk, '\0');
+  std::int64_t offset = 0;
+  bool first = true;
+  // The digest covers exactly `digest.size` bytes; an empty file still
+  // gets one chunk with its name.
+  while (first || offset < digest.size) {
+    const auto want = static_cast<std::streamsize>(
+        std::min<std::int64_t>(static_cast<std::int64_t>(kChunk), digest.size - offset));
+    in.read(buffer.data(), want);
+    if (in.gcount() != want) throw std::runtime_error(path.string() + ": changed while read");
+    v1::ResultChunk chunk;
+    chunk.set_file_name(name);
+    chunk.set_offset(offset);
+    chunk.set_data(buffer.data(), static_cast<std::size_t>(want));
+    if (first) {
+      chunk.set_file_size(digest.size);
+      chunk.set_sha256_hex(digest.sha256_hex);
+    }
+    first = false;
+    offset += want;
+    if (!writer.Write(chunk)) return false;
+  }
+  return true;
+}
 
 }  // namespace
 
@@ -33,7 +86,7 @@ ChuteServiceImpl::ChuteServiceImpl(const Options& options, fs::path jobs_dir, Jo
 v1::Job ChuteServiceImpl::find(const std::string& id) {
   if (id.empty()) throw BadRequestError("job_id is required");
   auto job = store_.get(id);
-  if (!job) throw NotFoundError("no job " + id);
+  if (!job) throw NotFoundError(not_found_message("job " + id));
   job->set_last_seq(hub_.last_seq(id));
   return *job;
 }
@@ -77,8 +130,7 @@ grpc::Status ChuteServiceImpl::ListJobs(grpc::ServerContext* ctx, const v1::List
                                         v1::ListJobsResponse* resp) {
   return guarded([&] {
     const std::string owner = owner_for_list(auth_.authenticate(*ctx), req->owner());
-    std::vector<v1::Job::State> states;
-    for (int s : req->states()) states.push_back(static_cast<v1::Job::State>(s));
+    const std::vector<v1::Job::State> states = list_states(*req);
     auto page = store_.list(states, owner, req->page_token(), req->page_size());
     for (auto& j : page.jobs) *resp->add_jobs() = std::move(j);
     resp->set_next_page_token(page.next_token);
@@ -150,34 +202,10 @@ grpc::Status ChuteServiceImpl::FetchResults(grpc::ServerContext* ctx, const v1::
     // So that events.jsonl is complete.
     ensure_terminal_event(job, std::chrono::seconds(5));
     const fs::path dir = jobs_dir_ / job.id();
-    for (const char* name : {kJobSpecFile, kJobResultsFile, kEventsFileName}) {
-      const fs::path path = dir / name;
-      const FileDigest digest = sha256_file(path);
-      std::ifstream in(path, std::ios::binary);
-      if (!in) throw std::runtime_error(path.string() + ": cannot read");
-      constexpr std::size_t kChunk = 64 * 1024;
-      std::string buffer(kChunk, '\0');
-      std::int64_t offset = 0;
-      bool first = true;
-      // The digest covers exactly `digest.size` bytes; an empty file still
-      // gets one chunk with its name.
-      while (first || offset < digest.size) {
-        const auto want = static_cast<std::streamsize>(
-            std::min<std::int64_t>(static_cast<std::int64_t>(kChunk), digest.size - offset));
-        in.read(buffer.data(), want);
-        if (in.gcount() != want) throw std::runtime_error(path.string() + ": changed while read");
-        v1::ResultChunk chunk;
-        chunk.set_file_name(name);
-        chunk.set_offset(offset);
-        chunk.set_data(buffer.data(), static_cast<std::size_t>(want));
-        if (first) {
-          chunk.set_file_size(digest.size);
-          chunk.set_sha256_hex(digest.sha256_hex);
-        }
-        first = false;
-        offset += want;
-        if (!writer->Write(chunk)) return grpc::Status::OK;
-      }
+    for (const auto& file : kFetchableFiles) {
+      std::error_code ec;
+      if (!file.required && !fs::is_regular_file(dir / file.name, ec)) continue;
+      if (!send_file(dir, file.name, *writer)) return grpc::Status::OK;  // the client went away
     }
     // Every file went out: the retention time after a fetch starts now.
     store_.mark_fetched(job.id());

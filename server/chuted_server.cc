@@ -1,12 +1,15 @@
 #include "server/chuted_server.h"
 
+#include <grpc/grpc.h>
 #include <grpcpp/ext/proto_server_reflection_plugin.h>
 #include <grpcpp/health_check_service_interface.h>
 #include <grpcpp/security/server_credentials.h>
 #include <grpcpp/server_builder.h>
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <chrono>
+#include <limits>
 #include <filesystem>
 #include <fstream>
 
@@ -20,6 +23,9 @@ namespace fs = std::filesystem;
 ChutedServer::ChutedServer(const Options& options) : options_(options) {}
 
 namespace {
+
+// A request's fields beside its upload and spec (ids, names, framing).
+constexpr std::int64_t kRequestMargin = 1024 * 1024;
 
 void write_address_file(const fs::path& data, const char* name, const std::string& address) {
   const fs::path tmp = data / (std::string(name) + ".tmp");
@@ -66,13 +72,25 @@ std::unique_ptr<ChutedServer> ChutedServer::BuildAndStart(const Options& options
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   grpc::ServerBuilder builder;
   int port = 0;
+  // Without SO_REUSEPORT: a second daemon on the port is refused here
+  // instead of silently sharing its connections with the first one.
+  builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
   builder.AddListeningPort(options.listen, credentials, &port);
+  // An upload of --max-upload-mb and the rest of its request fit; a larger
+  // one is RESOURCE_EXHAUSTED from gRPC itself, naming both sizes (one
+  // within the margin reaches the intake, which names the flag).
+  builder.SetMaxReceiveMessageSize(static_cast<int>(
+      std::min<std::int64_t>(options.max_upload_mb * 1024 * 1024 + options.max_spec_bytes + kRequestMargin,
+                             std::numeric_limits<int>::max())));
   builder.RegisterService(s->service_.get());
   std::vector<std::unique_ptr<grpc::experimental::ServerInterceptorFactoryInterface>> interceptors;
   interceptors.push_back(std::make_unique<RpcMetricsFactory>(s->metrics_));
   builder.experimental().SetInterceptorCreators(std::move(interceptors));
   s->server_ = builder.BuildAndStart();
-  if (!s->server_ || port == 0) throw std::runtime_error("cannot listen on " + options.listen);
+  if (!s->server_ || port == 0)
+    throw std::runtime_error("cannot listen on " + options.listen + ": port " +
+                             options.listen.substr(options.listen.rfind(':') + 1) +
+                             " is in use (another chuted?) or the address is not this machine's");
   const auto colon = options.listen.rfind(':');
   s->address_ = options.listen.substr(0, colon) + ":" + std::to_string(port);
   s->server_->GetHealthCheckService()->SetServingStatus(true);

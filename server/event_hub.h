@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "chute/v1/chute_service.pb.h"
+#include "server/job_files.h"  // kEventsFileName
 
 namespace chute::server {
 
@@ -67,7 +68,5 @@ class EventHub {
   std::map<std::string, std::shared_ptr<Log>> logs_;
   std::map<std::string, std::int64_t> ended_last_seq_;  // of logs dropped from memory
 };
-
-inline constexpr const char* kEventsFileName = "events.jsonl";
 
 }  // namespace chute::server

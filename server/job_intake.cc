@@ -3,14 +3,24 @@
 #include <google/protobuf/util/message_differencer.h>
 #include <spdlog/spdlog.h>
 
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cctype>
+#include <cerrno>
+#include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 
+#include "core/validation_error.h"
 #include "server/job/job_cost.h"
+#include "server/job/job_memory.h"
 #include "server/job/job_spec_json.h"
 #include "server/job/spec_convert.h"
 #include "server/job_runner.h"
 #include "server/service_errors.h"
+#include "server/sha256.h"
 
 namespace chute::server {
 
@@ -41,11 +51,102 @@ void check_cost(const job::JobCost& cost, const Options& options) {
   throw LimitError(text);
 }
 
+void check_memory(const job::JobMemory& memory, const Options& options) {
+  const double mb = memory.bytes / (1024.0 * 1024.0);
+  if (mb <= static_cast<double>(options.max_job_memory_mb)) return;
+  char text[320];
+  std::snprintf(text, sizeof text,
+                "the job needs an estimated %.0f MB of memory at its peak (%lld spheres, base included, and "
+                "%lld depth slabs), above the limit of %lld MB (--max-job-memory-mb)",
+                std::ceil(mb), static_cast<long long>(memory.spheres), static_cast<long long>(memory.slabs),
+                static_cast<long long>(options.max_job_memory_mb));
+  throw LimitError(text);
+}
+
+std::string lower(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+// `text` with every `from` replaced by `to`.
+std::string replaced(std::string text, const std::string& from, const std::string& to) {
+  for (auto at = text.find(from); at != std::string::npos; at = text.find(from, at + to.size()))
+    text.replace(at, from.size(), to);
+  return text;
+}
+
+constexpr const char* kIncomingDir = ".incoming";
+
 }  // namespace
+
+StagedUpload::~StagedUpload() {
+  std::error_code ignored;
+  fs::remove(path, ignored);
+}
 
 JobIntake::JobIntake(const Options& options, const Authenticator& auth, fs::path jobs_dir, JobStore& store,
                      EventHub& hub, Scheduler& scheduler)
-    : options_(options), auth_(auth), jobs_dir_(std::move(jobs_dir)), store_(store), hub_(hub), scheduler_(scheduler) {}
+    : options_(options), auth_(auth), jobs_dir_(std::move(jobs_dir)), store_(store), hub_(hub), scheduler_(scheduler) {
+  // Uploads of submits a crash cut short; their jobs (if stored) got them
+  // linked already, or fail for want of them (see place_upload).
+  std::error_code ignored;
+  fs::remove_all(jobs_dir_ / kIncomingDir, ignored);
+}
+
+std::shared_ptr<const StagedUpload> JobIntake::stage_upload(const v1::DataFile& file) const {
+  check_length("initial_state.name", file.name(), kMaxNameBytes);
+  const auto size = static_cast<std::int64_t>(file.content().size());
+  const std::int64_t limit = options_.max_upload_mb * 1024 * 1024;
+  if (size > limit)
+    throw LimitError("initial_state is " + std::to_string(size) + " bytes, above the limit of " +
+                     std::to_string(limit) + " (--max-upload-mb " + std::to_string(options_.max_upload_mb) + ")");
+  if (file.sha256_hex().empty())
+    throw BadRequestError("initial_state.sha256_hex is required: the SHA-256 of initial_state.content");
+  Sha256 digest;
+  digest.update(file.content());
+  const std::string actual = digest.hex();
+  if (lower(file.sha256_hex()) != actual)
+    throw BadRequestError("initial_state.sha256_hex is " + file.sha256_hex().substr(0, 64) +
+                          " but the content's SHA-256 is " + actual +
+                          ": the file changed or was damaged on the way; send it again");
+  fs::create_directories(jobs_dir_ / kIncomingDir);
+  std::string name = (jobs_dir_ / kIncomingDir / "upload-XXXXXX").string();
+  const int fd = mkstemp(name.data());
+  if (fd < 0) throw std::runtime_error(name + ": cannot create: " + std::strerror(errno));
+  auto staged = std::make_shared<StagedUpload>();
+  staged->path = name;
+  staged->sha256_hex = actual;
+  const char* data = file.content().data();
+  std::size_t left = file.content().size();
+  bool ok = true;
+  while (ok && left > 0) {
+    const ssize_t n = ::write(fd, data, left);
+    if (n < 0 && errno == EINTR) continue;
+    ok = n > 0;
+    if (ok) {
+      data += n;
+      left -= static_cast<std::size_t>(n);
+    }
+  }
+  // On disk before the job that names it is: a crash must not leave a job
+  // with half its initial state.
+  ok = ok && ::fsync(fd) == 0;
+  const int saved = errno;
+  ::close(fd);
+  if (!ok) throw std::runtime_error(name + ": cannot write: " + std::strerror(saved));
+  return staged;
+}
+
+void JobIntake::place_upload(const PreparedJob& p, const std::string& id) const {
+  const fs::path dest = jobs_dir_ / id / kJobInitialStateFile;
+  const fs::path tmp = dest.string() + ".tmp";
+  std::error_code ec;
+  fs::remove(tmp, ec);
+  // A link costs nothing, and one upload may serve several jobs.
+  fs::create_hard_link(p.initial_state->path, tmp, ec);
+  if (ec) fs::copy_file(p.initial_state->path, tmp, fs::copy_options::overwrite_existing);
+  fs::rename(tmp, dest);
+}
 
 void JobIntake::check_free_disk() const {
   if (options_.min_free_disk_mb <= 0) return;
@@ -67,6 +168,12 @@ PreparedJob JobIntake::prepare(const Caller& caller, const v1::SubmitJobRequest&
   // The owner is who the token says, never what the request claims
   // (except for an admin submitting on someone's behalf).
   p.owner = owner_for_submit(caller, req.owner());
+  // An admin's typo would make a job nobody can see but admins, and give
+  // a share of the workers to a user who does not exist.
+  if (p.owner != caller.user && !auth_.knows_user(p.owner))
+    throw BadRequestError("owner '" + p.owner +
+                          "' is not a user of this chuted (no line of its token file names them): "
+                          "name an existing user, or leave owner empty");
   if (draining_) throw DrainingError("chuted is shutting down; submit again later");
   if (req.request_id().empty()) throw BadRequestError("request_id is required");
   if (!req.has_spec()) throw BadRequestError("spec is required");
@@ -78,9 +185,34 @@ PreparedJob JobIntake::prepare(const Caller& caller, const v1::SubmitJobRequest&
   check_length("request_id", req.request_id(), kMaxIdBytes);
   check_length("owner", req.owner(), kMaxIdBytes);
   check_length("spec.name", req.spec().name(), kMaxNameBytes);
-  p.spec = job::filled_spec(req.spec());
-  check_cost(job::job_cost(job::to_run_config(p.spec)), options_);
+  // A LAMMPS initial state comes with the request: the path in the spec is
+  // the client's, which this daemon never opens.
+  const bool names_file = req.spec().geometry().has_initial_state_lammps_data();
+  if (names_file && !req.has_initial_state())
+    throw BadRequestError(
+        "initial_state is required: spec.geometry.initial_state_lammps_data names a LAMMPS data file, whose "
+        "content must be sent with the job (chuted does not open a client's path)");
+  if (!names_file && req.has_initial_state())
+    throw BadRequestError("initial_state is given but spec.geometry.initial_state_lammps_data is not set");
+  v1::JobSpec spec = req.spec();
+  if (names_file) {
+    p.initial_state = stage_upload(req.initial_state());
+    spec.mutable_geometry()->set_initial_state_lammps_data(p.initial_state->path.string());
+  }
+  try {
+    p.spec = job::filled_spec(spec);
+  } catch (const ValidationError& e) {
+    if (!p.initial_state) throw;
+    // Name the upload as the client knows it, not by where it lies here.
+    const std::string& staged = p.initial_state->path.string();
+    const std::string as_sent = "initial_state '" + req.initial_state().name() + "'";
+    throw ValidationError(e.field(), replaced(e.value(), staged, as_sent), replaced(e.allowed(), staged, as_sent));
+  }
+  const RunConfig config = job::to_run_config(p.spec);
+  check_cost(job::job_cost(config), options_);
+  check_memory(job::job_memory(config), options_);
   check_free_disk();
+  if (p.initial_state) p.spec.mutable_geometry()->set_initial_state_lammps_data(kJobInitialStateFile);
   p.spec_json = job::job_spec_to_json(p.spec);
   p.request_id = req.request_id();
   p.priority = req.priority();
@@ -91,17 +223,31 @@ v1::SubmitJobResponse JobIntake::create(const Caller& caller, const PreparedJob&
   auto inserted = store_.insert(p.request_id, p.owner, p.spec.name(), p.spec_json, options_.queue_limit,
                                 options_.max_queued_per_user, p.priority);
   const std::string& id = inserted.job.id();
-  // A request_id is global: someone else's must not hand out their job.
-  if (!inserted.created) require_access(caller, inserted.job.owner(), "request_id " + p.request_id);
+  // A request_id is global: someone else's must not hand out their job
+  // (nor tell whose it is: the same answer as a reuse of one's own).
+  const bool others = !caller.admin && inserted.job.owner() != caller.user;
   // A retry must be the same request: a reused request_id with another
   // spec (or for another owner) would otherwise silently get a job that
   // is not the one asked for.
-  if (!inserted.created && (inserted.job.owner() != p.owner ||
+  const fs::path upload = jobs_dir_ / id / kJobInitialStateFile;
+  bool upload_missing = false;
+  bool same_upload = true;
+  if (!inserted.created && p.initial_state) {
+    std::error_code ec;
+    upload_missing = !fs::exists(upload, ec);
+    same_upload = upload_missing || sha256_file(upload).sha256_hex == p.initial_state->sha256_hex;
+  }
+  if (!inserted.created && (others || inserted.job.owner() != p.owner || !same_upload ||
                             !google::protobuf::util::MessageDifferencer::Equals(inserted.job.spec(), p.spec)))
     throw ConflictError("request_id '" + p.request_id +
                         "' was already used for a different job; use a new request_id");
+  // The retry of a submit that a crash cut short between storing the job
+  // and placing its upload completes it.
+  if (upload_missing && inserted.job.state() == v1::Job::QUEUED) place_upload(p, id);
   if (inserted.created) {
     fs::create_directories(jobs_dir_ / id);
+    // Before the QUEUED event, after which a worker may start the job.
+    if (p.initial_state) place_upload(p, id);
     {
       std::ofstream out(jobs_dir_ / id / kJobSpecFile, std::ios::binary | std::ios::trunc);
       out << p.spec_json;

@@ -15,6 +15,7 @@
 #include <atomic>
 #include <cstdint>
 #include <filesystem>
+#include <memory>
 #include <string>
 
 #include "chute/v1/chute_service.pb.h"
@@ -26,17 +27,31 @@
 
 namespace chute::server {
 
+// An uploaded initial state (SubmitJobRequest.initial_state) that passed
+// its checks, written aside in JOBS_DIR/.incoming/ until create() links it
+// into the job's directory; removed when the last PreparedJob holding it
+// goes (so one upload may serve several jobs, as a sweep's points).
+struct StagedUpload {
+  std::filesystem::path path;
+  std::string sha256_hex;  // lower-case
+  ~StagedUpload();
+};
+
 // A request that passed every check, ready for create().
 struct PreparedJob {
   std::string request_id;
   std::string owner;  // as the caller may submit for (never taken on trust)
   int priority = 0;
-  v1::JobSpec spec;       // filled: every default written in, `derived` set
+  // Filled: every default written in, `derived` set; an uploaded initial
+  // state named kJobInitialStateFile (relative to the job's directory).
+  v1::JobSpec spec;
   std::string spec_json;  // spec as stored (spec.json)
+  std::shared_ptr<const StagedUpload> initial_state;  // with an upload only
 };
 
 class JobIntake {
  public:
+  // Removes what a crash left in JOBS_DIR/.incoming/.
   JobIntake(const Options& options, const Authenticator& auth, std::filesystem::path jobs_dir, JobStore& store,
             EventHub& hub, Scheduler& scheduler);
 
@@ -49,7 +64,11 @@ class JobIntake {
   // missing request_id or spec, or an over-long field; LimitError for a
   // spec over --max-spec-bytes, a job over --max-job-particle-steps, a disk
   // under --min-free-disk-mb; PermissionError for an owner the caller may
-  // not submit for.
+  // not submit for, BadRequestError for one the token file does not know
+  // (an admin's typo); for spec.geometry.initial_state_lammps_data,
+  // BadRequestError without request.initial_state or with a wrong
+  // sha256_hex, LimitError over --max-upload-mb; LimitError for a job whose
+  // estimated memory is over --max-job-memory-mb.
   PreparedJob prepare(const Caller& caller, const v1::SubmitJobRequest& request) const;
 
   // Stores the prepared job and queues it, or, for a request_id already
@@ -66,6 +85,10 @@ class JobIntake {
 
  private:
   void check_free_disk() const;
+  // Checks request.initial_state and writes it to .incoming/.
+  std::shared_ptr<const StagedUpload> stage_upload(const v1::DataFile& file) const;
+  // Puts a prepared job's upload in its directory (a hard link, or a copy).
+  void place_upload(const PreparedJob& job, const std::string& id) const;
 
   const Options& options_;
   const Authenticator& auth_;

@@ -3,9 +3,13 @@
 #include <spdlog/spdlog.h>
 
 #include <chrono>
+#include <cmath>
+#include <cstdio>
 #include <fstream>
+#include <new>
 
 #include "core/results_file.h"
+#include "server/job/job_memory.h"
 #include "server/job/job_spec_json.h"
 #include "server/job/spec_convert.h"
 #include "server/live_stats.h"
@@ -105,10 +109,18 @@ JobOutcome run_job(const std::string& job_id, const fs::path& dir, const std::st
                    const Options& options, const std::atomic<bool>& stop, EventHub& hub, JobStore& store,
                    Metrics* metrics, const std::string& owner) {
   JobOutcome out;
+  job::JobMemory memory;  // for the message of an allocation failure
   try {
     fs::create_directories(dir);
     if (!fs::exists(dir / kJobSpecFile)) write_text(dir / kJobSpecFile, spec_json);
-    RunConfig config = job::to_run_config(job::parse_job_spec_json(spec_json));
+    v1::JobSpec spec = job::parse_job_spec_json(spec_json);
+    // An uploaded initial state is named relative to the job's directory
+    // (kJobInitialStateFile), so that a moved data directory still finds it.
+    if (auto& g = *spec.mutable_geometry();
+        g.has_initial_state_lammps_data() && fs::path(g.initial_state_lammps_data()).is_relative())
+      g.set_initial_state_lammps_data((dir / g.initial_state_lammps_data()).string());
+    RunConfig config = job::to_run_config(spec);
+    memory = job::job_memory(config);
     // The daemon, not the spec, decides how many cores a job gets, and it
     // checkpoints periodically even when the spec asks for none (so that a
     // crash loses little). Neither changes the results.
@@ -121,8 +133,8 @@ JobOutcome run_job(const std::string& job_id, const fs::path& dir, const std::st
     control.checkpoint_path = (dir / kJobCheckpointFile).string();
     control.checkpoint_wall_seconds = 60.0 * options.checkpoint_wall_minutes;
     control.spec_json = spec_json;
-    control.dump_path = (dir / "trajectory.lammpstrj").string();
-    control.final_data_path = (dir / "final.data").string();
+    control.dump_path = (dir / kJobTrajectoryFile).string();
+    control.final_data_path = (dir / kJobFinalDataFile).string();
 
     ProgressPublisher publish(job_id, options, hub, store, metrics, owner);
     const ProgressCallback callback = [&publish](const Progress& p) { publish(p); };
@@ -160,6 +172,17 @@ JobOutcome run_job(const std::string& job_id, const fs::path& dir, const std::st
                   results.wall_seconds, results.particle_steps_per_second);
     hub.append_log(job_id, "info", line);
     out.reason = "finished";
+  } catch (const std::bad_alloc&) {
+    // This job only: what it had allocated is freed as the exception
+    // unwinds, and the daemon and the other jobs go on.
+    out.failed = true;
+    char text[320];
+    std::snprintf(text, sizeof text,
+                  "out of memory: the job (%lld spheres, base included; estimated peak %.0f MB) could not "
+                  "allocate memory; this machine cannot give it that much now (lower --max-job-memory-mb "
+                  "so that such jobs are refused at submit)",
+                  static_cast<long long>(memory.spheres), std::ceil(memory.bytes / (1024.0 * 1024.0)));
+    out.reason = text;
   } catch (const std::exception& e) {
     out.failed = true;
     out.reason = e.what();

@@ -10,6 +10,7 @@
 
 #include "chute/v1/chute_service.pb.h"
 #include "server/event_hub.h"
+#include "server/job_files.h"
 #include "server/job_store.h"
 #include "server/metrics.h"
 #include "server/options.h"
@@ -22,10 +23,6 @@ struct JobOutcome {
   std::string reason;
 };
 
-// Files of a job's directory DATA_DIR/jobs/<id>/.
-inline constexpr const char* kJobSpecFile = "spec.json";
-inline constexpr const char* kJobResultsFile = "results.h5";
-inline constexpr const char* kJobCheckpointFile = "checkpoint.h5";
 
 // Never throws: a failure is an outcome (a bad spec, a simulation that
 // blew up, a write error), which ends this job only. `stop` stops the run

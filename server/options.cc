@@ -6,6 +6,8 @@
 #include <iterator>
 #include <sstream>
 
+#include <unistd.h>
+
 namespace chute::server {
 
 const char* const kChutedUsage =
@@ -13,6 +15,7 @@ const char* const kChutedUsage =
     "              [--threads-per-job N] [--queue-limit N]\n"
     "              [--max-queued-per-user N] [--max-running-per-user N]\n"
     "              [--max-spec-bytes N] [--max-job-particle-steps N]\n"
+    "              [--max-upload-mb N] [--max-job-memory-mb N]\n"
     "              [--retention-hours H] [--unfetched-retention-hours H]\n"
     "              [--min-free-disk-mb N] [--metrics-listen HOST:PORT]\n"
     "              [--histogram-interval SECONDS] [--progress-interval SECONDS]\n"
@@ -29,8 +32,11 @@ const char* const kChutedUsage =
     "Defaults: --listen 127.0.0.1:50551 --data-dir chuted-data --workers 1\n"
     "--threads-per-job 1 --queue-limit 1000 --max-queued-per-user 500\n"
     "--max-running-per-user 0 (no limit) --max-spec-bytes 65536\n"
-    "--max-job-particle-steps 1e12 --retention-hours 168 (after the first\n"
-    "fetch) --unfetched-retention-hours 720 (after the end, never fetched)\n"
+    "--max-job-particle-steps 1e12 --max-upload-mb 64 (the LAMMPS data file\n"
+    "a job starts from, sent with it) --max-job-memory-mb (a job's estimated\n"
+    "peak memory; default half the physical memory over --workers)\n"
+    "--retention-hours 168 (after the first fetch)\n"
+    "--unfetched-retention-hours 720 (after the end, never fetched)\n"
     "--min-free-disk-mb 1024 --metrics-listen '' (off) --histogram-interval 5\n"
     "--progress-interval 0.5 --checkpoint-interval-tau 1 (for specs that set\n"
     "none) --checkpoint-wall-minutes 15 (every job, whatever its spec)\n"
@@ -47,9 +53,10 @@ const char* const kChutedUsage =
     "  printf %s \"$TOKEN\" | chuted --hash-token\n"
     "(a trailing newline on stdin is not part of the token). Clients send\n"
     "'authorization: Bearer TOKEN'; none or an unknown one: UNAUTHENTICATED.\n"
-    "A user sees and acts on their own jobs, an admin on all; another's job:\n"
-    "PERMISSION_DENIED. SIGHUP rereads the file (a malformed file keeps the\n"
-    "old tokens and logs an error); remove a line and SIGHUP to revoke a token.\n"
+    "A user sees and acts on their own jobs, an admin on all; another's job\n"
+    "is NOT_FOUND, as a missing one. SIGHUP rereads the file (a malformed\n"
+    "file keeps the old tokens and logs an error); remove a line and SIGHUP\n"
+    "to revoke a token.\n"
     "A malformed file at startup is refused, naming the line. grpc.health.v1\n"
     "and reflection need no token. --insecure-no-auth: no tokens, every caller\n"
     "is the local user with the admin role (single-user machines only).\n"
@@ -58,7 +65,18 @@ const char* const kChutedUsage =
     "with chute --tls-ca. Without TLS, chuted refuses to start with tokens\n"
     "on an address other than loopback (127.0.0.0/8, ::1, localhost).\n";
 
+std::int64_t default_max_job_memory_mb(int workers) {
+  const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGESIZE);
+  // Unknown (never on Linux): no default limit beyond what allocation allows.
+  if (pages <= 0 || page <= 0) return std::int64_t{1} << 40;
+  const double mb = static_cast<double>(pages) * static_cast<double>(page) / (1024.0 * 1024.0);
+  return std::max<std::int64_t>(1, static_cast<std::int64_t>(kJobMemoryShare * mb / std::max(workers, 1)));
+}
+
 namespace {
+
+// An uploaded file and its request within one gRPC message (an int).
+constexpr std::int64_t kMaxUploadMb = 1024;
 
 int to_int(const std::string& flag, const std::string& v, int lo) {
   std::size_t used = 0;
@@ -148,7 +166,7 @@ void apply(Options& o, const std::vector<std::string>& args, int depth) {
                                          "--max-queued-per-user", "--max-running-per-user",
                                          "--max-spec-bytes", "--max-job-particle-steps", "--retention-hours",
                                          "--unfetched-retention-hours", "--min-free-disk-mb",
-                                         "--metrics-listen"};
+                                         "--metrics-listen", "--max-upload-mb", "--max-job-memory-mb"};
     if (std::find(std::begin(kKnown), std::end(kKnown), flag) == std::end(kKnown))
       throw OptionsError("unknown flag " + flag + " (see chuted --help)");
     if (eq == std::string::npos) {
@@ -164,6 +182,12 @@ void apply(Options& o, const std::vector<std::string>& args, int depth) {
     else if (flag == "--max-running-per-user") o.max_running_per_user = to_int(flag, value, 0);
     else if (flag == "--max-spec-bytes") o.max_spec_bytes = to_count(flag, value, 1);
     else if (flag == "--max-job-particle-steps") o.max_job_particle_steps = to_count(flag, value, 1);
+    else if (flag == "--max-upload-mb") {
+      // gRPC's message size is an int: 2 GiB less the rest of the request.
+      o.max_upload_mb = to_count(flag, value, 1);
+      if (o.max_upload_mb > kMaxUploadMb)
+        throw OptionsError(flag + " " + value + ": allowed at most " + std::to_string(kMaxUploadMb));
+    } else if (flag == "--max-job-memory-mb") o.max_job_memory_mb = to_count(flag, value, 1);
     else if (flag == "--retention-hours") o.retention_hours = to_nonnegative(flag, value);
     else if (flag == "--unfetched-retention-hours") o.unfetched_retention_hours = to_nonnegative(flag, value);
     else if (flag == "--min-free-disk-mb") o.min_free_disk_mb = to_count(flag, value, 0);
@@ -188,6 +212,7 @@ void apply(Options& o, const std::vector<std::string>& args, int depth) {
       throw OptionsError("--tls-cert and --tls-key go together: give both or neither");
     if (o.insecure_no_auth && !o.token_file.empty())
       throw OptionsError("--insecure-no-auth and --token-file exclude each other: give one");
+    if (o.max_job_memory_mb == 0) o.max_job_memory_mb = default_max_job_memory_mb(o.workers);
   }
 }
 

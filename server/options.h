@@ -24,6 +24,12 @@ struct Options {
   // bytes as submitted) and its cost, flowing spheres x total steps.
   std::int64_t max_spec_bytes = 64 * 1024;
   std::int64_t max_job_particle_steps = 1'000'000'000'000;
+  // The largest uploaded file (SubmitJobRequest.initial_state), MiB; gRPC's
+  // message limit is raised to match.
+  std::int64_t max_upload_mb = 64;
+  // A job's estimated peak memory (job_memory.h), MiB. parse_options fills
+  // in the default, kJobMemoryShare of physical memory over --workers.
+  std::int64_t max_job_memory_mb = 0;
   // A finished job's files are removed this long after its results were
   // first fetched, or after it ended when they never are (FAILED and
   // CANCELLED jobs have none to fetch).
@@ -58,6 +64,12 @@ class OptionsError : public std::invalid_argument {
 };
 
 extern const char* const kChutedUsage;
+
+// --max-job-memory-mb's default: this share of the machine's physical
+// memory, divided among the --workers jobs that run at once (so that they
+// fit together, with room left for the daemon, the page cache and others).
+inline constexpr double kJobMemoryShare = 0.5;
+std::int64_t default_max_job_memory_mb(int workers);
 
 // Parses `--name=value` or `--name value` flags; `--config FILE` reads more
 // flags from FILE (one per line, `#` comments), later flags winning. Throws

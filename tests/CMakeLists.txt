@@ -71,11 +71,17 @@ target_compile_definitions(chute_chuted_harness PRIVATE CHUTED_BIN="$<TARGET_FIL
   OPENSSL_BIN="${OPENSSL_BIN}")
 foreach(service_test test_chuted test_chuted_recovery test_chute_remote_cli test_chute_auth_cli
         test_chuted_scheduling test_chuted_limits test_chuted_safety test_chuted_metrics
-        test_chuted_crash test_chuted_fuzz test_chuted_watchers)
+        test_chuted_crash test_chuted_fuzz test_chuted_watchers test_chuted_edges test_chuted_upload
+        test_chuted_memory)
   chute_test(${service_test} PROCESSORS 2 ${service_test}.cc)
   target_link_libraries(${service_test} PRIVATE chute_chuted_harness chute_job chute_digest)
   target_compile_definitions(${service_test} PRIVATE CHUTE_BIN="$<TARGET_FILE:chute>")
   add_dependencies(${service_test} chute chuted)
+endforeach()
+# These start chuted themselves (a second one on a taken port; one under a
+# lowered address-space limit).
+foreach(own_daemon_test test_chuted_edges test_chuted_memory)
+  target_compile_definitions(${own_daemon_test} PRIVATE CHUTED_BIN="$<TARGET_FILE:chuted>")
 endforeach()
 # The recovery test reads the store a killed daemon left.
 target_link_libraries(test_chuted_recovery PRIVATE chute_server)

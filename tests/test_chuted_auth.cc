@@ -8,6 +8,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <functional>
 
 #include "grpc/health/v1/health.grpc.pb.h"
 #include "server/authenticator.h"
@@ -124,7 +125,7 @@ TEST(Authenticator, OwnersOfSubmitsListsAndJobs) {
   EXPECT_EQ(server::owner_for_list(root, ""), "");
   EXPECT_EQ(server::owner_for_list(root, "bob"), "bob");
   EXPECT_NO_THROW(server::require_access(alice, "alice", "job j1"));
-  EXPECT_THROW(server::require_access(alice, "bob", "job j1"), server::PermissionError);
+  EXPECT_THROW(server::require_access(alice, "bob", "job j1"), server::NotFoundError);
   EXPECT_NO_THROW(server::require_access(root, "bob", "job j1"));
 }
 
@@ -256,26 +257,38 @@ TEST(ChutedAuth, AUserSeesAndActsOnlyOnTheirOwnJobs) {
   ASSERT_TRUE(submit_as(*bob, slow_spec(), &b, "bob-1").ok());
   EXPECT_EQ(b.owner(), "bob");
 
-  // Bob on Alice's job: get, watch, cancel, fetch.
+  // Bob on Alice's job: get, watch, cancel, fetch; each answered exactly
+  // as for a job that does not exist (same code, same message with the id),
+  // so that Bob cannot tell which ids exist.
+  const std::string missing = "j0000000000";  // the form of a job id
+  auto same_as_missing = [&](const std::function<grpc::Status(const std::string&)>& call) {
+    const grpc::Status hidden = call(a.id()), absent = call(missing);
+    EXPECT_EQ(hidden.error_code(), grpc::StatusCode::NOT_FOUND) << hidden.error_message();
+    EXPECT_EQ(absent.error_code(), grpc::StatusCode::NOT_FOUND) << absent.error_message();
+    std::string expected = absent.error_message();
+    expected.replace(expected.find(missing), missing.size(), a.id());
+    EXPECT_EQ(hidden.error_message(), expected);
+  };
   grpc::Status s;
-  get_job(*bob, a.id(), &s);
-  EXPECT_EQ(s.error_code(), grpc::StatusCode::PERMISSION_DENIED);
-  EXPECT_NE(s.error_message().find("another user"), std::string::npos) << s.error_message();
-  const auto watched = watch_all(*bob, a.id(), 0, 10, &s);
-  EXPECT_EQ(s.error_code(), grpc::StatusCode::PERMISSION_DENIED);
-  EXPECT_TRUE(watched.empty()) << "not even the snapshot";
-  EXPECT_EQ(cancel(*bob, a.id()).error_code(), grpc::StatusCode::PERMISSION_DENIED);
+  same_as_missing([&](const std::string& id) {
+    grpc::Status st;
+    get_job(*bob, id, &st);
+    return st;
+  });
+  same_as_missing([&](const std::string& id) {
+    grpc::Status st;
+    EXPECT_TRUE(watch_all(*bob, id, 0, 10, &st).empty()) << "not even the snapshot";
+    return st;
+  });
+  same_as_missing([&](const std::string& id) { return cancel(*bob, id); });
   std::size_t bytes = 1;
-  EXPECT_EQ(fetch(*bob, a.id(), &bytes).error_code(), grpc::StatusCode::PERMISSION_DENIED);
+  same_as_missing([&](const std::string& id) { return fetch(*bob, id, &bytes); });
   EXPECT_EQ(bytes, 0u);
   // Alice cannot cancel Bob's job, which goes on.
-  EXPECT_EQ(cancel(*alice, b.id()).error_code(), grpc::StatusCode::PERMISSION_DENIED);
+  EXPECT_EQ(cancel(*alice, b.id()).error_code(), grpc::StatusCode::NOT_FOUND);
   const auto b_now = get_job(*bob, b.id(), &s);
   ASSERT_TRUE(s.ok());
   EXPECT_NE(b_now.state(), v1::Job::CANCELLED);
-  // An unknown id is still NOT_FOUND.
-  get_job(*bob, "jnope", &s);
-  EXPECT_EQ(s.error_code(), grpc::StatusCode::NOT_FOUND);
 
   // Each lists only their own; asking for another's list is refused.
   std::vector<std::string> ids;
@@ -288,7 +301,8 @@ TEST(ChutedAuth, AUserSeesAndActsOnlyOnTheirOwnJobs) {
   // No submitting in Alice's name, nor getting her job back by her request_id.
   EXPECT_EQ(submit_as(*bob, quick_spec(), nullptr, "bob-2", "alice").error_code(),
             grpc::StatusCode::PERMISSION_DENIED);
-  EXPECT_EQ(submit_as(*bob, quick_spec(), nullptr, "alice-1").error_code(), grpc::StatusCode::PERMISSION_DENIED);
+  // Her request_id is answered as a reuse of one's own (it says nothing of whose it is).
+  EXPECT_EQ(submit_as(*bob, quick_spec(), nullptr, "alice-1").error_code(), grpc::StatusCode::ALREADY_EXISTS);
   ASSERT_TRUE(list_jobs(*d.stub_for(kRoot.token), &ids).ok());
   EXPECT_EQ(ids.size(), 2u) << "the refused submits stored nothing";
 
@@ -331,9 +345,16 @@ TEST(ChutedAuth, AnAdminActsOnEveryJob) {
   ASSERT_TRUE(submit_as(*root, slow_spec(), &c, "root-for-alice", "alice").ok());
   EXPECT_EQ(c.owner(), "alice");
   EXPECT_TRUE(cancel(*alice, c.id()).ok());
+  // Not for a user the token file does not know (a typo would make a job
+  // nobody but admins sees); the refused submit stores nothing.
+  const grpc::Status typo = submit_as(*root, slow_spec(), nullptr, "root-for-alcie", "alcie");
+  EXPECT_EQ(typo.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(typo.error_message().find("owner 'alcie' is not a user"), std::string::npos) << typo.error_message();
+  ASSERT_TRUE(list_jobs(*root, &ids, "alcie").ok());
+  EXPECT_TRUE(ids.empty());
   ASSERT_TRUE(submit_as(*root, slow_spec(), &r, "root-1").ok());
   EXPECT_EQ(r.owner(), "root");
-  EXPECT_EQ(cancel(*alice, r.id()).error_code(), grpc::StatusCode::PERMISSION_DENIED);
+  EXPECT_EQ(cancel(*alice, r.id()).error_code(), grpc::StatusCode::NOT_FOUND);
 }
 
 TEST(ChutedAuth, SighupRevokesRemovedTokensAndAMalformedFileKeepsTheOldOnes) {

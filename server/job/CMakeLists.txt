@@ -2,6 +2,7 @@
 # and out, validation, conversion to the core's RunConfig.
 add_library(chute_job STATIC
   job_cost.cc
+  job_memory.cc
   job_spec_json.cc
   spec_convert.cc
 )
