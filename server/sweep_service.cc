@@ -95,9 +95,12 @@ grpc::Status ChuteServiceImpl::CreateSweep(grpc::ServerContext* ctx, const v1::C
       *one.mutable_spec() = points[i].spec;
       one.set_owner(req->owner());
       one.set_priority(req->priority());
-      if (req->has_initial_state()) *one.mutable_initial_state() = req->initial_state();
+      // The upload is checked and staged once, for the first point; the
+      // others share it (each job's directory gets a link to it).
+      const auto shared = prepared.empty() ? nullptr : prepared.front().initial_state;
+      if (req->has_initial_state() && !shared) *one.mutable_initial_state() = req->initial_state();
       try {
-        prepared.push_back(intake_.prepare(caller, one));
+        prepared.push_back(intake_.prepare(caller, one, shared));
       } catch (...) {
         return failed_at(job::sweep_point_label(i, points.size(), points[i]));
       }
