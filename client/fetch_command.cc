@@ -13,6 +13,7 @@
 #include "client/remote.h"
 #include "client/remote_commands.h"
 #include "client/run_options.h"
+#include "client/terminal_text.h"
 #include "server/sha256.h"
 
 namespace chute::cli {
@@ -133,8 +134,9 @@ int fetch_command(const std::vector<std::string>& args) {
         std::printf("{\"job_id\":\"%s\",\"dir\":\"%s\",\"files\":%zu}\n", id.c_str(), dir.c_str(),
                     receiver.files().size());
       } else {
-        std::printf("%s\n", dir.c_str());
-        for (const auto& f : receiver.files()) std::fprintf(stderr, "chute: %s/%s\n", dir.c_str(), f.c_str());
+        std::printf("%s\n", printable(dir.string(), 0).c_str());
+        for (const auto& f : receiver.files())
+          std::fprintf(stderr, "chute: %s/%s\n", printable(dir.string(), 0).c_str(), printable(f).c_str());
       }
     } catch (const std::exception& e) {
       print_error("fetch " + id + ": " + e.what());

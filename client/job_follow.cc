@@ -7,7 +7,8 @@ namespace chute::cli {
 
 FollowResult follow_job(Remote& remote, const std::string& job_id,
                         const std::function<void(const v1::WatchJobResponse&)>& on_message,
-                        double give_up_seconds, double stream_deadline_seconds) {
+                        double give_up_seconds, double stream_deadline_seconds,
+                        const std::function<void(const grpc::Status&)>& on_lost) {
   using Clock = std::chrono::steady_clock;
   FollowResult result;
   std::int64_t after = 0;
@@ -60,6 +61,9 @@ FollowResult follow_job(Remote& remote, const std::string& job_id,
       result.error = status.ok() ? grpc::Status(grpc::StatusCode::UNAVAILABLE, "stream ended early") : status;
       return result;
     }
+    // A stream that only ran out its deadline is reopened, not lost.
+    const bool reopened = code == grpc::StatusCode::DEADLINE_EXCEEDED && got_any;
+    if (on_lost && !reopened) on_lost(status.ok() ? grpc::Status(grpc::StatusCode::UNAVAILABLE, "stream ended early") : status);
     std::this_thread::sleep_for(std::chrono::milliseconds(static_cast<long long>(backoff * 1000)));
     backoff = std::min(backoff * 2, 2.0);
   }

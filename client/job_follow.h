@@ -19,10 +19,13 @@ struct FollowResult {
 };
 
 // `on_message` sees the snapshot of every (re)connection and each event
-// once, in seq order. Gives up after `give_up_seconds` without a
-// successful connection.
+// once, in seq order; `on_lost` (if given) is told why, each time the
+// connection is lost and following will reconnect (not when a stream is
+// only reopened at its deadline). Gives up after `give_up_seconds` without
+// a successful connection.
 FollowResult follow_job(Remote& remote, const std::string& job_id,
                         const std::function<void(const v1::WatchJobResponse&)>& on_message,
-                        double give_up_seconds = 60.0, double stream_deadline_seconds = 600.0);
+                        double give_up_seconds = 60.0, double stream_deadline_seconds = 600.0,
+                        const std::function<void(const grpc::Status&)>& on_lost = {});
 
 }  // namespace chute::cli

@@ -3,8 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 
 #include "client/progress_bar.h"
+#include "client/terminal_text.h"
 
 namespace chute::cli {
 
@@ -24,11 +26,12 @@ std::string rate(double x) {
 
 }  // namespace
 
-std::string progress_text(const v1::JobProgress& p) {
+std::string progress_text(const v1::JobProgress& p, bool with_eta) {
   const double frac = p.total_steps() > 0 ? static_cast<double>(p.step()) / static_cast<double>(p.total_steps()) : 0.0;
-  std::string s = p.phase() + " " + std::to_string(p.step()) + "/" + std::to_string(p.total_steps()) +
+  std::string s = printable(p.phase(), 40) + " " + std::to_string(p.step()) + "/" + std::to_string(p.total_steps()) +
                   " steps (" + fmt("%.0f", 100.0 * frac) + "%)  t = " + fmt("%.3g", p.time_tau()) + " tau  " +
-                  rate(p.steps_per_second()) + " steps/s  ETA " + format_duration(p.eta_seconds());
+                  rate(p.steps_per_second()) + " steps/s";
+  if (with_eta) s += "  ETA " + format_duration(p.eta_seconds());
   if (p.steady()) s += "  steady";
   return s;
 }
@@ -83,28 +86,105 @@ std::string histogram_plot(const v1::LifetimeHistogram& h, int rows, int width) 
   return out;
 }
 
-std::string job_line(const v1::Job& job) {
-  char b[256];
-  std::string progress = "-";
-  if (job.live().has_progress() && job.state() == v1::Job::RUNNING) {
-    const auto& p = job.live().progress();
-    progress = p.phase() + " " + fmt("%.0f%%", p.total_steps() ? 100.0 * static_cast<double>(p.step()) / static_cast<double>(p.total_steps()) : 0.0);
-  }
-  std::snprintf(b, sizeof b, "%-12s %-10s %-16s %s%s", job.id().c_str(), v1::Job::State_Name(job.state()).c_str(),
-                progress.c_str(), job.name().empty() ? "(unnamed)" : job.name().c_str(),
-                job.owner().empty() ? "" : ("  (owner " + job.owner() + ")").c_str());
+std::string job_name_text(const v1::Job& job) {
+  return job.name().empty() ? "(unnamed)" : printable(job.name(), kMaxNameEcho);
+}
+
+std::string queue_text(const v1::Job& job) {
+  if (job.state() != v1::Job::QUEUED || job.queue_position() <= 0) return "";
+  std::string s = "#" + std::to_string(job.queue_position());
+  if (job.eta_seconds() > 0) s += " in ~" + format_duration(job.eta_seconds());
+  return s;
+}
+
+std::string time_text(std::int64_t unix_ms) {
+  if (unix_ms <= 0) return "-";
+  const std::time_t t = static_cast<std::time_t>(unix_ms / 1000);
+  std::tm tm{};
+  localtime_r(&t, &tm);
+  char b[32];
+  std::strftime(b, sizeof b, "%Y-%m-%d %H:%M", &tm);
   return b;
 }
 
-std::string job_details(const v1::Job& job) {
-  std::string s = "job " + job.id() + "  " + (job.name().empty() ? "(unnamed)" : job.name()) + "\n";
-  s += "state: " + v1::Job::State_Name(job.state()) + (job.reason().empty() ? "" : " (" + job.reason() + ")") + "\n";
-  if (!job.owner().empty()) s += "owner: " + job.owner() + "\n";
+double run_seconds(const v1::Job& job, std::int64_t now_ms) {
+  if (job.start_time_unix_ms() <= 0) return -1;
+  const std::int64_t end = job.end_time_unix_ms() > 0 ? job.end_time_unix_ms() : now_ms;
+  return std::max<double>(0.0, static_cast<double>(end - job.start_time_unix_ms()) / 1e3);
+}
+
+std::string job_line(const v1::Job& job, std::int64_t now_ms) {
+  std::string progress = "-";
+  if (job.live().has_progress() && job.state() == v1::Job::RUNNING) {
+    const auto& p = job.live().progress();
+    progress = printable(p.phase(), 12) + " " +
+               fmt("%.0f%%", p.total_steps() ? 100.0 * static_cast<double>(p.step()) / static_cast<double>(p.total_steps()) : 0.0);
+  } else if (job.state() == v1::Job::QUEUED) {
+    const std::string q = queue_text(job);
+    if (!q.empty()) progress = q;
+  }
+  const double ran = run_seconds(job, now_ms);
+  const std::string duration = ran < 0 ? "-" : format_duration(ran);
+  char b[160];
+  std::snprintf(b, sizeof b, "%-12s %-10s %-16s %-16s %-9s ", printable(job.id(), 40).c_str(),
+                v1::Job::State_Name(job.state()).c_str(), progress.c_str(), time_text(job.create_time_unix_ms()).c_str(),
+                duration.c_str());
+  std::string line = b + job_name_text(job);
+  if (!job.owner().empty()) line += "  (owner " + printable(job.owner(), 64) + ")";
+  return line;
+}
+
+std::string job_line_header() {
+  char b[160];
+  std::snprintf(b, sizeof b, "%-12s %-10s %-16s %-16s %-9s %s", "ID", "STATE", "PROGRESS/QUEUE", "SUBMITTED",
+                "DURATION", "NAME");
+  return b;
+}
+
+std::string job_details(const v1::Job& job, std::int64_t now_ms) {
+  std::string s = "job " + printable(job.id(), 40) + "  " + job_name_text(job) + "\n";
+  s += "state: " + v1::Job::State_Name(job.state()) +
+       (job.reason().empty() ? "" : " (" + printable(job.reason(), kMaxReasonEcho) + ")") + "\n";
+  if (!job.owner().empty()) s += "owner: " + printable(job.owner(), 64) + "\n";
   if (job.priority() != 0) s += "priority: " + std::to_string(job.priority()) + "\n";
+  if (job.state() == v1::Job::QUEUED && job.queue_position() > 0) {
+    s += "queue: position " + std::to_string(job.queue_position());
+    s += job.eta_seconds() > 0 ? ", starts in about " + format_duration(job.eta_seconds()) : ", start time not known yet";
+    s += "\n";
+  }
+  s += "submitted: " + time_text(job.create_time_unix_ms());
+  if (job.start_time_unix_ms() > 0) s += "  started: " + time_text(job.start_time_unix_ms());
+  if (job.end_time_unix_ms() > 0) s += "  ended: " + time_text(job.end_time_unix_ms());
+  if (const double ran = run_seconds(job, now_ms); ran >= 0)
+    s += std::string(job.end_time_unix_ms() > 0 ? "  ran " : "  running for ") + format_duration(ran);
+  s += "\n";
   if (job.removed_time_unix_ms() > 0) s += "files: removed after the retention time\n";
-  if (job.live().has_progress()) s += "progress: " + progress_text(job.live().progress()) + "\n";
+  // A finished job has nothing left to wait for: its last report's ETA is stale.
+  if (job.live().has_progress())
+    s += "progress: " + progress_text(job.live().progress(), job.state() == v1::Job::RUNNING) + "\n";
   if (job.live().has_omega()) s += omega_text(job.live().omega()) + "\n";
   if (job.live().has_histogram()) s += lifetimes_text(job.live().histogram()) + "\n";
+  return s;
+}
+
+std::string server_status_text(const v1::ServerStatus& st) {
+  std::string s = "chuted " + printable(st.version(), 40) + ": " + std::to_string(st.workers()) +
+                  (st.workers() == 1 ? " worker, " : " workers, ") + std::to_string(st.running()) + " running, " +
+                  std::to_string(st.queued()) + " queued";
+  if (st.owners_size() > 0) {
+    s += " (";
+    for (int i = 0; i < st.owners_size(); ++i) {
+      const auto& o = st.owners(i);
+      if (i > 0) s += "; ";
+      if (i == 8) {
+        s += "and " + std::to_string(st.owners_size() - 8) + " more";
+        break;
+      }
+      s += printable(o.owner(), 64) + " " + std::to_string(o.running()) + " running " + std::to_string(o.queued()) +
+           " queued";
+    }
+    s += ")";
+  }
   return s;
 }
 

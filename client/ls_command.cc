@@ -1,5 +1,7 @@
 // chute ls [--state S]... [--owner NAME]: the caller's jobs (an admin's:
-// everybody's), oldest first.
+// everybody's), oldest first, under a line that says how busy the daemon is.
+#include <algorithm>
+#include <cctype>
 #include <cstdio>
 
 #include "client/error_line.h"
@@ -8,8 +10,34 @@
 #include "client/remote.h"
 #include "client/remote_commands.h"
 #include "client/run_options.h"
+#include "client/terminal_text.h"
 
 namespace chute::cli {
+
+namespace {
+
+const char* const kUsage =
+    "usage: chute ls [--state STATE]... [--owner NAME] [REMOTE FLAGS]\n"
+    "Your jobs, oldest first; with an admin token everybody's, or NAME's with --owner.\n"
+    "The first line says how busy chuted is (workers, jobs running and queued, per\n"
+    "owner); then one line a job: id, state, progress (a queued job: its place in\n"
+    "the queue, #1 starting next, and the estimated wait), submit time, how long it\n"
+    "ran (or has been running), name and owner. --json prints only the jobs, one\n"
+    "JSON object a line.\n"
+    "  --state STATE       only jobs in STATE (queued, running, succeeded, failed,\n"
+    "                      cancelled, in any case); repeat for several\n"
+    "  --owner NAME        NAME's jobs (admins only, unless NAME is you)\n";
+
+v1::Job::State parse_state(const std::string& text) {
+  std::string upper = text;
+  std::transform(upper.begin(), upper.end(), upper.begin(), [](unsigned char c) { return std::toupper(c); });
+  v1::Job::State s;
+  if (upper == "STATE_UNSPECIFIED" || !v1::Job::State_Parse(upper, &s))
+    throw UsageError("--state " + printable(text) + ": not a state (queued, running, succeeded, failed, cancelled)");
+  return s;
+}
+
+}  // namespace
 
 int ls_command(const std::vector<std::string>& args) {
   RemoteOptions ro;
@@ -18,34 +46,46 @@ int ls_command(const std::vector<std::string>& args) {
     ro = parse_remote_options(args);
     for (std::size_t i = 0; i < ro.rest.size(); ++i) {
       const std::string& a = ro.rest[i];
-      if (a == "--state" && i + 1 < ro.rest.size()) {
-        v1::Job::State s;
-        if (!v1::Job::State_Parse(ro.rest[++i], &s)) throw UsageError("--state " + ro.rest[i] + ": not a state (QUEUED, RUNNING, SUCCEEDED, FAILED, CANCELLED)");
-        req.add_states(s);
-      } else if (a == "--owner" && i + 1 < ro.rest.size()) req.set_owner(ro.rest[++i]);
-      else throw UsageError("ls: unexpected argument " + a);
+      if (a == "--state" && i + 1 < ro.rest.size()) req.add_states(parse_state(ro.rest[++i]));
+      else if (a.rfind("--state=", 0) == 0) req.add_states(parse_state(a.substr(8)));
+      else if (a == "--owner" && i + 1 < ro.rest.size()) req.set_owner(ro.rest[++i]);
+      else if (a.rfind("--owner=", 0) == 0) req.set_owner(a.substr(8));
+      else throw UsageError("ls: unexpected argument " + printable(a));
     }
   } catch (const UsageError& e) {
     print_error(e.what());
     return kExitUsage;
   }
   if (ro.help) {
-    std::fputs("usage: chute ls [--state STATE]... [--owner NAME] [REMOTE FLAGS]\n"
-               "Your jobs, oldest first; with an admin token everybody's, or NAME's with --owner.\n",
-               stdout);
+    std::fputs(kUsage, stdout);
     std::fputs(kRemoteFlagsUsage, stdout);
     return kExitOk;
   }
   Remote remote(ro);
+  if (!ro.json) {
+    // A daemon without GetServerStatus (older) still lists its jobs.
+    v1::ServerStatus st;
+    auto ctx = remote.context();
+    const auto status = remote.stub().GetServerStatus(ctx.get(), v1::GetServerStatusRequest(), &st);
+    if (status.ok()) std::printf("%s\n", server_status_text(st).c_str());
+    else if (status.error_code() != grpc::StatusCode::UNIMPLEMENTED) return remote.fail(status, "ls");
+  }
   req.set_page_size(500);
+  bool header = false;
   for (;;) {
     v1::ListJobsResponse resp;
     auto ctx = remote.context();
     const auto status = remote.stub().ListJobs(ctx.get(), req, &resp);
     if (!status.ok()) return remote.fail(status, "ls");
+    const std::int64_t now = now_unix_ms();
     for (const auto& j : resp.jobs()) {
-      if (ro.json) std::printf("%s\n", to_json(j).c_str());
-      else std::printf("%s\n", job_line(j).c_str());
+      if (ro.json) {
+        std::printf("%s\n", to_json(j).c_str());
+        continue;
+      }
+      if (!header) std::printf("%s\n", job_line_header().c_str());
+      header = true;
+      std::printf("%s\n", job_line(j, now).c_str());
     }
     if (resp.next_page_token().empty()) break;
     req.set_page_token(resp.next_page_token());

@@ -15,6 +15,7 @@
 #include "client/error_line.h"
 #include "client/exit_status.h"
 #include "client/run_options.h"
+#include "client/terminal_text.h"
 #include "server/loopback_address.h"
 
 namespace chute::cli {
@@ -138,10 +139,14 @@ std::unique_ptr<grpc::ClientContext> Remote::context(double seconds) const {
   return ctx;
 }
 
-int Remote::fail(const grpc::Status& status, const std::string& what) const {
+int Remote::fail(const grpc::Status& status, const std::string& raw_what) const {
+  // Both may hold what the daemon (or a job id given by hand) said: escaped
+  // and cut, as every daemon-supplied string.
+  const std::string what = printable(raw_what);
+  const std::string message = printable(status.error_message(), kMaxErrorEcho);
   switch (status.error_code()) {
     case grpc::StatusCode::UNAVAILABLE: {
-      const std::string& m = status.error_message();
+      const std::string& m = message;
       if (m.find("shutting down") != std::string::npos)
         print_error(what + ": " + m);
       else if (!options_.tls_ca.empty() &&
@@ -160,23 +165,23 @@ int Remote::fail(const grpc::Status& status, const std::string& what) const {
     }
     case grpc::StatusCode::UNAUTHENTICATED:
       if (options_.token.empty())
-        print_error(what + ": chuted wants a token (UNAUTHENTICATED: " + status.error_message() + "): " +
+        print_error(what + ": chuted wants a token (UNAUTHENTICATED: " + message + "): " +
                     token_sources(options_));
       else
-        print_error(what + ": the server rejected the token (UNAUTHENTICATED: " + status.error_message() +
+        print_error(what + ": the server rejected the token (UNAUTHENTICATED: " + message +
                     "): check --token, CHUTE_TOKEN or the config file, or ask chuted's admin for a token");
       return kExitFailure;
     case grpc::StatusCode::PERMISSION_DENIED:
-      print_error(what + ": permission denied (" + status.error_message() + ")");
+      print_error(what + ": permission denied (" + message + ")");
       return kExitFailure;
     case grpc::StatusCode::DEADLINE_EXCEEDED:
       print_error(what + ": no answer from chuted at " + options_.server + " within the deadline");
       return kExitFailure;
     case grpc::StatusCode::INVALID_ARGUMENT:
-      print_error(what + ": " + status.error_message());
+      print_error(what + ": " + message);
       return kExitUsage;
     default:
-      print_error(what + ": " + status.error_message());
+      print_error(what + ": " + message);
       return kExitFailure;
   }
 }
@@ -187,6 +192,11 @@ std::string to_json(const google::protobuf::Message& message) {
   po.preserve_proto_field_names = true;
   (void)google::protobuf::util::MessageToJsonString(message, &out, po);
   return out;
+}
+
+std::int64_t now_unix_ms() {
+  return std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::system_clock::now().time_since_epoch())
+      .count();
 }
 
 std::string state_text(v1::Job::State state) { return v1::Job::State_Name(state); }

@@ -5,6 +5,7 @@
 
 #include <grpcpp/grpcpp.h>
 
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
@@ -58,5 +59,7 @@ std::string to_json(const google::protobuf::Message& message);
 // "QUEUED", "RUNNING", ...
 std::string state_text(v1::Job::State state);
 bool is_terminal_state(v1::Job::State state);
+// The wall clock as the daemon's timestamps count it.
+std::int64_t now_unix_ms();
 
 }  // namespace chute::cli

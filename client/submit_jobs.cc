@@ -1,5 +1,6 @@
 #include "client/submit_jobs.h"
 
+
 #include <unistd.h>
 
 #include <cerrno>
@@ -15,6 +16,7 @@
 #include "client/exit_status.h"
 #include "client/job_follow.h"
 #include "client/run_options.h"
+#include "client/terminal_text.h"
 #include "client/watch_view.h"
 #include "server/job/job_spec_json.h"
 
@@ -85,7 +87,7 @@ int submit_and_follow(Remote& remote, const std::vector<v1::JobSpec>& specs, con
     if (!status.ok()) return remote.fail(status, "submit " + (spec.name().empty() ? "job" : spec.name()));
     ids.push_back(resp.job().id());
     if (remote.options().json) std::printf("%s\n", to_json(resp).c_str());
-    else std::printf("%s\n", resp.job().id().c_str());
+    else std::printf("%s\n", printable(resp.job().id()).c_str());
     std::fflush(stdout);
   }
   if (!flags.wait && !flags.watch) return kExitOk;
@@ -102,7 +104,8 @@ int submit_and_follow(Remote& remote, const std::vector<v1::JobSpec>& specs, con
     if (remote.options().json)
       std::printf("{\"job_id\":\"%s\",\"state\":\"%s\"}\n", id.c_str(), state_text(r.state).c_str());
     else
-      std::fprintf(stderr, "chute: job %s %s (%s)\n", id.c_str(), state_text(r.state).c_str(), r.reason.c_str());
+      std::fprintf(stderr, "chute: job %s %s (%s)\n", printable(id).c_str(), state_text(r.state).c_str(),
+                   printable(r.reason, 400).c_str());
   }
   return all_ok ? kExitOk : kExitFailure;
 }

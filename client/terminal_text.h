@@ -12,6 +12,8 @@ namespace chute::cli {
 
 // Longest text one field echoes by default; the rest is cut with a note.
 inline constexpr std::size_t kMaxEchoBytes = 200;
+// Longest message of the daemon's an error line echoes.
+inline constexpr std::size_t kMaxErrorEcho = 1000;
 
 // `text` with every control character (C0, DEL, C1) and every byte of
 // invalid UTF-8 written as a visible escape (\n, \t, \x1b, ...), cut after

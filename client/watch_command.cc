@@ -22,14 +22,20 @@ int watch_command(const std::vector<std::string>& args) {
   }
   if (ro.help) {
     std::fputs("usage: chute watch ID [REMOTE FLAGS]\n"
-               "Shows the job live until it ends; with --json, every snapshot and event\n"
-               "as one JSON line. Exit 0 if it SUCCEEDED, else 1.\n", stdout);
+               "Shows the job live until it ends, on stderr: a header with its id, name and\n"
+               "state (while queued, its place in the queue and the estimated wait), its\n"
+               "state changes and log lines, progress, Omega(h/2) and P(tau_c*). A lost\n"
+               "connection shows 'reconnecting...'; watching goes on where it stopped, each\n"
+               "event shown once. With --json, every snapshot and event as one JSON line on\n"
+               "stdout. Exit 0 if it SUCCEEDED, else 1.\n", stdout);
     std::fputs(kRemoteFlagsUsage, stdout);
     return kExitOk;
   }
   Remote remote(ro);
   WatchView view(ro.json ? stdout : stderr, ro.json);
-  const FollowResult r = follow_job(remote, ro.rest[0], [&](const v1::WatchJobResponse& m) { view.on(m); });
+  const FollowResult r = follow_job(
+      remote, ro.rest[0], [&](const v1::WatchJobResponse& m) { view.on(m); }, 60.0, 600.0,
+      [&](const grpc::Status& why) { view.on_connection_lost(why.error_message()); });
   view.finish();
   if (!r.reached_end) return remote.fail(r.error, "watch " + ro.rest[0]);
   return r.state == v1::Job::SUCCEEDED ? kExitOk : kExitFailure;

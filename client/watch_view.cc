@@ -5,10 +5,25 @@
 #include "client/job_text.h"
 #include "client/progress_bar.h"
 #include "client/remote.h"
+#include "client/terminal_text.h"
 
 namespace chute::cli {
 
-WatchView::WatchView(std::FILE* out, bool json) : out_(out), json_(json), terminal_(!json && isatty(fileno(out))) {}
+WatchView::WatchView(std::FILE* out, bool json, std::optional<bool> terminal)
+    : out_(out), json_(json), terminal_(!json && terminal.value_or(isatty(fileno(out)) != 0)) {}
+
+std::string WatchView::header() const {
+  std::string h = "job " + printable(id_, 40) + " (" + (name_.empty() ? "unnamed" : printable(name_, kMaxNameEcho)) +
+                  "): " + v1::Job::State_Name(state_);
+  if (state_ == v1::Job::QUEUED && queue_position_ > 0) {
+    h += "  #" + std::to_string(queue_position_) + " in the queue";
+    if (queue_eta_ > 0) h += ", starts in ~" + format_duration(queue_eta_);
+  }
+  if (!reason_.empty() && (state_ == v1::Job::SUCCEEDED || state_ == v1::Job::FAILED || state_ == v1::Job::CANCELLED))
+    h += " (" + printable(reason_, kMaxReasonEcho) + ")";
+  if (reconnecting_) h += "  [reconnecting\u2026]";
+  return h;
+}
 
 void WatchView::on(const v1::WatchJobResponse& msg) {
   if (json_) {
@@ -19,20 +34,36 @@ void WatchView::on(const v1::WatchJobResponse& msg) {
   std::string line;  // printed above the redrawn block (or as is)
   if (msg.has_snapshot()) {
     const auto& j = msg.snapshot();
+    // The first snapshot heads the view; one after a reconnection only
+    // brings it up to date (the events it missed follow), so that nothing
+    // is printed twice.
+    const bool first = id_.empty();
+    const bool was_reconnecting = reconnecting_;
     id_ = j.id();
     name_ = j.name();
     state_ = j.state();
+    reason_ = j.reason();
+    queue_position_ = j.queue_position();
+    queue_eta_ = j.eta_seconds();
+    reconnecting_ = false;
     if (j.live().has_progress()) progress_ = j.live().progress();
     if (j.live().has_omega()) omega_ = j.live().omega();
     if (j.live().has_histogram()) histogram_ = j.live().histogram();
-    line = "job " + id_ + " (" + (name_.empty() ? "unnamed" : name_) + "): " + state_text(state_);
+    if (!terminal_) {
+      if (first) line = header();
+      else if (was_reconnecting) line = "reconnected";
+    }
   } else {
     const auto& e = msg.event();
     if (e.has_state()) {
       state_ = e.state().state();
-      line = "[" + std::to_string(e.seq()) + "] " + state_text(state_) + ": " + e.state().reason();
+      reason_ = e.state().reason();
+      queue_position_ = 0;
+      line = "[" + std::to_string(e.seq()) + "] " + v1::Job::State_Name(state_) + ": " +
+             printable(e.state().reason(), kMaxReasonEcho);
     } else if (e.has_log()) {
-      line = "[" + std::to_string(e.seq()) + "] " + e.log().level() + ": " + e.log().text();
+      line = "[" + std::to_string(e.seq()) + "] " + printable(e.log().level(), 16) + ": " +
+             printable(e.log().text(), kMaxReasonEcho);
     } else if (e.has_progress()) {
       progress_ = e.progress();
     } else if (e.has_omega()) {
@@ -59,12 +90,26 @@ void WatchView::on(const v1::WatchJobResponse& msg) {
   std::fflush(out_);
 }
 
+void WatchView::on_connection_lost(const std::string& why) {
+  if (json_ || reconnecting_) return;
+  reconnecting_ = true;
+  if (terminal_) {
+    for (int i = 0; i < drawn_lines_; ++i) std::fputs("\033[1A\033[2K", out_);
+    drawn_lines_ = 0;
+    redraw();
+  } else {
+    std::fprintf(out_, "connection lost (%s); reconnecting\u2026\n", printable(why).c_str());
+  }
+  std::fflush(out_);
+}
+
 void WatchView::redraw() {
-  std::string block;
+  std::string block = header() + "\n";
   const double frac = progress_.total_steps() > 0
                           ? static_cast<double>(progress_.step()) / static_cast<double>(progress_.total_steps())
                           : 0.0;
-  block += bar_cells(frac, 40) + " " + progress_text(progress_) + "\n";
+  const bool running = state_ == v1::Job::RUNNING;
+  block += bar_cells(frac, 40) + " " + progress_text(progress_, running) + "\n";
   block += omega_text(omega_) + "\n";
   block += lifetimes_text(histogram_) + "\n";
   block += histogram_plot(histogram_, 8, 40);
@@ -78,9 +123,10 @@ void WatchView::finish() {
   // error stays the only line.
   if (json_ || id_.empty()) return;
   if (!terminal_) {
-    std::fprintf(out_, "%s | %s | %s\n", progress_text(progress_).c_str(), omega_text(omega_).c_str(),
+    std::fprintf(out_, "%s | %s | %s\n", progress_text(progress_, false).c_str(), omega_text(omega_).c_str(),
                  lifetimes_text(histogram_).c_str());
     std::fputs(histogram_plot(histogram_, 8, 40).c_str(), out_);
+    std::fprintf(out_, "%s\n", header().c_str());
   }
   std::fflush(out_);
 }

@@ -35,6 +35,7 @@ add_library(chute_server STATIC
   metrics.cc
   metrics_http.cc
   options.cc
+  queue_forecast.cc
   retention.cc
   rpc_metrics.cc
   scheduler.cc
@@ -44,7 +45,10 @@ target_include_directories(chute_server PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(chute_server PUBLIC chute_job chute_grpc chute_digest chute_loopback gRPC::grpc++_reflection
   PkgConfig::SQLITE3 spdlog::spdlog Threads::Threads)
 target_compile_options(chute_server PRIVATE ${CHUTE_WARNINGS})
+# GetServerStatus and chuted --version say it.
+target_compile_definitions(chute_server PRIVATE CHUTE_VERSION="${PROJECT_VERSION}")
 
 add_executable(chuted main.cc)
 target_link_libraries(chuted PRIVATE chute_server)
 target_compile_options(chuted PRIVATE ${CHUTE_WARNINGS})
+target_compile_definitions(chuted PRIVATE CHUTE_VERSION="${PROJECT_VERSION}")

@@ -50,7 +50,21 @@ v1::Job ChuteServiceImpl::find(const std::string& id) {
   auto job = store_.get(id);
   if (!job) throw NotFoundError("no job " + id);
   job->set_last_seq(hub_.last_seq(id));
+  std::optional<std::map<std::string, QueuePlace>> forecast;
+  add_queue_place(*job, forecast);
   return *job;
+}
+
+void ChuteServiceImpl::add_queue_place(v1::Job& job, std::optional<std::map<std::string, QueuePlace>>& forecast) {
+  if (job.state() == v1::Job::RUNNING && job.live().has_progress()) {
+    job.set_eta_seconds(std::max(0.0, job.live().progress().eta_seconds()));
+  } else if (job.state() == v1::Job::QUEUED) {
+    if (!forecast) forecast = scheduler_.forecast();
+    if (const auto it = forecast->find(job.id()); it != forecast->end()) {
+      job.set_queue_position(it->second.position);
+      job.set_eta_seconds(std::max(0.0, it->second.eta_seconds));
+    }
+  }
 }
 
 v1::Job ChuteServiceImpl::find_for(const Caller& caller, const std::string& id) {
@@ -164,7 +178,11 @@ grpc::Status ChuteServiceImpl::ListJobs(grpc::ServerContext* ctx, const v1::List
     std::vector<v1::Job::State> states;
     for (int s : req->states()) states.push_back(static_cast<v1::Job::State>(s));
     auto page = store_.list(states, owner, req->page_token(), req->page_size());
-    for (auto& j : page.jobs) *resp->add_jobs() = std::move(j);
+    std::optional<std::map<std::string, QueuePlace>> forecast;  // one for the page
+    for (auto& j : page.jobs) {
+      add_queue_place(j, forecast);
+      *resp->add_jobs() = std::move(j);
+    }
     resp->set_next_page_token(page.next_token);
     return grpc::Status::OK;
   });
@@ -265,6 +283,32 @@ grpc::Status ChuteServiceImpl::FetchResults(grpc::ServerContext* ctx, const v1::
     }
     // Every file went out: the retention time after a fetch starts now.
     store_.mark_fetched(job.id());
+    return grpc::Status::OK;
+  });
+}
+
+grpc::Status ChuteServiceImpl::GetServerStatus(grpc::ServerContext* ctx, const v1::GetServerStatusRequest*,
+                                               v1::ServerStatus* resp) {
+  return guarded([&] {
+    // Any user may see how busy the daemon is, but only with a valid token.
+    (void)auth_.authenticate(*ctx);
+    resp->set_version(CHUTE_VERSION);
+    resp->set_workers(options_.workers);
+    const auto running = store_.count_by_owner(v1::Job::RUNNING);
+    const auto queued = store_.count_by_owner(v1::Job::QUEUED);
+    std::map<std::string, v1::ServerStatus::OwnerLoad> owners;
+    for (const auto& [owner, n] : running) {
+      owners[owner].set_running(n);
+      resp->set_running(resp->running() + n);
+    }
+    for (const auto& [owner, n] : queued) {
+      owners[owner].set_queued(n);
+      resp->set_queued(resp->queued() + n);
+    }
+    for (auto& [owner, load] : owners) {
+      load.set_owner(owner);
+      *resp->add_owners() = std::move(load);
+    }
     return grpc::Status::OK;
   });
 }

@@ -7,6 +7,8 @@
 #include <atomic>
 #include <chrono>
 #include <filesystem>
+#include <map>
+#include <optional>
 
 #include "chute/v1/chute_service.grpc.pb.h"
 #include "server/authenticator.h"
@@ -37,9 +39,15 @@ class ChuteServiceImpl final : public v1::ChuteService::Service {
                         grpc::ServerWriter<v1::WatchJobResponse>*) override;
   grpc::Status FetchResults(grpc::ServerContext*, const v1::FetchResultsRequest*,
                             grpc::ServerWriter<v1::ResultChunk>*) override;
+  grpc::Status GetServerStatus(grpc::ServerContext*, const v1::GetServerStatusRequest*,
+                               v1::ServerStatus*) override;
 
  private:
   v1::Job find(const std::string& id);
+  // Fills queue_position and eta_seconds of queued and running jobs, from
+  // `forecast` (Scheduler::forecast(), made on the first queued job when
+  // absent).
+  void add_queue_place(v1::Job& job, std::optional<std::map<std::string, QueuePlace>>& forecast);
   // find(), then PermissionError unless the caller may act on the job.
   v1::Job find_for(const Caller& caller, const std::string& id);
   // Throw LimitError naming the limit and the job's figure.

@@ -46,6 +46,10 @@ int main(int argc, char** argv) {
     std::fputs(kChutedUsage, stdout);
     return 0;
   }
+  if (options.version) {
+    std::printf("chuted %s\n", CHUTE_VERSION);
+    return 0;
+  }
   if (options.hash_token) return print_token_hash();
   // Logs go to stderr (spdlog's default is stdout), as documented.
   spdlog::set_default_logger(

@@ -21,6 +21,7 @@ const char* const kChutedUsage =
     "              [--token-file FILE | --insecure-no-auth]\n"
     "              [--tls-cert FILE --tls-key FILE] [--config FILE]\n"
     "       chuted --hash-token < TOKEN\n"
+    "       chuted --version\n"
     "\n"
     "The chute job daemon: runs submitted jobs one per worker, serves\n"
     "chute.v1.ChuteService, grpc.health.v1 and reflection on --listen.\n"
@@ -133,6 +134,10 @@ void apply(Options& o, const std::vector<std::string>& args, int depth) {
     }
     if (flag == "--hash-token") {
       o.hash_token = true;
+      continue;
+    }
+    if (flag == "--version") {
+      o.version = true;
       continue;
     }
     if (flag.rfind("--", 0) != 0) throw OptionsError("unexpected argument '" + flag + "'");

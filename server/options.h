@@ -51,6 +51,7 @@ struct Options {
   std::string tls_key;
   bool hash_token = false;  // --hash-token: print the SHA-256 of the token on stdin and exit
   bool help = false;
+  bool version = false;  // --version: print the version and exit
 };
 
 class OptionsError : public std::invalid_argument {

@@ -2,9 +2,12 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <chrono>
 
 #include "server/fair_share.h"
+#include "server/job/job_spec_json.h"
+#include "server/job/spec_convert.h"
 #include "server/job_runner.h"
 #include "server/service_errors.h"
 
@@ -197,6 +200,67 @@ void Scheduler::work() {
     else
       spdlog::info("job={} user={} {} ({})", id, taken.owner, state_name(to), reason);
   }
+}
+
+job::JobCost Scheduler::cost_of(const std::string& id) {
+  if (auto it = costs_.find(id); it != costs_.end()) return it->second;
+  job::JobCost cost;
+  try {
+    cost = job::job_cost(job::to_run_config(job::parse_job_spec_json(store_.spec_json(id))));
+  } catch (const std::exception& e) {
+    // Validated at submit; a spec that no longer parses only loses its ETA.
+    spdlog::debug("job={}: no cost for the queue forecast: {}", id, e.what());
+  }
+  costs_[id] = cost;
+  return cost;
+}
+
+std::map<std::string, QueuePlace> Scheduler::forecast() {
+  std::string served;
+  {
+    std::lock_guard lock(mutex_);
+    served = last_served_;
+  }
+  auto all_in = [&](v1::Job::State state) {
+    std::vector<v1::Job> jobs;
+    std::string token;
+    do {
+      auto page = store_.list({state}, "", token, 1000);
+      for (auto& j : page.jobs) jobs.push_back(std::move(j));
+      token = page.next_token;
+    } while (!token.empty());
+    return jobs;
+  };
+  auto queued_jobs = all_in(v1::Job::QUEUED);
+  const auto running_jobs = all_in(v1::Job::RUNNING);
+  // Oldest first from the store; within an owner higher priority first,
+  // as JobStore::next_queued_of takes them.
+  std::stable_sort(queued_jobs.begin(), queued_jobs.end(),
+                   [](const v1::Job& a, const v1::Job& b) { return a.priority() > b.priority(); });
+  std::lock_guard lock(forecast_mutex_);
+  std::vector<ForecastRunning> running;
+  std::map<std::string, job::JobCost> kept;
+  for (const auto& j : running_jobs) {
+    const auto cost = cost_of(j.id());
+    kept[j.id()] = cost;
+    ForecastRunning r{j.owner(), -1};
+    if (j.live().has_progress()) {
+      const auto& p = j.live().progress();
+      if (p.eta_seconds() > 0 || p.phase() == "done") r.eta_seconds = p.eta_seconds();
+      // The rate of one job: steps per second times the spheres each step moves.
+      if (p.steps_per_second() > 0 && cost.flowing_particles > 0)
+        rate_ = p.steps_per_second() * static_cast<double>(cost.flowing_particles);
+    }
+    running.push_back(std::move(r));
+  }
+  std::vector<ForecastQueued> queued;
+  for (const auto& j : queued_jobs) {
+    const auto cost = cost_of(j.id());
+    kept[j.id()] = cost;
+    queued.push_back({j.id(), j.owner(), cost.particle_steps});
+  }
+  costs_ = std::move(kept);  // the ended jobs' go
+  return forecast_queue(queued, running, options_.workers, served, options_.max_running_per_user, rate_.load());
 }
 
 }  // namespace chute::server

@@ -22,9 +22,11 @@
 #include <vector>
 
 #include "server/event_hub.h"
+#include "server/job/job_cost.h"
 #include "server/job_store.h"
 #include "server/metrics.h"
 #include "server/options.h"
+#include "server/queue_forecast.h"
 
 namespace chute::server {
 
@@ -47,6 +49,13 @@ class Scheduler {
   v1::Job cancel(const std::string& id);
   // Returns once every worker has stopped.
   void drain();
+
+  // Each queued job's place in the order the workers will take them and
+  // the seconds until it starts (queue_forecast.h), keyed by job id.
+  std::map<std::string, QueuePlace> forecast();
+  // Particle-steps per wall second of one job, as last measured from a
+  // running job's progress; 0: not yet.
+  double measured_rate() const { return rate_.load(); }
 
  private:
   // A cancelled job never resumes: its checkpoint goes.
@@ -79,6 +88,12 @@ class Scheduler {
   bool draining_ = false;
   std::map<std::string, std::shared_ptr<Running>> running_;
   std::vector<std::thread> workers_;
+  // forecast()'s: each job's cost in particle-steps (parsed from its spec
+  // once), and the rate last measured.
+  std::mutex forecast_mutex_;
+  std::map<std::string, job::JobCost> costs_;
+  std::atomic<double> rate_{0};
+  job::JobCost cost_of(const std::string& id);
 };
 
 }  // namespace chute::server
