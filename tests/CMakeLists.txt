@@ -80,6 +80,13 @@ endforeach()
 # The recovery test reads the store a killed daemon left.
 target_link_libraries(test_chuted_recovery PRIVATE chute_server)
 
+# What the CLI shows of what chuted sends; also runs chuted --version.
+chute_test(test_chute_view_cli PROCESSORS 2 test_chute_view_cli.cc)
+target_link_libraries(test_chute_view_cli PRIVATE chute_chuted_harness chute_job chute_digest)
+target_compile_definitions(test_chute_view_cli PRIVATE CHUTE_BIN="$<TARGET_FILE:chute>"
+  CHUTED_BIN="$<TARGET_FILE:chuted>" CHUTE_VERSION="${PROJECT_VERSION}")
+add_dependencies(test_chute_view_cli chute chuted)
+
 # The crash test starts a second daemon by hand.
 target_compile_definitions(test_chuted_crash PRIVATE CHUTED_BIN="$<TARGET_FILE:chuted>")
 
