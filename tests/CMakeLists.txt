@@ -87,6 +87,15 @@ target_compile_definitions(test_chute_view_cli PRIVATE CHUTE_BIN="$<TARGET_FILE:
   CHUTED_BIN="$<TARGET_FILE:chuted>" CHUTE_VERSION="${PROJECT_VERSION}")
 add_dependencies(test_chute_view_cli chute chuted)
 
+# The queue forecast and chute watch's terminal view, in process.
+chute_test(test_queue_forecast test_queue_forecast.cc)
+target_link_libraries(test_queue_forecast PRIVATE chute_server)
+set(watch_view_sources watch_view.cc job_text.cc progress_bar.cc terminal_text.cc remote.cc client_config.cc
+  error_line.cc run_options.cc)
+list(TRANSFORM watch_view_sources PREPEND ${PROJECT_SOURCE_DIR}/client/)
+chute_test(test_watch_view test_watch_view.cc ${watch_view_sources})
+target_link_libraries(test_watch_view PRIVATE chute_grpc chute_loopback)
+
 # The crash test starts a second daemon by hand.
 target_compile_definitions(test_chuted_crash PRIVATE CHUTED_BIN="$<TARGET_FILE:chuted>")
 
