@@ -1,5 +1,9 @@
 // chute watch ID: the live view of one job until it ends.
+#include <chrono>
+#include <condition_variable>
 #include <cstdio>
+#include <mutex>
+#include <thread>
 
 #include "client/error_line.h"
 #include "client/exit_status.h"
@@ -10,6 +14,10 @@
 #include "client/watch_view.h"
 
 namespace chute::cli {
+
+namespace {
+constexpr int kQueuePollSeconds = 3;
+}  // namespace
 
 int watch_command(const std::vector<std::string>& args) {
   RemoteOptions ro;
@@ -33,9 +41,44 @@ int watch_command(const std::vector<std::string>& args) {
   }
   Remote remote(ro);
   WatchView view(ro.json ? stdout : stderr, ro.json);
+  // The view is shared by the stream and the poller below.
+  std::mutex mutex;
+  std::condition_variable stop;
+  bool done = false;
+  // While the job is queued, its place is asked for every few seconds.
+  std::thread poller;
+  if (!ro.json)
+    poller = std::thread([&] {
+      std::unique_lock lock(mutex);
+      while (!stop.wait_for(lock, std::chrono::seconds(kQueuePollSeconds), [&] { return done; })) {
+        if (!view.queued()) continue;
+        lock.unlock();
+        v1::GetJobRequest req;
+        req.set_job_id(ro.rest[0]);
+        v1::Job job;
+        auto ctx = remote.context();
+        const bool ok = remote.stub().GetJob(ctx.get(), req, &job).ok();
+        lock.lock();
+        if (ok && !done) view.on_queue_place(job);
+      }
+    });
   const FollowResult r = follow_job(
-      remote, ro.rest[0], [&](const v1::WatchJobResponse& m) { view.on(m); }, 60.0, 600.0,
-      [&](const grpc::Status& why) { view.on_connection_lost(why.error_message()); });
+      remote, ro.rest[0],
+      [&](const v1::WatchJobResponse& m) {
+        std::lock_guard lock(mutex);
+        view.on(m);
+      },
+      60.0, 600.0,
+      [&](const grpc::Status& why) {
+        std::lock_guard lock(mutex);
+        view.on_connection_lost(why.error_message());
+      });
+  {
+    std::lock_guard lock(mutex);
+    done = true;
+  }
+  stop.notify_all();
+  if (poller.joinable()) poller.join();
   view.finish();
   if (!r.reached_end) return remote.fail(r.error, "watch " + ro.rest[0]);
   return r.state == v1::Job::SUCCEEDED ? kExitOk : kExitFailure;

@@ -103,6 +103,23 @@ void WatchView::on_connection_lost(const std::string& why) {
   std::fflush(out_);
 }
 
+void WatchView::on_queue_place(const v1::Job& job) {
+  if (json_ || state_ != v1::Job::QUEUED || job.state() != v1::Job::QUEUED) return;
+  const bool moved = job.queue_position() != queue_position_;
+  queue_position_ = job.queue_position();
+  queue_eta_ = job.eta_seconds();
+  if (terminal_) {
+    for (int i = 0; i < drawn_lines_; ++i) std::fputs("\033[1A\033[2K", out_);
+    drawn_lines_ = 0;
+    redraw();
+  } else if (moved && queue_position_ > 0) {
+    // A pipe gets a line only when the place changes, not every poll.
+    std::fprintf(out_, "queue: #%d%s\n", queue_position_,
+                 queue_eta_ > 0 ? (", starts in ~" + format_duration(queue_eta_)).c_str() : "");
+  }
+  std::fflush(out_);
+}
+
 void WatchView::redraw() {
   std::string block = header() + "\n";
   const double frac = progress_.total_steps() > 0

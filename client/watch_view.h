@@ -24,6 +24,10 @@ class WatchView {
   void on(const v1::WatchJobResponse& msg);
   // The connection was lost (`why`); following reconnects.
   void on_connection_lost(const std::string& why);
+  // A fresh GetJob of the job while it is queued: its queue place moves
+  // as the jobs before it start (the stream carries no such events).
+  void on_queue_place(const v1::Job& job);
+  bool queued() const { return state_ == v1::Job::QUEUED; }
   void finish();
 
  private:

@@ -240,6 +240,8 @@ std::map<std::string, QueuePlace> Scheduler::forecast() {
   std::lock_guard lock(forecast_mutex_);
   std::vector<ForecastRunning> running;
   std::map<std::string, job::JobCost> kept;
+  double rate_sum = 0;
+  int rates = 0;
   for (const auto& j : running_jobs) {
     const auto cost = cost_of(j.id());
     kept[j.id()] = cost;
@@ -247,12 +249,16 @@ std::map<std::string, QueuePlace> Scheduler::forecast() {
     if (j.live().has_progress()) {
       const auto& p = j.live().progress();
       if (p.eta_seconds() > 0 || p.phase() == "done") r.eta_seconds = p.eta_seconds();
-      // The rate of one job: steps per second times the spheres each step moves.
-      if (p.steps_per_second() > 0 && cost.flowing_particles > 0)
-        rate_ = p.steps_per_second() * static_cast<double>(cost.flowing_particles);
+      // The rate of one job: steps per second times the spheres each step
+      // moves (what its cost counts), averaged over the running jobs.
+      if (p.steps_per_second() > 0 && cost.flowing_particles > 0) {
+        rate_sum += p.steps_per_second() * static_cast<double>(cost.flowing_particles);
+        ++rates;
+      }
     }
     running.push_back(std::move(r));
   }
+  if (rates > 0) rate_ = rate_sum / rates;  // else the last measured stays
   std::vector<ForecastQueued> queued;
   for (const auto& j : queued_jobs) {
     const auto cost = cost_of(j.id());

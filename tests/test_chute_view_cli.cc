@@ -182,6 +182,28 @@ TEST(ChuteViewCli, QueuedJobsShowTheirPlaceInTheOwnersTurnsAndAnEta) {
   EXPECT_EQ(get_job(d.stub(), a[0].id()).queue_position(), 0);
 }
 
+// chute watch of a queued job follows its place as the jobs before it go.
+TEST(ChuteViewCli, WatchFollowsTheQueuePlace) {
+  TempDir dir;
+  Chuted d(dir / "data", {"--workers", "1"});
+  v1::Job running, first, second;
+  ASSERT_TRUE(submit(d.stub(), slow_spec(), &running).ok());
+  ASSERT_TRUE(submit(d.stub(), quick_spec(), &first).ok());
+  ASSERT_TRUE(submit(d.stub(), quick_spec(), &second).ok());
+  ASSERT_TRUE(eventually([&] { return get_job(d.stub(), second.id()).queue_position() == 2; }));
+  ChildProcess watcher({CHUTE_BIN, "watch", second.id(), "--server", d.address()});
+  ASSERT_TRUE(eventually([&] { return watcher.stderr_so_far().find("#2 in the queue") != std::string::npos; }))
+      << watcher.stderr_so_far();
+  cancel(d.stub(), first.id());
+  EXPECT_TRUE(eventually([&] { return watcher.stderr_so_far().find("\nqueue: #1") != std::string::npos; }, 20))
+      << watcher.stderr_so_far();
+  cancel(d.stub(), second.id());
+  cancel(d.stub(), running.id());
+  const auto r = watcher.wait(60);
+  EXPECT_EQ(r.exit_status, 1);
+  EXPECT_NE(lines_of(r.err).back().find("): CANCELLED (cancelled while queued)"), std::string::npos) << r.err;
+}
+
 // Any user, not only an admin, sees how busy the daemon is (jobs running
 // and queued, per owner); without a token, nobody.
 TEST(ChuteViewCli, EveryUserSeesHowBusyTheServerIs) {
