@@ -53,9 +53,6 @@ class Scheduler {
   // Each queued job's place in the order the workers will take them and
   // the seconds until it starts (queue_forecast.h), keyed by job id.
   std::map<std::string, QueuePlace> forecast();
-  // Particle-steps per wall second of one job, as last measured from a
-  // running job's progress; 0: not yet.
-  double measured_rate() const { return rate_.load(); }
 
  private:
   // A cancelled job never resumes: its checkpoint goes.
@@ -88,8 +85,9 @@ class Scheduler {
   bool draining_ = false;
   std::map<std::string, std::shared_ptr<Running>> running_;
   std::vector<std::thread> workers_;
-  // forecast()'s: each job's cost in particle-steps (parsed from its spec
-  // once), and the rate last measured.
+  // forecast()'s: each queued or running job's cost (parsed from its spec
+  // once), and the particle-steps per wall second of one job last measured
+  // from the running jobs' progress (0: not yet).
   std::mutex forecast_mutex_;
   std::map<std::string, job::JobCost> costs_;
   std::atomic<double> rate_{0};
