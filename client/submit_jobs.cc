@@ -119,7 +119,10 @@ int follow_jobs(Remote& remote, const std::vector<std::string>& ids, const Submi
     const auto on = [&](const v1::WatchJobResponse& m) {
       if (flags.watch) view.on(m);
     };
-    const FollowResult r = follow_job(remote, id, on);
+    const auto on_lost = [&](const grpc::Status& why) {
+      if (flags.watch) view.on_connection_lost(why.error_message());
+    };
+    const FollowResult r = follow_job(remote, id, on, 60.0, 600.0, on_lost);
     if (flags.watch) view.finish();
     if (!r.reached_end) return remote.fail(r.error, "watch " + printable(id));
     if (r.state != v1::Job::SUCCEEDED) all_ok = false;
@@ -127,7 +130,7 @@ int follow_jobs(Remote& remote, const std::vector<std::string>& ids, const Submi
       std::printf("{\"job_id\":\"%s\",\"state\":\"%s\"}\n", printable(id).c_str(), state_text(r.state).c_str());
     else
       std::fprintf(stderr, "chute: job %s %s (%s)\n", printable(id).c_str(), state_text(r.state).c_str(),
-                   printable(r.reason).c_str());
+                   printable(r.reason, 400).c_str());
   }
   return all_ok ? kExitOk : kExitFailure;
 }

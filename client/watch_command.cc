@@ -1,5 +1,9 @@
 // chute watch ID: the live view of one job until it ends.
+#include <chrono>
+#include <condition_variable>
 #include <cstdio>
+#include <mutex>
+#include <thread>
 
 #include "client/error_line.h"
 #include "client/exit_status.h"
@@ -12,6 +16,10 @@
 
 namespace chute::cli {
 
+namespace {
+constexpr int kQueuePollSeconds = 3;
+}  // namespace
+
 int watch_command(const std::vector<std::string>& args) {
   RemoteOptions ro;
   try {
@@ -23,8 +31,12 @@ int watch_command(const std::vector<std::string>& args) {
   }
   if (ro.help) {
     std::fputs("usage: chute watch ID [REMOTE FLAGS]\n"
-               "Shows the job live until it ends; with --json, every snapshot and event\n"
-               "as one JSON line. Exit 0 if it SUCCEEDED, else 1.\n"
+               "Shows the job live until it ends, on stderr: a header with its id, name and\n"
+               "state (while queued, its place in the queue and the estimated wait), its\n"
+               "state changes and log lines, progress, Omega(h/2) and P(tau_c*). A lost\n"
+               "connection shows 'reconnecting...'; watching goes on where it stopped, each\n"
+               "event shown once. With --json, every snapshot and event as one JSON line on\n"
+               "stdout. Exit 0 if it SUCCEEDED, else 1.\n"
                "A sweep id (sw-...): one live line per job until all have ended\n"
                "(with --json, the sweep once a second); exit 0 if all SUCCEEDED.\n", stdout);
     std::fputs(kRemoteFlagsUsage, stdout);
@@ -33,7 +45,44 @@ int watch_command(const std::vector<std::string>& args) {
   Remote remote(ro);
   if (is_sweep_id(ro.rest[0])) return sweep_watch(remote, ro.rest[0]);
   WatchView view(ro.json ? stdout : stderr, ro.json);
-  const FollowResult r = follow_job(remote, ro.rest[0], [&](const v1::WatchJobResponse& m) { view.on(m); });
+  // The view is shared by the stream and the poller below.
+  std::mutex mutex;
+  std::condition_variable stop;
+  bool done = false;
+  // While the job is queued, its place is asked for every few seconds.
+  std::thread poller;
+  if (!ro.json)
+    poller = std::thread([&] {
+      std::unique_lock lock(mutex);
+      while (!stop.wait_for(lock, std::chrono::seconds(kQueuePollSeconds), [&] { return done; })) {
+        if (!view.queued()) continue;
+        lock.unlock();
+        v1::GetJobRequest req;
+        req.set_job_id(ro.rest[0]);
+        v1::Job job;
+        auto ctx = remote.context();
+        const bool ok = remote.stub().GetJob(ctx.get(), req, &job).ok();
+        lock.lock();
+        if (ok && !done) view.on_queue_place(job);
+      }
+    });
+  const FollowResult r = follow_job(
+      remote, ro.rest[0],
+      [&](const v1::WatchJobResponse& m) {
+        std::lock_guard lock(mutex);
+        view.on(m);
+      },
+      60.0, 600.0,
+      [&](const grpc::Status& why) {
+        std::lock_guard lock(mutex);
+        view.on_connection_lost(why.error_message());
+      });
+  {
+    std::lock_guard lock(mutex);
+    done = true;
+  }
+  stop.notify_all();
+  if (poller.joinable()) poller.join();
   view.finish();
   if (!r.reached_end) return remote.fail(r.error, "watch " + ro.rest[0]);
   return r.state == v1::Job::SUCCEEDED ? kExitOk : kExitFailure;

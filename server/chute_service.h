@@ -7,6 +7,8 @@
 #include <atomic>
 #include <chrono>
 #include <filesystem>
+#include <map>
+#include <optional>
 
 #include "chute/v1/chute_service.grpc.pb.h"
 #include "server/authenticator.h"
@@ -46,12 +48,18 @@ class ChuteServiceImpl final : public v1::ChuteService::Service {
   grpc::Status GetSweep(grpc::ServerContext*, const v1::GetSweepRequest*, v1::Sweep*) override;
   grpc::Status ListSweeps(grpc::ServerContext*, const v1::ListSweepsRequest*, v1::ListSweepsResponse*) override;
   grpc::Status CancelSweep(grpc::ServerContext*, const v1::CancelSweepRequest*, v1::Sweep*) override;
+  grpc::Status GetServerStatus(grpc::ServerContext*, const v1::GetServerStatusRequest*,
+                               v1::ServerStatus*) override;
 
  private:
   // GetSweep's lookup: NOT_FOUND for none and for another user's.
   v1::Sweep find_sweep_for(const Caller& caller, const std::string& id);
 
   v1::Job find(const std::string& id);
+  // Fills queue_position and eta_seconds of queued and running jobs, from
+  // `forecast` (Scheduler::forecast(), made on the first queued job when
+  // absent).
+  void add_queue_place(v1::Job& job, std::optional<std::map<std::string, QueuePlace>>& forecast);
   // find(), then PermissionError unless the caller may act on the job.
   v1::Job find_for(const Caller& caller, const std::string& id);
   // The store records a job's end first, its terminal event follows by

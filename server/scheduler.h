@@ -22,9 +22,11 @@
 #include <vector>
 
 #include "server/event_hub.h"
+#include "server/job/job_cost.h"
 #include "server/job_store.h"
 #include "server/metrics.h"
 #include "server/options.h"
+#include "server/queue_forecast.h"
 
 namespace chute::server {
 
@@ -47,6 +49,10 @@ class Scheduler {
   v1::Job cancel(const std::string& id);
   // Returns once every worker has stopped.
   void drain();
+
+  // Each queued job's place in the order the workers will take them and
+  // the seconds until it starts (queue_forecast.h), keyed by job id.
+  std::map<std::string, QueuePlace> forecast();
 
  private:
   // A cancelled job never resumes: its checkpoint goes.
@@ -79,6 +85,13 @@ class Scheduler {
   bool draining_ = false;
   std::map<std::string, std::shared_ptr<Running>> running_;
   std::vector<std::thread> workers_;
+  // forecast()'s: each queued or running job's cost (parsed from its spec
+  // once), and the particle-steps per wall second of one job last measured
+  // from the running jobs' progress (0: not yet).
+  std::mutex forecast_mutex_;
+  std::map<std::string, job::JobCost> costs_;
+  std::atomic<double> rate_{0};
+  job::JobCost cost_of(const std::string& id);
 };
 
 }  // namespace chute::server
