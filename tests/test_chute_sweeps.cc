@@ -8,6 +8,8 @@
 #include <fstream>
 #include <set>
 
+#include "core/chute_builder.h"
+#include "core/lammps_data.h"
 #include "server/job/job_spec_json.h"
 #include "server/sha256.h"
 #include "tests/chuted_harness.h"
@@ -379,6 +381,41 @@ TEST(ChuteSweeps, TheInitialStateIsReadByTheClient) {
   EXPECT_EQ(r.exit_status, 2) << r.err;
   EXPECT_NE(r.err.find("more than 64 MiB"), std::string::npos) << r.err;
   EXPECT_EQ(all_jobs(d).jobs_size(), 0);
+}
+
+// Submitted and swept from another directory, a spec that starts from a
+// LAMMPS data file next to it: the file goes with the jobs (one upload for
+// the whole sweep), each job's directory holds it, and the jobs run.
+TEST(ChuteSweeps, ASpecFromADataFileIsUploadedBySubmitAndSweep) {
+  TempDir dir;
+  Chuted d(dir / "data", {"--workers", "2"});
+  fs::create_directories(dir / "piles");
+  ChuteGeometry g;
+  g.base_length = 6.0;
+  g.base_width = 5.0;
+  g.flowing_particles = 150;
+  const ChuteState state = build_chute(g);
+  write_lammps_data((dir / "piles" / "start.data").string(), state.box, state.particles);
+  auto spec = quick_spec();
+  spec.mutable_geometry()->Clear();
+  spec.mutable_geometry()->set_initial_state_lammps_data("start.data");
+  spec.mutable_run()->set_sample_tau(0.05);
+  write_spec(dir / "piles" / "s.json", spec);
+  const std::string cd = "cd " + dir.path().string() + " && " + CHUTE_BIN;
+  auto r = run_process({"/bin/sh", "-c", cd + " sweep piles/s.json --set geometry.seed=1..2 --wait --server " +
+                                             d.address()});
+  ASSERT_EQ(r.exit_status, 0) << r.err;
+  auto ids = lines_of(r.out);
+  ASSERT_EQ(ids.size(), 3u);
+  r = run_process({"/bin/sh", "-c", cd + " submit piles/s.json --wait --server " + d.address()});
+  ASSERT_EQ(r.exit_status, 0) << r.err;
+  ids.push_back(lines_of(r.out).at(0));
+  for (std::size_t i = 1; i < ids.size(); ++i) {
+    const fs::path stored = dir / "data" / "jobs" / ids[i] / "initial_state.data";
+    ASSERT_TRUE(fs::exists(stored)) << ids[i];
+    EXPECT_EQ(server::sha256_file(stored).sha256_hex, server::sha256_file(dir / "piles" / "start.data").sha256_hex);
+    EXPECT_EQ(get_job(d.stub(), ids[i]).state(), v1::Job::SUCCEEDED);
+  }
 }
 
 // Names nobody would pick for a directory: 250 characters, 90 CJK ones.
