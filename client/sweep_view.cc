@@ -77,7 +77,8 @@ std::string sweep_grid_text(const v1::Sweep& s) {
     }
   } else {
     for (const auto& f : s.point_fields()) text += (text.empty() ? "" : ",") + f;
-    text = std::to_string(s.points_size()) + " points of " + text;
+    // A listed sweep comes without its points.
+    text = (s.points_size() > 0 ? std::to_string(s.points_size()) + " points of " : "points of ") + text;
   }
   return printable(text);
 }

@@ -319,7 +319,12 @@ v1::Sweep JobStore::row_to_sweep(void* stmt, bool with_jobs) {
   auto* s = static_cast<sqlite3_stmt*>(stmt);
   v1::Sweep sweep;
   sweep.ParseFromString(text_col(s, 5));
-  if (!with_jobs) sweep.clear_base_spec();
+  // A list carries no base spec, jobs or points (a sweep may have 1000 of
+  // them; a page of sweeps must stay far under gRPC's message limit).
+  if (!with_jobs) {
+    sweep.clear_base_spec();
+    sweep.clear_points();
+  }
   sweep.set_id(text_col(s, 0));
   sweep.set_owner(text_col(s, 2));
   sweep.set_name(text_col(s, 3));

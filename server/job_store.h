@@ -70,7 +70,8 @@ class JobStore {
                              int queue_limit, int max_queued_per_user = 0);
   // With its jobs (without their specs) in point order and its counts.
   std::optional<v1::Sweep> get_sweep(const std::string& id);
-  // Oldest first, without base_spec and jobs, with counts; "" owner: all.
+  // Oldest first, without base_spec, jobs and points, with counts; ""
+  // owner: all.
   std::vector<v1::Sweep> list_sweeps(const std::string& owner);
 
   // Without `with_spec` the spec is left empty.
