@@ -65,7 +65,7 @@ TEST(ChutedMemory, TheEstimateGrowsWithSpheresAndSlabs) {
   EXPECT_GT(twice.slabs, small.slabs);
   spec.mutable_geometry()->set_flowing_particles(100'000'000);
   const auto tall = job::job_memory(job::to_run_config(job::filled_spec(spec)));
-  // 1e8 spheres on 5 x 5 d: 2e6 d high, each slab's histograms 33 kB.
+  // 1e8 spheres on 5 x 5 d: 3.5e6 d high, each slab's histograms about 30 kB.
   EXPECT_GT(tall.slabs, 4'000'000);
   EXPECT_GT(tall.bytes, 1e8 * 700 + 4e6 * 30e3);
 }

@@ -3,6 +3,7 @@
 // schema migration and durable cancels, the fair-share turns, the event
 // hub's numbering across a restart, and the service while draining.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <grpcpp/server_context.h>
 #include <sqlite3.h>
@@ -280,6 +281,23 @@ TEST(Options, FlagsAndAFlagsFileLaterFlagsWin) {
   EXPECT_EQ(server::parse_options({"--checkpoint-wall-minutes", "0.5"}).checkpoint_wall_minutes, 0.5);
   EXPECT_THROW(server::parse_options({"--checkpoint-wall-minutes", "0"}), server::OptionsError);
   EXPECT_THROW(server::parse_options({"--config", (dir / "missing").string()}), server::OptionsError);
+}
+
+TEST(Options, UploadAndMemoryLimits) {
+  const auto d = server::parse_options({});
+  EXPECT_EQ(d.max_upload_mb, 64);
+  // The default: half the physical memory, shared by the workers.
+  const double physical_mb = static_cast<double>(sysconf(_SC_PHYS_PAGES)) * static_cast<double>(sysconf(_SC_PAGESIZE)) /
+                             (1024.0 * 1024.0);
+  EXPECT_NEAR(static_cast<double>(d.max_job_memory_mb), 0.5 * physical_mb, 1.0);
+  EXPECT_NEAR(static_cast<double>(server::parse_options({"--workers", "4"}).max_job_memory_mb), 0.125 * physical_mb,
+              1.0);
+  const auto o = server::parse_options({"--max-upload-mb", "8", "--max-job-memory-mb", "2048"});
+  EXPECT_EQ(o.max_upload_mb, 8);
+  EXPECT_EQ(o.max_job_memory_mb, 2048);
+  EXPECT_THROW(server::parse_options({"--max-upload-mb", "0"}), server::OptionsError);
+  EXPECT_THROW(server::parse_options({"--max-upload-mb", "1025"}), server::OptionsError);
+  EXPECT_THROW(server::parse_options({"--max-job-memory-mb", "0"}), server::OptionsError);
 }
 
 }  // namespace
