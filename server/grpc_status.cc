@@ -2,13 +2,43 @@
 
 #include <spdlog/spdlog.h>
 
+#include <string>
+
 #include "core/validation_error.h"
 #include "server/job/spec_error.h"
 #include "server/service_errors.h"
 
 namespace chute::server {
 
+namespace {
+
+// The longest message a status carries. Messages may quote what a request
+// sent (an id, an owner); a request may be as large as an upload
+// (--max-upload-mb), and a status echoing megabytes would break the call.
+constexpr std::size_t kMaxMessageBytes = 4096;
+
+std::string bounded(std::string text) {
+  if (text.size() <= kMaxMessageBytes) return text;
+  std::size_t cut = kMaxMessageBytes;
+  // Not inside a UTF-8 sequence.
+  while (cut > 0 && (static_cast<unsigned char>(text[cut]) & 0xC0) == 0x80) --cut;
+  const std::size_t dropped = text.size() - cut;
+  text.resize(cut);
+  return text + "... (" + std::to_string(dropped) + " more bytes)";
+}
+
+grpc::Status status_of(std::exception_ptr error);
+
+}  // namespace
+
 grpc::Status to_grpc_status(std::exception_ptr error) {
+  const grpc::Status s = status_of(error);
+  return {s.error_code(), bounded(s.error_message())};
+}
+
+namespace {
+
+grpc::Status status_of(std::exception_ptr error) {
   try {
     std::rethrow_exception(error);
   } catch (const chute::ValidationError& e) {
@@ -44,5 +74,7 @@ grpc::Status to_grpc_status(std::exception_ptr error) {
     return {grpc::StatusCode::INTERNAL, "unknown error"};
   }
 }
+
+}  // namespace
 
 }  // namespace chute::server

@@ -53,13 +53,14 @@ void check_cost(const job::JobCost& cost, const Options& options) {
 
 void check_memory(const job::JobMemory& memory, const Options& options) {
   const double mb = memory.bytes / (1024.0 * 1024.0);
-  if (mb <= static_cast<double>(options.max_job_memory_mb)) return;
+  const std::int64_t limit = options.job_memory_limit_mb();
+  if (mb <= static_cast<double>(limit)) return;
   char text[320];
   std::snprintf(text, sizeof text,
                 "the job needs an estimated %.0f MB of memory at its peak (%lld spheres, base included, and "
                 "%lld depth slabs), above the limit of %lld MB (--max-job-memory-mb)",
                 std::ceil(mb), static_cast<long long>(memory.spheres), static_cast<long long>(memory.slabs),
-                static_cast<long long>(options.max_job_memory_mb));
+                static_cast<long long>(limit));
   throw LimitError(text);
 }
 
@@ -116,6 +117,7 @@ std::shared_ptr<const StagedUpload> JobIntake::stage_upload(const v1::DataFile& 
   auto staged = std::make_shared<StagedUpload>();
   staged->path = name;
   staged->sha256_hex = actual;
+  staged->name = file.name();
   const char* data = file.content().data();
   std::size_t left = file.content().size();
   bool ok = true;
@@ -163,8 +165,12 @@ void JobIntake::check_free_disk() const {
                      " MB (--min-free-disk-mb); no new jobs until space is freed");
 }
 
-PreparedJob JobIntake::prepare(const Caller& caller, const v1::SubmitJobRequest& req) const {
+PreparedJob JobIntake::prepare(const Caller& caller, const v1::SubmitJobRequest& req,
+                               std::shared_ptr<const StagedUpload> staged) const {
   PreparedJob p;
+  // First: the messages below quote them.
+  check_length("request_id", req.request_id(), kMaxIdBytes);
+  check_length("owner", req.owner(), kMaxIdBytes);
   // The owner is who the token says, never what the request claims
   // (except for an admin submitting on someone's behalf).
   p.owner = owner_for_submit(caller, req.owner());
@@ -182,21 +188,20 @@ PreparedJob JobIntake::prepare(const Caller& caller, const v1::SubmitJobRequest&
   if (spec_bytes > options_.max_spec_bytes)
     throw LimitError("spec is " + std::to_string(spec_bytes) + " bytes, above the limit of " +
                      std::to_string(options_.max_spec_bytes) + " (--max-spec-bytes)");
-  check_length("request_id", req.request_id(), kMaxIdBytes);
-  check_length("owner", req.owner(), kMaxIdBytes);
   check_length("spec.name", req.spec().name(), kMaxNameBytes);
   // A LAMMPS initial state comes with the request: the path in the spec is
   // the client's, which this daemon never opens.
   const bool names_file = req.spec().geometry().has_initial_state_lammps_data();
-  if (names_file && !req.has_initial_state())
+  const bool uploaded = staged || req.has_initial_state();
+  if (names_file && !uploaded)
     throw BadRequestError(
         "initial_state is required: spec.geometry.initial_state_lammps_data names a LAMMPS data file, whose "
         "content must be sent with the job (chuted does not open a client's path)");
-  if (!names_file && req.has_initial_state())
+  if (!names_file && uploaded)
     throw BadRequestError("initial_state is given but spec.geometry.initial_state_lammps_data is not set");
   v1::JobSpec spec = req.spec();
   if (names_file) {
-    p.initial_state = stage_upload(req.initial_state());
+    p.initial_state = staged ? std::move(staged) : stage_upload(req.initial_state());
     spec.mutable_geometry()->set_initial_state_lammps_data(p.initial_state->path.string());
   }
   try {
@@ -204,9 +209,9 @@ PreparedJob JobIntake::prepare(const Caller& caller, const v1::SubmitJobRequest&
   } catch (const ValidationError& e) {
     if (!p.initial_state) throw;
     // Name the upload as the client knows it, not by where it lies here.
-    const std::string& staged = p.initial_state->path.string();
-    const std::string as_sent = "initial_state '" + req.initial_state().name() + "'";
-    throw ValidationError(e.field(), replaced(e.value(), staged, as_sent), replaced(e.allowed(), staged, as_sent));
+    const std::string here = p.initial_state->path.string();
+    const std::string as_sent = "initial_state '" + p.initial_state->name + "'";
+    throw ValidationError(e.field(), replaced(e.value(), here, as_sent), replaced(e.allowed(), here, as_sent));
   }
   const RunConfig config = job::to_run_config(p.spec);
   check_cost(job::job_cost(config), options_);

@@ -34,6 +34,7 @@ namespace chute::server {
 struct StagedUpload {
   std::filesystem::path path;
   std::string sha256_hex;  // lower-case
+  std::string name;        // DataFile.name, for messages
   ~StagedUpload();
 };
 
@@ -69,13 +70,23 @@ class JobIntake {
   // BadRequestError without request.initial_state or with a wrong
   // sha256_hex, LimitError over --max-upload-mb; LimitError for a job whose
   // estimated memory is over --max-job-memory-mb.
-  PreparedJob prepare(const Caller& caller, const v1::SubmitJobRequest& request) const;
+  PreparedJob prepare(const Caller& caller, const v1::SubmitJobRequest& request) const {
+    return prepare(caller, request, nullptr);
+  }
+  // The same with an upload staged once for several requests (a sweep's
+  // points share one file): `staged`, when given, stands for
+  // request.initial_state, which is then ignored.
+  PreparedJob prepare(const Caller& caller, const v1::SubmitJobRequest& request,
+                      std::shared_ptr<const StagedUpload> staged) const;
+  // Checks an upload (size, SHA-256) and writes it to .incoming/; throws
+  // as prepare() does for it.
+  std::shared_ptr<const StagedUpload> stage_upload(const v1::DataFile& file) const;
 
   // Stores the prepared job and queues it, or, for a request_id already
   // used, returns that job (created = false) if it is the same request.
   // Throws QueueFullError (the store's limits), ConflictError for a
-  // request_id used for another job, PermissionError for one of another
-  // owner's (an admin's excepted).
+  // request_id used for another job (another spec, file or owner; another
+  // user's request_id too, without saying whose).
   v1::SubmitJobResponse create(const Caller& caller, const PreparedJob& job);
 
   // prepare, then create: SubmitJob.
@@ -85,8 +96,6 @@ class JobIntake {
 
  private:
   void check_free_disk() const;
-  // Checks request.initial_state and writes it to .incoming/.
-  std::shared_ptr<const StagedUpload> stage_upload(const v1::DataFile& file) const;
   // Puts a prepared job's upload in its directory (a hard link, or a copy).
   void place_upload(const PreparedJob& job, const std::string& id) const;
 

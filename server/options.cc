@@ -73,6 +73,10 @@ std::int64_t default_max_job_memory_mb(int workers) {
   return std::max<std::int64_t>(1, static_cast<std::int64_t>(kJobMemoryShare * mb / std::max(workers, 1)));
 }
 
+std::int64_t Options::job_memory_limit_mb() const {
+  return max_job_memory_mb > 0 ? max_job_memory_mb : default_max_job_memory_mb(workers);
+}
+
 namespace {
 
 // An uploaded file and its request within one gRPC message (an int).
@@ -212,7 +216,6 @@ void apply(Options& o, const std::vector<std::string>& args, int depth) {
       throw OptionsError("--tls-cert and --tls-key go together: give both or neither");
     if (o.insecure_no_auth && !o.token_file.empty())
       throw OptionsError("--insecure-no-auth and --token-file exclude each other: give one");
-    if (o.max_job_memory_mb == 0) o.max_job_memory_mb = default_max_job_memory_mb(o.workers);
   }
 }
 

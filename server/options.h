@@ -27,9 +27,12 @@ struct Options {
   // The largest uploaded file (SubmitJobRequest.initial_state), MiB; gRPC's
   // message limit is raised to match.
   std::int64_t max_upload_mb = 64;
-  // A job's estimated peak memory (job_memory.h), MiB. parse_options fills
-  // in the default, kJobMemoryShare of physical memory over --workers.
+  // A job's estimated peak memory (job_memory.h), MiB; 0: the default,
+  // see job_memory_limit_mb().
   std::int64_t max_job_memory_mb = 0;
+  // --max-job-memory-mb, or by default kJobMemoryShare of the physical
+  // memory over --workers.
+  std::int64_t job_memory_limit_mb() const;
   // A finished job's files are removed this long after its results were
   // first fetched, or after it ended when they never are (FAILED and
   // CANCELLED jobs have none to fetch).

@@ -116,7 +116,8 @@ TEST(ChuteAuthCli, RefusedTokensAndOthersJobsSayWhatToDo) {
   EXPECT_NE(r.err.find("the server rejected the token (UNAUTHENTICATED"), std::string::npos) << r.err;
 
   // Bob on Alice's job: every command is refused at once (watch does not
-  // retry), with one line.
+  // retry), with one line, as for a job that does not exist (so that Bob
+  // cannot tell which ids exist).
   for (const std::vector<std::string>& command :
        {std::vector<std::string>{"status", job.id()}, {"watch", job.id()}, {"cancel", job.id()},
         {"fetch", job.id(), "--into", (dir / "got").string()}}) {
@@ -125,7 +126,7 @@ TEST(ChuteAuthCli, RefusedTokensAndOthersJobsSayWhatToDo) {
     r = chute(home, {}, args, 60);
     EXPECT_EQ(r.exit_status, 1) << command[0];
     ASSERT_EQ(lines_of(r.err).size(), 1u) << command[0] << ": " << r.err;
-    EXPECT_NE(r.err.find("permission denied"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find(command[0] + " " + job.id() + ": no job " + job.id()), std::string::npos) << r.err;
   }
   EXPECT_FALSE(fs::exists(dir / "got" / ("quick-" + job.id()) / "results.h5"));
   // Nor may Bob submit in Alice's name.

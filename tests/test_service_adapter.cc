@@ -289,12 +289,12 @@ TEST(Options, UploadAndMemoryLimits) {
   // The default: half the physical memory, shared by the workers.
   const double physical_mb = static_cast<double>(sysconf(_SC_PHYS_PAGES)) * static_cast<double>(sysconf(_SC_PAGESIZE)) /
                              (1024.0 * 1024.0);
-  EXPECT_NEAR(static_cast<double>(d.max_job_memory_mb), 0.5 * physical_mb, 1.0);
-  EXPECT_NEAR(static_cast<double>(server::parse_options({"--workers", "4"}).max_job_memory_mb), 0.125 * physical_mb,
-              1.0);
+  EXPECT_NEAR(static_cast<double>(d.job_memory_limit_mb()), 0.5 * physical_mb, 1.0);
+  EXPECT_NEAR(static_cast<double>(server::parse_options({"--workers", "4"}).job_memory_limit_mb()),
+              0.125 * physical_mb, 1.0);
   const auto o = server::parse_options({"--max-upload-mb", "8", "--max-job-memory-mb", "2048"});
   EXPECT_EQ(o.max_upload_mb, 8);
-  EXPECT_EQ(o.max_job_memory_mb, 2048);
+  EXPECT_EQ(o.job_memory_limit_mb(), 2048);
   EXPECT_THROW(server::parse_options({"--max-upload-mb", "0"}), server::OptionsError);
   EXPECT_THROW(server::parse_options({"--max-upload-mb", "1025"}), server::OptionsError);
   EXPECT_THROW(server::parse_options({"--max-job-memory-mb", "0"}), server::OptionsError);
