@@ -78,6 +78,21 @@ TEST(ChutedEdges, AStateFilterNoStateHasIsInvalidArgument) {
   }
 }
 
+// A request may be as large as an upload (--max-upload-mb); an error that
+// quotes what it sent stays a few kB, or the answer itself would fail.
+TEST(ChutedEdges, AnErrorQuotingAHugeIdStaysSmall) {
+  TempDir dir;
+  Chuted d(dir / "data");
+  v1::GetJobRequest req;
+  req.set_job_id("j" + std::string(3 * 1024 * 1024, '0'));
+  v1::Job job;
+  auto ctx = deadline_context();
+  const auto s = d.stub().GetJob(ctx.get(), req, &job);
+  EXPECT_EQ(s.error_code(), grpc::StatusCode::NOT_FOUND);
+  EXPECT_LE(s.error_message().size(), 4200u);
+  EXPECT_TRUE(contains(s.error_message(), "more bytes)")) << s.error_message().substr(0, 100);
+}
+
 TEST(ChutedEdges, FetchResultsSendsEveryFileTheJobProduced) {
   TempDir dir;
   Chuted d(dir / "data");
