@@ -35,6 +35,7 @@ namespace chute::server {
 struct StagedUpload {
   std::filesystem::path path;
   std::string sha256_hex;  // lower-case
+  std::string name;        // DataFile.name, for messages
   ~StagedUpload();
 };
 
@@ -74,12 +75,15 @@ class JobIntake {
   // request (a sweep's points share one), used when request has none.
   PreparedJob prepare(const Caller& caller, const v1::SubmitJobRequest& request,
                       const std::shared_ptr<const StagedUpload>& shared_upload = nullptr) const;
+  // Checks an upload (size, SHA-256) and writes it to .incoming/; throws
+  // as prepare() does for it.
+  std::shared_ptr<const StagedUpload> stage_upload(const v1::DataFile& file) const;
 
   // Stores the prepared job and queues it, or, for a request_id already
   // used, returns that job (created = false) if it is the same request.
   // Throws QueueFullError (the store's limits), ConflictError for a
-  // request_id used for another job, PermissionError for one of another
-  // owner's (an admin's excepted).
+  // request_id used for another job (another spec, file or owner; another
+  // user's request_id too, without saying whose).
   v1::SubmitJobResponse create(const Caller& caller, const PreparedJob& job);
 
   // Several prepared jobs, all or none, in one transaction: each as
@@ -109,8 +113,6 @@ class JobIntake {
                    const std::string& where = "") const;
   // A job just stored: its directory, upload, spec file and first event.
   void announce(const v1::Job& job, const PreparedJob& prepared);
-  // Checks request.initial_state and writes it to .incoming/.
-  std::shared_ptr<const StagedUpload> stage_upload(const v1::DataFile& file) const;
   // Puts a prepared job's upload in its directory (a hard link, or a copy).
   void place_upload(const PreparedJob& job, const std::string& id) const;
 
