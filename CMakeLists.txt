@@ -20,6 +20,7 @@ find_package(Threads REQUIRED)
 add_subdirectory(core)
 add_subdirectory(proto)
 add_subdirectory(server)
+add_subdirectory(python)
 add_subdirectory(client)
 add_subdirectory(bench)
 

@@ -4,6 +4,7 @@ add_executable(chute
   main.cc
   error_line.cc
   progress_bar.cc
+  report_command.cc
   results_dir.cc
   run_command.cc
   run_options.cc
@@ -27,3 +28,6 @@ add_executable(chute
 target_link_libraries(chute PRIVATE chute_job chute_grpc chute_digest chute_loopback)
 target_compile_options(chute PRIVATE ${CHUTE_WARNINGS})
 target_compile_definitions(chute PRIVATE CHUTE_VERSION="${PROJECT_VERSION}")
+# `chute report` runs the Python package with the interpreter the build found.
+target_compile_definitions(chute PRIVATE CHUTE_PYTHON="${CHUTE_PYTHON_EXECUTABLE}")
+add_dependencies(chute chute_python)

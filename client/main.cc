@@ -7,6 +7,7 @@
 #include "client/error_line.h"
 #include "client/exit_status.h"
 #include "client/remote_commands.h"
+#include "client/report_command.h"
 #include "client/run_command.h"
 
 namespace {
@@ -19,6 +20,8 @@ const char* const kUsage =
     "commands:\n"
     "  run SPEC.json --out DIR [--threads N] [--force]\n"
     "                 run one job here and write DIR/spec.json, DIR/results.h5\n"
+    "  report DIR... --out REPORT\n"
+    "                 the paper's figures, summary.csv and index.html from result directories\n"
     "\n"
     "  chute COMMAND --help   help on one command\n"
     "  chute --version        the version\n";
@@ -51,6 +54,7 @@ int main(int argc, char** argv) {
     if (command == "cancel") return cancel_command(rest);
     if (command == "watch") return watch_command(rest);
     if (command == "fetch") return fetch_command(rest);
+    if (command == "report") return report_command(rest);
     print_error("unknown command '" + command + "' (see chute --help)");
     return kExitUsage;
   } catch (const std::exception& e) {

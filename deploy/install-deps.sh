@@ -9,6 +9,7 @@ packages=(
   libgrpc++-dev protobuf-compiler-grpc libprotobuf-dev protobuf-compiler
   libeigen3-dev libhdf5-dev libspdlog-dev libgtest-dev libgmock-dev libsqlite3-dev zlib1g-dev
   hdf5-tools python3-h5py python3-numpy
+  python3-matplotlib python3-grpcio python3-protobuf python3-pytest
   openssl
 )
 
