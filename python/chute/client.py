@@ -250,7 +250,9 @@ class Client:
 
         try:
             for chunk in stream:
-                if chunk.file_name:
+                # A file starts with a chunk at offset 0 that names it (later
+                # chunks may repeat the name).
+                if chunk.file_name and (current is None or chunk.offset == 0 or chunk.file_name != current[0]):
                     if current:
                         finish()
                     name = chunk.file_name
@@ -264,7 +266,12 @@ class Client:
                         current = [name, chunk.file_size, chunk.sha256_hex, open(part, "wb"), hashlib.sha256(), part, 0]
                 if current is None:
                     raise ChuteError(f"FetchResults {job_id}", None, "a chunk before any file name")
-                if current[3] is not None and chunk.data:
+                if chunk.offset != current[6] and current[3] is not None:
+                    raise ChuteError(f"FetchResults {job_id}: {current[0]}", None,
+                                     f"chunk at offset {chunk.offset}, expected {current[6]}")
+                if current[3] is None:
+                    current[6] += len(chunk.data)
+                elif chunk.data:
                     current[3].write(chunk.data)
                     current[4].update(chunk.data)
                     current[6] += len(chunk.data)
