@@ -188,16 +188,19 @@ def main():
     print(f"  kappa {f[0]:.4g} +- {f[1]:.2g}, beta {f[2]:.4g} +- {f[3]:.2g}, "
           f"Omega(h/2) {om:.4g} +- {err:.2g} (stretches: {', '.join(f'{b:.3g}' for b in blocks)})")
     if args.results:
-        import h5py
-        with h5py.File(args.results, "r") as r:
-            rh = r["rheology"].attrs
-            print(f"  chute's results.h5: h = {rh['h']:.3f} d, kappa {rh['kappa']:.4g} +- {rh['kappa_err']:.2g}, "
-                  f"beta {rh['beta']:.4g} +- {rh['beta_err']:.2g}, Omega(h/2) {rh['omega_mid']:.4g} "
-                  f"+- {rh['omega_mid_block_err']:.2g} (stretches: "
-                  f"{', '.join(f'{b:.3g}' for b in r['rheology/omega_mid_blocks'][()])})")
-            rel = lambda a, b: abs(a - b) / abs(b)
-            print(f"  this script against chute: h {rel(h, rh['h']):.1e}, kappa {rel(f[0], rh['kappa']):.1e}, "
-                  f"beta {rel(f[2], rh['beta']):.1e}, Omega(h/2) {rel(om, rh['omega_mid']):.1e} relative")
+        import os
+
+        import chute
+        # --results names results.h5 or its directory.
+        res = chute.load(os.path.dirname(args.results) if args.results.endswith(".h5") else args.results)
+        rh = res.rheology.attrs
+        print(f"  chute's results.h5: h = {rh['h']:.3f} d, kappa {rh['kappa']:.4g} +- {rh['kappa_err']:.2g}, "
+              f"beta {rh['beta']:.4g} +- {rh['beta_err']:.2g}, Omega(h/2) {rh['omega_mid']:.4g} "
+              f"+- {rh['omega_mid_block_err']:.2g} (stretches: "
+              f"{', '.join(f'{b:.3g}' for b in res.rheology.omega_mid_blocks)})")
+        rel = lambda a, b: abs(a - b) / abs(b)
+        print(f"  this script against chute: h {rel(h, rh['h']):.1e}, kappa {rel(f[0], rh['kappa']):.1e}, "
+              f"beta {rel(f[2], rh['beta']):.1e}, Omega(h/2) {rel(om, rh['omega_mid']):.1e} relative")
 
 
 if __name__ == "__main__":

@@ -11,11 +11,10 @@ sample, n_c, <tau_c*>, tau_l*, kappa, beta, Omega(h/2), gdot(h/2) tau_l and
 gdot(h/2) <tau_c>. gdot tau_l is in absolute time (tau_l* x t_col), so it
 does not depend on how Hertzian lifetimes are normalised.
 """
-import json
 import math
 import sys
 
-import h5py
+import chute
 import matplotlib
 
 matplotlib.use("Agg")
@@ -23,28 +22,27 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 
 def load(path):
-    with h5py.File(f"{path}/results.h5", "r") as f:
-        spec = json.loads(f.attrs["spec_json"])
-        r, c = dict(f["rheology"].attrs), dict(f["contacts"].attrs)
-        gdot = r["shear_rate_mid"]
-        return {
-            "name": path.rstrip("/").split("/")[-1],
-            "law": spec["contact"].get("model", "HOOKE"),
-            "kn": float(spec["contact"]["kn_mg_per_d"]),
-            "angle": float(spec["angle_deg"]),
-            "h": r["h"],
-            "vx": float(f["timeseries/vx_mean"][-1]),
-            "ke_change": float(f.attrs.get("sample_ke_change", float("nan"))),
-            "n_c": c["n_c"],
-            "tau_c": c["mean_tau_star"],
-            "tau_l": c["tau_l_star"],
-            "kappa": r["kappa"],
-            "beta": r["beta"],
-            "omega": r["omega_mid"],
-            "omega_err": r["omega_mid_block_err"],
-            "gdot_tau_l": r["gdot_tau_l_mid"],
-            "gdot_tau_c": gdot * c["mean_tau_star"] * f.attrs["t_col"],
-        }
+    f = chute.load(path)
+    spec, r, c = f.spec, f.rheology.attrs, f.contacts.attrs
+    gdot = r["shear_rate_mid"]
+    return {
+        "name": path.rstrip("/").split("/")[-1],
+        "law": spec["contact"].get("model", "HOOKE"),
+        "kn": float(spec["contact"]["kn_mg_per_d"]),
+        "angle": float(spec["angle_deg"]),
+        "h": r["h"],
+        "vx": float(f.timeseries.vx_mean[-1]),
+        "ke_change": float(f.attrs.get("sample_ke_change", float("nan"))),
+        "n_c": c["n_c"],
+        "tau_c": c["mean_tau_star"],
+        "tau_l": c["tau_l_star"],
+        "kappa": r["kappa"],
+        "beta": r["beta"],
+        "omega": r["omega_mid"],
+        "omega_err": r["omega_mid_block_err"],
+        "gdot_tau_l": r["gdot_tau_l_mid"],
+        "gdot_tau_c": gdot * c["mean_tau_star"] * f.attrs["t_col"],
+    }
 
 
 def main():

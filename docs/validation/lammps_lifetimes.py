@@ -16,7 +16,7 @@ last linear bin whose density reaches 1e-3.
 import argparse
 import json
 
-import h5py
+import chute
 import numpy as np
 
 
@@ -63,21 +63,21 @@ def main():
     ap.add_argument("--png")
     args = ap.parse_args()
 
-    with h5py.File(f"{args.results}/results.h5", "r") as f:
-        t_col = float(f.attrs["t_col"])
-        dt = float(f.attrs["dt"])
-        c = f["contacts"].attrs
-        z_lo, z_hi = float(c["bulk_z_lo"]), float(c["bulk_z_hi"])
-        steps_eq = int(f.attrs["steps_equilibrate"])
-        steps_sample = int(f.attrs["steps_sample"])
-        chute = {k: float(c[k]) for k in ("count", "mean_tau_star", "max_tau_star", "tau_l_star")}
-        chute_edges = f["contacts/tau_star_edges"][:]
-        chute_density = f["contacts/tau_star_density"][:]
-        slab_z = f["contacts/slab_z"][:]
-        slab_mean = f["contacts/slab_mean_tau_star"][:]
-        slab_count = f["contacts/slab_count"][:]
-        ts = f["timeseries"]
-        t, vx, nc = ts["t"][:], ts["vx_mean"][:], ts["n_c"][:]
+    f = chute.load(args.results)
+    t_col = float(f.attrs["t_col"])
+    dt = float(f.attrs["dt"])
+    c = f.contacts
+    z_lo, z_hi = float(c["bulk_z_lo"]), float(c["bulk_z_hi"])
+    steps_eq = int(f.attrs["steps_equilibrate"])
+    steps_sample = int(f.attrs["steps_sample"])
+    chute_stats = {k: float(c[k]) for k in ("count", "mean_tau_star", "max_tau_star", "tau_l_star")}
+    chute_edges = c.tau_star_edges
+    chute_density = c.tau_star_density
+    slab_z = c.slab_z
+    slab_mean = c.slab_mean_tau_star
+    slab_count = c.slab_count
+    ts = f.timeseries
+    t, vx, nc = ts.t, ts.vx_mean, ts.n_c
     t0, t1 = steps_eq * dt, (steps_eq + steps_sample) * dt
 
     created, broken, z = lammps_lifetimes(args.dump)
@@ -94,17 +94,17 @@ def main():
     tau_star = np.rint((broken[keep] - created[keep]) / dt) * dt / t_col
     lmp, density = summary(tau_star, chute_edges)
     k = np.argmax(chute_density)
-    chute["peak_tau_star"] = float(0.5 * (chute_edges[k] + chute_edges[k + 1]))
+    chute_stats["peak_tau_star"] = float(0.5 * (chute_edges[k] + chute_edges[k + 1]))
     # (on the linear bins: the few beyond their end, tau_c* > 100, are left out)
     widths = np.diff(chute_edges)
-    chute["fraction_above_10"] = float(np.sum((chute_density * widths)[chute_edges[:-1] >= 10.0]))
+    chute_stats["fraction_above_10"] = float(np.sum((chute_density * widths)[chute_edges[:-1] >= 10.0]))
 
     sampling = t >= t0
     print(f"window {t0:.3f}-{t1:.3f} tau, bulk z in [{z_lo:.2f}, {z_hi:.2f}], t_col {t_col:.6g}, dt {dt:.6g}")
     print(f"chute mean vx over the window {np.mean(vx[sampling]):.2f}, n_c {np.mean(nc[sampling]):.3f}")
     print(f"{'':18s}{'chute':>12s}{'LAMMPS':>12s}{'ratio':>8s}")
     for k in ("count", "mean_tau_star", "max_tau_star", "tau_l_star", "peak_tau_star", "fraction_above_10"):
-        print(f"{k:18s}{chute[k]:12.4g}{lmp[k]:12.4g}{chute[k] / lmp[k]:8.3f}")
+        print(f"{k:18s}{chute_stats[k]:12.4g}{lmp[k]:12.4g}{chute_stats[k] / lmp[k]:8.3f}")
 
     bulk = (slab_z >= z_lo) & (slab_z <= z_hi) & (slab_count > 1000)
     diff = np.abs(slab_mean[bulk] / slab_lmp[bulk] - 1.0)

@@ -2,7 +2,7 @@
 """Figures and numbers for docs/validation.md from chute results directories.
 
 usage: plot_validation.py [--tag TAG] OUT_PNG_DIR RESULTS_DIR...   (needs
-python3-h5py, python3-matplotlib from Debian). For each run it prints the
+the chute Python package, python/, built into build/python). For each run it prints the
 steady-state time, h, n_c, <tau_c*>, tau_l*, tau*_max, the Bagnold fit of
 vx(z) and Omega(h/2); it draws P(tau_c*) (linear and log), vx(z) with the
 Bagnold curve, Omega(z), the approach to steady state, and (the paper's
@@ -12,7 +12,7 @@ chute_transient[_TAG].png, chute_omega[_TAG].png.
 """
 import sys
 
-import h5py
+import chute
 import matplotlib
 
 matplotlib.use("Agg")
@@ -21,15 +21,14 @@ import numpy as np  # noqa: E402
 
 
 def load(path):
-    f = h5py.File(f"{path}/results.h5", "r")
-    p, c, r = f["profiles"], f["contacts"], f["rheology"]
+    f = chute.load(path)
+    p, c, r = f.profiles, f.contacts, f.rheology
     run = {k: f.attrs[k] for k in ("steady_reached", "steady_time", "steps_equilibrate", "steps_sample", "dt", "t_col")}
     run.update(path=path, name=path.rstrip("/").split("/")[-1])
-    run.update({k: p[k][:] for k in ("z", "phi", "vx", "shear_rate", "sigma_xz", "omega")})
-    run.update({k: c[k][:] for k in ("tau_star_edges", "tau_star_density", "tau_star_log_edges", "tau_star_log_density")})
-    run.update(contacts=dict(c.attrs), rheology=dict(r.attrs))
-    ts = f["timeseries"]
-    run.update(t=ts["t"][:], vx_mean=ts["vx_mean"][:])
+    run.update({k: p[k] for k in ("z", "phi", "vx", "shear_rate", "sigma_xz", "omega")})
+    run.update({k: c[k] for k in ("tau_star_edges", "tau_star_density", "tau_star_log_edges", "tau_star_log_density")})
+    run.update(contacts=c.attrs, rheology=r.attrs)
+    run.update(t=f.timeseries.t, vx_mean=f.timeseries.vx_mean)
     return run
 
 

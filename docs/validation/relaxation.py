@@ -7,7 +7,7 @@ sampling against it, and the same fit made from the equilibration alone
 (T_FROM to the start of sampling), which says whether the extrapolation
 predicts rather than describes.
 
-usage: relaxation.py [--from T_FROM] DIR [DIR ...]   (needs python3-h5py)
+usage: relaxation.py [--from T_FROM] DIR [DIR ...]   (needs the chute Python package)
 
 A flow relaxing with time constant T changes by about gap * W / T per window
 of length W, so the steady test (neighbouring windows within a tolerance)
@@ -15,7 +15,7 @@ passes flows still gap = tolerance * T / W from steady; this shows it.
 """
 import sys
 
-import h5py
+import chute
 import numpy as np
 
 
@@ -42,9 +42,9 @@ def main():
     if not args:
         sys.exit(__doc__)
     for d in args:
-        with h5py.File(f"{d}/results.h5", "r") as f:
-            t, v = f["timeseries/t"][:], f["timeseries/vx_mean"][:]
-            start = (f.attrs["steps_equilibrate"] - 0.5) * f.attrs["dt"]
+        f = chute.load(d)
+        t, v = f.timeseries.t, f.timeseries.vx_mean
+        start = (f.attrs["steps_equilibrate"] - 0.5) * f.attrs["dt"]
         late, before, sample = t >= t_from, (t >= t_from) & (t < start), t >= start
         if before.sum() < 10 or sample.sum() < 3:
             print(f"{d}: too few samples after {t_from:g} tau (sampling from {start:.4g} tau)")

@@ -3,20 +3,19 @@
 seed (base and initial packing), grouped, from chute results directories.
 
 usage: seed_scatter.py OUT_PNG LABEL=DIR[,DIR...] [LABEL=DIR[,DIR...] ...]
-(needs python3-h5py, python3-matplotlib from Debian). For every run it
+(needs the chute Python package: python/, built into build/python). For every run it
 prints n_c, <tau_c*>, tau_l*, gdot(h/2) tau_l and Omega(h/2) with the
 fit's error (kappa and beta errors propagated as independent) and the
 error from the fits of the sampling's stretches (/rheology/omega_mid_blocks,
 where the file has them) and how far the kinetic energy and mean vx drifted
-over the sampling (the sample_*_change attributes; recomputed from
-/timeseries for files older than them); for every group the median and range of Omega
+over the sampling (the sample_*_change attributes); for every group the median and range of Omega
 and the mean and standard deviation of the rest. Draws Omega(h/2) against
 gdot(h/2) tau_l, a point per run, the group medians joined.
 """
 import math
 import sys
 
-import h5py
+import chute
 import matplotlib
 
 matplotlib.use("Agg")
@@ -24,26 +23,13 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 
-def drift(f, name):
-    """Relative change over the sampling along a least-squares line, as chute
-    writes it to the root attributes sample_ke_change, sample_vx_mean_change."""
-    attr = {"ke_per_particle": "sample_ke_change", "vx_mean": "sample_vx_mean_change"}[name]
-    if attr in f.attrs:
-        return f.attrs[attr]
-    t = f["timeseries/t"][:]
-    s = t >= (f.attrs["steps_equilibrate"] - 0.5) * f.attrs["dt"]
-    if s.sum() < 3:
-        return math.nan
-    y = f["timeseries/" + name][s]
-    return np.polyfit(t[s], y, 1)[0] * (t[s][-1] - t[s][0]) / y.mean()
-
-
 def load(path):
-    with h5py.File(f"{path}/results.h5", "r") as f:
-        c, r = dict(f["contacts"].attrs), dict(f["rheology"].attrs)
-        blocks = f["rheology/omega_mid_blocks"][:] if "omega_mid_blocks" in f["rheology"] else None
-        steady = bool(f.attrs["steady_reached"])
-        ke_drift, vx_drift = drift(f, "ke_per_particle"), drift(f, "vx_mean")
+    f = chute.load(path)
+    c, r = f.contacts.attrs, f.rheology.attrs
+    blocks = f.rheology.omega_mid_blocks
+    steady = bool(f.attrs["steady_reached"])
+    # Relative change over the sampling along a least-squares line (results.h5).
+    ke_drift, vx_drift = f.attrs["sample_ke_change"], f.attrs["sample_vx_mean_change"]
     omega = r["omega_mid"]
     # Omega = beta / (kappa gdot): relative errors of beta and kappa in quadrature.
     fit_err = abs(omega) * math.hypot(r["kappa_err"] / r["kappa"], r["beta_err"] / r["beta"]) if r["beta"] else math.nan
