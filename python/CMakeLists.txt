@@ -18,13 +18,17 @@ find_package(Python3 REQUIRED COMPONENTS Interpreter)
 find_program(GRPC_PYTHON_PLUGIN grpc_python_plugin REQUIRED)
 
 option(CHUTE_PYTHON_USER_SITE "Put build/python on the Python path of the user who builds (a .pth file in the user site-packages)" ON)
-if("${CMAKE_INSTALL_PREFIX}" STREQUAL "/usr")
-  set(_chute_py_default "lib/python3/dist-packages")
+# Debian's interpreter looks in /usr/lib/python3/dist-packages (prefix /usr)
+# and /usr/local/lib/python3.X/dist-packages (prefix /usr/local).
+set(CHUTE_PYTHON_INSTALL_DIR "" CACHE STRING
+    "Where `install` puts the Python package chute, relative to CMAKE_INSTALL_PREFIX (empty: Debian's dist-packages of the prefix)")
+if(CHUTE_PYTHON_INSTALL_DIR)
+  set(python_install_dir "${CHUTE_PYTHON_INSTALL_DIR}")
+elseif("${CMAKE_INSTALL_PREFIX}" STREQUAL "/usr")
+  set(python_install_dir "lib/python3/dist-packages")
 else()
-  set(_chute_py_default "lib/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/dist-packages")
+  set(python_install_dir "lib/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/dist-packages")
 endif()
-set(CHUTE_PYTHON_INSTALL_DIR "${_chute_py_default}" CACHE STRING
-    "Where `install` puts the Python package chute (relative to CMAKE_INSTALL_PREFIX)")
 
 set(CHUTE_PYTHON_DIR ${CMAKE_CURRENT_BINARY_DIR} PARENT_SCOPE)
 set(CHUTE_PYTHON_EXECUTABLE ${Python3_EXECUTABLE} PARENT_SCOPE)
@@ -63,6 +67,6 @@ if(CHUTE_PYTHON_USER_SITE)
 endif()
 add_custom_target(chute_python ALL DEPENDS ${outputs})
 
-install(DIRECTORY ${out} DESTINATION ${CHUTE_PYTHON_INSTALL_DIR}
+install(DIRECTORY ${out} DESTINATION ${python_install_dir}
   FILES_MATCHING PATTERN "*.py" PATTERN "__pycache__" EXCLUDE)
 # Its tests are registered in tests/CMakeLists.txt (label python).
