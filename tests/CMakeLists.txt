@@ -95,6 +95,6 @@ add_dependencies(test_chuted_auth chuted)
 # The Python package (python/): pytest against build/python, the real chute
 # and a real chuted; about two minutes of small real runs.
 add_test(NAME python_tests
-  COMMAND ${CHUTE_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/python/tests)
+  COMMAND ${CHUTE_PYTHON_EXECUTABLE} -m pytest -q -rs -p no:cacheprovider ${PROJECT_SOURCE_DIR}/python/tests)
 set_tests_properties(python_tests PROPERTIES LABELS "python;daemon" TIMEOUT 900 PROCESSORS 1
   ENVIRONMENT "PYTHONPATH=${CHUTE_PYTHON_DIR};CHUTE_BIN=$<TARGET_FILE:chute>;CHUTED_BIN=$<TARGET_FILE:chuted>;PYTHONDONTWRITEBYTECODE=1")
