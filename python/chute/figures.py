@@ -142,8 +142,7 @@ def _fitted(points: list[Point]) -> list[Point]:
 
 def fig4_omega_against_kn(points: list[Point]):
     """Fig. 4: Omega(h/2) against kn, Omega(z) inset."""
-    pts = _kn_points(_fitted(points) or points, "Fig. 4")
-    pts = [p for p in pts if any(r.rheology.attrs.get("fit_ok") for r in p.runs)]
+    pts = [p for p in _kn_points(points, "Fig. 4") if p in _fitted(points)]
     if len({p.kn for p in pts}) < 2:
         raise CannotMake("Fig. 4 needs a rheology fit (fit_ok = 1) at two or more kn")
     fig, ax = _new(1, width=6, height=4.5)

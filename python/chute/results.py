@@ -119,7 +119,7 @@ class Group(Mapping):
             raise AttributeError(str(e)) from None
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)  # identity: it holds arrays
 class Results:
     """A results directory, read whole into memory."""
 

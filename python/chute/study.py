@@ -41,7 +41,7 @@ def varying_fields(runs: Iterable[Results]) -> list[str]:
     return varying_fields_of([flatten(r.spec) for r in runs])
 
 
-@dataclass
+@dataclass(eq=False)  # identity: points hold arrays
 class Point:
     """The replicas of one spec."""
 
