@@ -164,8 +164,9 @@ def fig4_omega_against_kn(points: list[Point]):
     for p in pts:
         z, m, _ = p.profile("profiles", "z", "omega")
         ok = np.isfinite(m) & (m > 0)
-        inset.plot(z[ok], m[ok], lw=1)
+        inset.plot(z[ok], m[ok], lw=1, label=p.label)
     inset.set(yscale="log", xlabel=Z, ylabel=r"$\Omega(z)$")
+    inset.legend(fontsize=5, loc="upper left")
     inset.tick_params(labelsize=6)
     inset.xaxis.label.set_size(7)
     inset.yaxis.label.set_size(7)
