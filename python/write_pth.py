@@ -9,11 +9,16 @@ build_dir, stamp = sys.argv[1], sys.argv[2]
 if not site.ENABLE_USER_SITE:
     print("chute: the user site-packages is disabled; `import chute` needs PYTHONPATH=" + build_dir, file=sys.stderr)
 else:
-    user_site = Path(site.getusersitepackages())
-    user_site.mkdir(parents=True, exist_ok=True)
-    pth = user_site / "chute-build.pth"
+    pth = Path(site.getusersitepackages()) / "chute-build.pth"
     text = build_dir + "\n"
-    if not pth.exists() or pth.read_text() != text:
-        pth.write_text(text)
-        print(f"chute: {pth} puts {build_dir} on the Python path (CHUTE_PYTHON_USER_SITE=OFF: not)", file=sys.stderr)
+    try:
+        if not pth.exists() or pth.read_text() != text:
+            pth.parent.mkdir(parents=True, exist_ok=True)
+            pth.write_text(text)
+            print(f"chute: {pth} puts {build_dir} on the Python path (CHUTE_PYTHON_USER_SITE=OFF: not)",
+                  file=sys.stderr)
+    except OSError as e:
+        # A home one cannot write (a build user without one) must not fail the build.
+        print(f"chute: cannot write {pth} ({e.strerror}); `import chute` needs PYTHONPATH={build_dir}",
+              file=sys.stderr)
 Path(stamp).touch()
