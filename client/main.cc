@@ -7,6 +7,7 @@
 #include "client/error_line.h"
 #include "client/exit_status.h"
 #include "client/remote_commands.h"
+#include "client/report_command.h"
 #include "client/run_command.h"
 #include "client/terminal_text.h"
 
@@ -31,6 +32,8 @@ const CommandEntry kCommands[] = {
     {"watch", "follow one job live until it ends", chute::cli::watch_command},
     {"cancel", "cancel queued or running jobs", chute::cli::cancel_command},
     {"fetch", "download a finished job's files", chute::cli::fetch_command},
+    {"report", "the paper's figures, summary.csv and index.html from result directories",
+     chute::cli::report_command},
 };
 
 void print_usage(std::FILE* out) {

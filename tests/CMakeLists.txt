@@ -130,3 +130,10 @@ target_link_libraries(test_chute_sweeps PRIVATE chute_chuted_harness chute_serve
 target_compile_definitions(test_chute_sweeps PRIVATE CHUTE_BIN="$<TARGET_FILE:chute>")
 add_dependencies(test_chute_sweeps chute chuted)
 gtest_discover_tests(test_chute_sweeps DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 PROCESSORS 2 LABELS daemon)
+
+# The Python package (python/): pytest against build/python, the real chute
+# and a real chuted; about two minutes of small real runs.
+add_test(NAME python_tests
+  COMMAND ${CHUTE_PYTHON_EXECUTABLE} -m pytest -q -rs -p no:cacheprovider ${PROJECT_SOURCE_DIR}/python/tests)
+set_tests_properties(python_tests PROPERTIES LABELS "python;daemon" TIMEOUT 900 PROCESSORS 1
+  ENVIRONMENT "PYTHONPATH=${CHUTE_PYTHON_DIR};CHUTE_BIN=$<TARGET_FILE:chute>;CHUTED_BIN=$<TARGET_FILE:chuted>;PYTHONDONTWRITEBYTECODE=1")
