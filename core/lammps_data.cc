@@ -412,10 +412,8 @@ LammpsData Parser::parse() {
     fail_file("empty box: xhi must exceed xlo and yhi must exceed ylo");
   if (zb_ && !(zb_->second > zb_->first)) fail_file("empty box: zhi must exceed zlo");
   if (!have_atoms_) fail_file("no Atoms section");
-  if (!have_velocities_) {
-    fail_file("no Velocities section: chute needs the velocities and angular velocities of a "
-              "state");
-  }
+  // No Velocities section: every sphere starts at rest, as LAMMPS' read_data
+  // leaves v and omega zero (atoms_read_ holds zero vectors until then).
 
   std::sort(atoms_read_.begin(), atoms_read_.end(),
             [](const Atom& a, const Atom& b) { return a.id < b.id; });

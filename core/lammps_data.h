@@ -28,9 +28,11 @@ struct LammpsData {
 // (decided from the content, not the name). It needs the header lines
 // `N atoms`, `T atom types`, `xlo xhi`, `ylo yhi` (`zlo zhi` optional), a
 // section `Atoms` (style hint `# sphere` or none) with lines
-// `id type diameter density x y z [ix iy iz]`, and a section `Velocities`
-// with lines `id vx vy vz wx wy wz` for every atom. `Masses`, `Pair Coeffs`
-// and `PairIJ Coeffs` are skipped; any other section is an error.
+// `id type diameter density x y z [ix iy iz]`, and optionally a section
+// `Velocities` with lines `id vx vy vz wx wy wz` for every atom; without it
+// every velocity and angular velocity is zero, as LAMMPS' read_data leaves
+// them. `Masses`, `Pair Coeffs` and `PairIJ Coeffs` are skipped; any other
+// section is an error.
 //
 // Atoms of type `frozen_type` become frozen base spheres (they must be at
 // rest: a frozen sphere's velocity would enter the contact damping while

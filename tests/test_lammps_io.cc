@@ -158,6 +158,24 @@ TEST(LammpsData, AcceptsTheHandWrittenFile) {
   EXPECT_EQ(d.particles.omega[1], (Vec3{0.0, 1.0, 0.0}));
 }
 
+// LAMMPS' read_data starts atoms without a Velocities section at rest; so
+// does chute, spins included.
+TEST(LammpsData, AFileWithoutVelocitiesStartsAtRest) {
+  TempDir dir;
+  std::string text = two_atoms();
+  text.erase(text.find("\nVelocities"));
+  write_text(dir / "still.data", text);
+  const LammpsData d = read_lammps_data((dir / "still.data").string(), 2);
+  ASSERT_EQ(d.particles.size(), 2u);
+  EXPECT_EQ(d.particles.x[1], (Vec3{2.5, 3.0, 4.0}));
+  for (std::size_t i = 0; i < 2; ++i) {
+    EXPECT_EQ(d.particles.v[i], Vec3{}) << i;
+    EXPECT_EQ(d.particles.omega[i], Vec3{}) << i;
+  }
+  EXPECT_TRUE(d.particles.frozen[0]);
+  EXPECT_FALSE(d.particles.frozen[1]);
+}
+
 TEST(LammpsData, ShiftsTheOriginAndKeepsZ) {
   TempDir dir;
   std::string text = two_atoms();
@@ -216,9 +234,6 @@ TEST(LammpsData, RejectsWhatChuteCannotRepresent) {
       {two_atoms(ok_atom, "7 widgets\n"), ":5: unknown header line '7 widgets'"},
       {"t\n\n1 atoms\n1 atom types\n0 10 xlo xhi\n0 10 ylo yhi\n\nAtoms # atomic\n\n1 1 0 0 0\n",
        ":8: Atoms section of atom_style atomic"},
-      {"t\n\n1 atoms\n1 atom types\n0 10 xlo xhi\n0 10 ylo yhi\n\nAtoms\n\n"
-       "1 1 1 1.909859317102744 1 1 1\n",
-       ": no Velocities section"},
       {"t\n\n1 atoms\n1 atom types\n0 10 xlo xhi\n\nAtoms\n\n", ":7: Atoms section before the 'xlo"},
       {"t\n\n1 atoms\n1 atom types\n0 10 xlo xhi\n0 10 ylo yhi\n\nBonds\n\n1 1 1 2\n",
        ":8: unsupported section or line 'Bonds'"},
