@@ -14,8 +14,8 @@ struct ChuteGeometry {
   double base_width = 20.0;   // Ly, d (vorticity direction, periodic)
   std::int64_t flowing_particles = 1000;
   std::uint64_t seed = 1;
-  // Random sequential addition of base centres (MODEL.md): at least this far
-  // apart in the xy plane, heights uniform in [0, base_height_range].
+  // Random sequential addition of base centres (docs/model.md): at least
+  // this far apart in the xy plane, heights uniform in [0, base_height_range].
   double base_min_separation = 0.8;  // d
   double base_height_range = 0.5;    // d
 

@@ -1,6 +1,6 @@
 // Contact laws as small evaluators. A law only says how the spring-dashpot
-// forces scale with overlap (MODEL.md: f(delta) = 1 for Hooke, sqrt(delta/d)
-// for Hertz); evaluate_contact() applies the common spring-dashpot, the
+// forces scale with overlap (docs/model.md: f(delta) = 1 for Hooke,
+// sqrt(delta/d) for Hertz); evaluate_contact() applies the common spring-dashpot, the
 // tangential spring history and the Coulomb cap, and the one pair loop in
 // pair_forces.cc calls it for every contact. A new law is a new struct here.
 #pragma once
@@ -43,13 +43,13 @@ struct ContactOutput {
   double normal_force;  // signed magnitude along n (may be negative: the dashpot pulls)
 };
 
-// Updates the tangential spring in place (rotated into the current tangent
+// Updates the tangential spring in place (brought into the current tangent
 // plane, then advanced by v_t dt, then capped by Coulomb) and returns the
 // forces. With advance = false the spring is taken as already current for
 // this configuration (forces recomputed without a step in between). With
 // p.spring_frame = kProject and f = 1 this is LAMMPS pair
-// gran/hooke/history; kRotate (the default, MODEL.md) keeps the spring's
-// length where LAMMPS drops its normal part.
+// gran/hooke/history (the default, docs/model.md); kRotate keeps the
+// spring's length where LAMMPS drops its normal part.
 template <class Law>
 inline ContactOutput evaluate_contact(const ContactParams& p, double kt, double dt,
                                       const ContactInput& c, Vec3& spring,

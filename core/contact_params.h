@@ -1,5 +1,5 @@
-// Contact-law parameters and what derives from them (MODEL.md, "Collision
-// time, restitution and time step"). Units: stiffness in mg/d, damping
+// Contact-law parameters and what derives from them (docs/model.md,
+// "Collision time, restitution and time step"). Units: stiffness in mg/d, damping
 // rates in 1/tau, time in tau = sqrt(d/g).
 #pragma once
 
@@ -7,11 +7,11 @@ namespace chute {
 
 enum class ContactModel { kHooke, kHertz };
 
-// How a contact's tangential spring follows its normal as the pair rolls:
-// rotated into the new tangent plane with its length kept (MODEL.md), or
-// projected onto it, dropping its normal part (LAMMPS
-// gran/hooke/history), which shortens it a little every step the normal
-// turns.
+// How a contact's tangential spring follows its normal as the pair rolls
+// (docs/model.md, "Contact law"): projected onto the new tangent plane,
+// dropping its normal part (LAMMPS gran/hooke/history; the default), which
+// shortens it a little every step the normal turns, or rotated into it
+// with its length kept.
 enum class SpringFrame { kRotate, kProject };
 
 struct ContactParams {
@@ -21,7 +21,7 @@ struct ContactParams {
   double kt_over_kn = 2.0 / 7.0;  // tangential stiffness as a fraction of kn
   double gamma_t = 0.0;   // tangential damping rate, 1/tau
   double mu = 0.5;        // Coulomb friction coefficient
-  SpringFrame spring_frame = SpringFrame::kRotate;
+  SpringFrame spring_frame = SpringFrame::kProject;
 
   double kt() const { return kt_over_kn * kn; }  // tangential stiffness, mg/d
 
@@ -32,7 +32,7 @@ struct ContactParams {
 
   // Binary collision time t_col = pi (2 kn/m - gamma_n^2/4)^(-1/2) of two
   // flowing spheres under the Hookean law. Hertzian lifetimes are
-  // normalised by the same t_col by convention (MODEL.md).
+  // normalised by the same t_col by convention (docs/model.md).
   double collision_time() const;
   // e_n = exp(-gamma_n t_col / 2).
   double restitution() const;

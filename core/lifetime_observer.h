@@ -1,4 +1,4 @@
-// Contact lifetimes (MODEL.md "What is measured"): every contact that is
+// Contact lifetimes (docs/model.md, "What is measured"): every contact that is
 // born and ends inside the sampling window enters P(tau_c*), tau_c* =
 // tau_c / t_col, by the depth of its midpoint at birth; contacts still open
 // when sampling ends are counted as censored. Flowing-flowing contacts are

@@ -1,4 +1,4 @@
-// The modified Bagnold fit of Brewster et al. (MODEL.md "Rheology"): fit
+// The modified Bagnold fit of Brewster et al. (docs/model.md, "Rheology"): fit
 // constants kappa, beta of sigma = kappa gdot^2 + beta gdot to a measured
 // velocity profile, given the shear stress sigma_xz(z) from the weight of
 // the material above. For trial kappa, beta, gdot(z) solves the quadratic

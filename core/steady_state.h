@@ -1,8 +1,8 @@
-// Steady state as MODEL.md defines it: time-independent kinetic energy. The
+// Steady state as docs/model.md defines it: time-independent kinetic energy. The
 // kinetic-energy samples are grouped into consecutive windows; the flow is
 // steady once the means of the last `windows` windows all lie within the
-// tolerance (relative to the smallest) of each other. MODEL.md's reading,
-// the last window against the one before, is windows = 2.
+// tolerance (relative to the smallest) of each other. The plainest
+// reading, the last window against the one before, is windows = 2.
 //
 // Why more than two, and why all of them against each other rather than
 // each against the one before: a flow relaxing towards steady state with

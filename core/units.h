@@ -1,4 +1,4 @@
-// The unit system of MODEL.md: diameter d = 1, mass m = 1, gravity g = 1.
+// The unit system of docs/model.md: diameter d = 1, mass m = 1, gravity g = 1.
 // Spheres are monodisperse, so these are constants rather than per-particle
 // data; a polydisperse extension would turn them into arrays.
 #pragma once

@@ -17,7 +17,7 @@ TEST(RandomBase, SaturatedMonolayerWithTheDocumentedDensity) {
   const Particles base = build_random_base(box, 0.8, 0.5, 1);
   const double density = static_cast<double>(base.size()) / (box.lx * box.ly);
   // Saturated random sequential addition of disks of diameter 0.8 covers
-  // 0.547 of the plane: 0.547 / (pi 0.4^2) = 1.09 per d^2 (MODEL.md: ~1.05).
+  // 0.547 of the plane: 0.547 / (pi 0.4^2) = 1.09 per d^2 (docs/model.md: ~1.05).
   EXPECT_GT(density, 1.0);
   EXPECT_LT(density, 1.12);
   double min_sep = 1e9;

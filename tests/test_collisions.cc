@@ -1,4 +1,4 @@
-// Binary collisions against their analytic solutions (MODEL.md): the
+// Binary collisions against their analytic solutions (docs/model.md): the
 // Hookean contact lasts t_col and restitutes e_n; a frozen partner has
 // m_eff = m; friction caps the tangential impulse at mu times the normal one
 // and sets the spin through torque = r x F.

@@ -13,7 +13,7 @@ TEST(ContactParams, PaperValuesFromStiffnessAndRestitution) {
   ContactParams p;
   p.kn = 2e5;
   p.gamma_n = ContactParams::gamma_n_for_restitution(p.kn, 0.88);
-  // MODEL.md: gamma_n ~ 51.4 / tau, t_col ~ 4.97e-3 tau.
+  // docs/model.md: gamma_n ~ 51.4 / tau, t_col ~ 4.97e-3 tau.
   EXPECT_NEAR(p.gamma_n, 51.4, 0.05);
   EXPECT_NEAR(p.collision_time(), 4.97e-3, 0.005e-3);
   EXPECT_NEAR(p.restitution(), 0.88, 1e-12);

@@ -146,7 +146,7 @@ TEST(SteadyState, ConstantEnergyIsSteadyARampIsNot) {
 
 TEST(SteadyState, ACreepThatEveryPairPassesAddsUpOverTheWindows) {
   // +0.6% per window: each window within 1% of the one before, the fourth
-  // 1.8% above the first. MODEL.md's two windows call it steady at once.
+  // 1.8% above the first. Two windows call it steady at once.
   SteadyStateDetector four(1, 0.01), two(1, 0.01, 2);
   for (int k = 0; k < 20; ++k) {
     four.add(k, std::pow(1.006, k));

@@ -72,7 +72,8 @@ TEST(SpecConvert, DefaultsAreTheDocumentedOnes) {
   EXPECT_DOUBLE_EQ(c.contact.kt_over_kn, 2.0 / 7.0);
   EXPECT_EQ(c.contact.gamma_t, 0.0);
   EXPECT_EQ(c.contact.mu, 0.5);
-  EXPECT_EQ(c.contact.spring_frame, chute::SpringFrame::kRotate);
+  EXPECT_EQ(c.contact.spring_frame, chute::SpringFrame::kProject);
+  EXPECT_EQ(c.contact.spring_frame, chute::ContactParams{}.spring_frame);
   EXPECT_EQ(c.dt, 0.0);
   EXPECT_EQ(c.equilibrate_time, 0.0);
   EXPECT_EQ(c.sample_time, 2.0);
@@ -95,7 +96,7 @@ TEST(SpecConvert, FilledSpecWritesEveryDefaultIn) {
   EXPECT_DOUBLE_EQ(f.contact().kt_over_kn(), 2.0 / 7.0);
   EXPECT_TRUE(f.contact().has_gamma_t_per_tau());
   EXPECT_EQ(f.contact().friction(), 0.5);
-  EXPECT_EQ(f.contact().spring_frame(), JobSpec::Contact::ROTATE);
+  EXPECT_EQ(f.contact().spring_frame(), JobSpec::Contact::PROJECT);
   EXPECT_TRUE(f.run().has_dt_tau());
   EXPECT_TRUE(f.run().has_equilibrate_tau());
   EXPECT_EQ(f.run().threads(), 1);
@@ -110,14 +111,14 @@ TEST(SpecConvert, FilledSpecWritesEveryDefaultIn) {
 }
 
 TEST(SpecConvert, RestitutionGivesGammaNByTheFormula) {
-  // MODEL.md: with a = -ln e_n, gamma_n = 2a sqrt(2kn/m) / sqrt(pi^2 + a^2).
+  // docs/model.md: with a = -ln e_n, gamma_n = 2a sqrt(2kn/m) / sqrt(pi^2 + a^2).
   const double kn = 2e5, e = 0.88, a = -std::log(e);
   const double pi = std::numbers::pi;
   const double expected = 2.0 * a * std::sqrt(2.0 * kn) / std::sqrt(pi * pi + a * a);
   const JobSpec f = filled_spec(minimal_spec());
   EXPECT_NEAR(f.derived().gamma_n_per_tau(), expected, 1e-12 * expected);
-  EXPECT_NEAR(f.derived().gamma_n_per_tau(), 51.4, 0.05);         // MODEL.md's value
-  EXPECT_NEAR(f.derived().t_col_tau(), 4.97e-3, 0.005e-3);        // MODEL.md's value
+  EXPECT_NEAR(f.derived().gamma_n_per_tau(), 51.4, 0.05);         // docs/model.md's value
+  EXPECT_NEAR(f.derived().t_col_tau(), 4.97e-3, 0.005e-3);        // docs/model.md's value
   EXPECT_NEAR(f.derived().restitution(), e, 1e-12);
   EXPECT_DOUBLE_EQ(f.derived().kt_mg_per_d(), 2.0 / 7.0 * kn);
   EXPECT_DOUBLE_EQ(f.derived().dt_tau(), std::min(1e-4, f.derived().t_col_tau() / 50.0));
@@ -129,7 +130,7 @@ TEST(SpecConvert, GammaNCanBeGivenInstead) {
   const JobSpec f = filled_spec(spec);
   EXPECT_EQ(to_run_config(spec).contact.gamma_n, 50.0);
   EXPECT_FALSE(f.contact().has_restitution());
-  EXPECT_NEAR(f.derived().restitution(), 0.883, 0.001);  // MODEL.md: the LAMMPS benchmark's
+  EXPECT_NEAR(f.derived().restitution(), 0.883, 0.001);  // docs/model.md: the LAMMPS benchmark's
 }
 
 TEST(SpecConvert, RestitutionOneIsAllowed) {
@@ -147,6 +148,9 @@ TEST(SpecConvert, HertzIsMapped) {
 
 TEST(SpecConvert, SpringFrameIsMapped) {
   JobSpec spec = minimal_spec();
+  spec.mutable_contact()->set_spring_frame(JobSpec::Contact::ROTATE);
+  EXPECT_EQ(to_run_config(spec).contact.spring_frame, chute::SpringFrame::kRotate);
+  EXPECT_EQ(filled_spec(spec).contact().spring_frame(), JobSpec::Contact::ROTATE);
   spec.mutable_contact()->set_spring_frame(JobSpec::Contact::PROJECT);
   EXPECT_EQ(to_run_config(spec).contact.spring_frame, chute::SpringFrame::kProject);
   EXPECT_EQ(filled_spec(spec).contact().spring_frame(), JobSpec::Contact::PROJECT);

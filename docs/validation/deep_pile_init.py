@@ -11,7 +11,7 @@ spheres of type 2) whose flowing spheres get vx(z) from the rheology
 fitted at h = 37 d and the same angle: for sigma = kappa gdot^2 + beta
 gdot with sigma_xz(z) = rho_p g sin(theta) * (integral of phi above z),
 gdot(z) = (-beta + sqrt(beta^2 + 4 kappa sigma_xz)) / (2 kappa) and
-vx(z) = V_BASE + integral of gdot from the base up (MODEL.md's fit). vy,
+vx(z) = V_BASE + integral of gdot from the base up (docs/model.md's fit). vy,
 vz and the spins are set to zero. This is only a starting guess: the run
 must still meet chute's steady criterion and is sampled after it, so a
 wrong guess costs time, not the result (docs/validation.md says how far

@@ -7,7 +7,7 @@ hold them too). The frames are treated as chute treats its profile samples:
 phi(z) from the exact volume of each flowing sphere inside each slab, vx(z)
 the mean over the sphere centres in the slab, sigma_xz from the weight of
 the material above, the pile height h where phi falls to half its bulk
-value, then MODEL.md's least-squares fit of sigma = kappa gdot^2 + beta gdot
+value, then docs/model.md's least-squares fit of sigma = kappa gdot^2 + beta gdot
 to vx(z) over the bulk [0.2 h, 0.8 h] (the vx integral of gdot(sigma), as
 core/rheology.cc fits it), Omega(h/2), and the fit of each of four
 consecutive stretches of the frames for Omega's standard error.

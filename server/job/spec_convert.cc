@@ -110,9 +110,10 @@ struct EnumMap {
 
 constexpr EnumMap<JobSpec::Contact::Model, ContactModel, 2> kModels{
     "contact.model", {{{JobSpec::Contact::HOOKE, ContactModel::kHooke}, {JobSpec::Contact::HERTZ, ContactModel::kHertz}}}};
+// PROJECT first: it is what SPRING_FRAME_UNSPECIFIED means (docs/model.md).
 constexpr EnumMap<JobSpec::Contact::SpringFrame, SpringFrame, 2> kSpringFrames{
     "contact.spring_frame",
-    {{{JobSpec::Contact::ROTATE, SpringFrame::kRotate}, {JobSpec::Contact::PROJECT, SpringFrame::kProject}}}};
+    {{{JobSpec::Contact::PROJECT, SpringFrame::kProject}, {JobSpec::Contact::ROTATE, SpringFrame::kRotate}}}};
 
 void convert_contact(const JobSpec::Contact& c, ContactParams& out) {
   out.model = kModels.to_core(c.model());
