@@ -1,19 +1,26 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# chute_test(name [PROCESSORS n] source...) builds one GoogleTest binary and
-# registers its tests with ctest. PROCESSORS tells ctest -j how many cores a
-# test keeps busy (threaded tests), so that it does not oversubscribe them.
+# chute_test(name [PROCESSORS n] [LABELS label...] source...) builds one
+# GoogleTest binary and registers its tests with ctest. PROCESSORS tells
+# ctest -j how many cores a test keeps busy (threaded tests), so that it does
+# not oversubscribe them. LABELS are ctest labels (`ctest -L quick`); the
+# default is `quick`, so a new suite is in the quick subset until it is given
+# `physics`, `daemon` or `stress` (README.md, "Tests"). A slow binary whose
+# tests are mostly quick names its slow tests in chute_slow_tests() below.
 function(chute_test name)
-  cmake_parse_arguments(ARG "" "PROCESSORS" "" ${ARGN})
+  cmake_parse_arguments(ARG "" "PROCESSORS" "LABELS" ${ARGN})
   if(NOT ARG_PROCESSORS)
     set(ARG_PROCESSORS 1)
+  endif()
+  if(NOT ARG_LABELS)
+    set(ARG_LABELS quick)
   endif()
   add_executable(${name} ${ARG_UNPARSED_ARGUMENTS})
   target_link_libraries(${name} PRIVATE chute_core GTest::gtest GTest::gtest_main)
   target_compile_options(${name} PRIVATE ${CHUTE_WARNINGS})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
-    PROPERTIES TIMEOUT 600 PROCESSORS ${ARG_PROCESSORS})
+    PROPERTIES TIMEOUT 600 PROCESSORS ${ARG_PROCESSORS} LABELS "${ARG_LABELS}")
 endfunction()
 
 chute_test(test_contact_params test_contact_params.cc)
@@ -91,3 +98,8 @@ chute_test(test_chuted_auth PROCESSORS 2 test_chuted_auth.cc)
 target_link_libraries(test_chuted_auth PRIVATE chute_server chute_chuted_harness)
 target_compile_definitions(test_chuted_auth PRIVATE CHUTED_BIN="$<TARGET_FILE:chuted>")
 add_dependencies(test_chuted_auth chuted)
+
+# README.md's spec table against the JobSpec descriptor.
+chute_test(test_readme_spec_table test_readme_spec_table.cc)
+target_link_libraries(test_readme_spec_table PRIVATE chute_proto)
+target_compile_definitions(test_readme_spec_table PRIVATE CHUTE_README="${PROJECT_SOURCE_DIR}/README.md")
