@@ -6,14 +6,16 @@
 #include <fstream>
 #include <string>
 
+#include "server/job/extend_spec.h"
+
 namespace chute::cli {
 
 namespace fs = std::filesystem;
 
 namespace {
 
-constexpr const char* kChuteFiles[] = {kSpecFileName, kResultsFileName, kCheckpointFileName,
-                                       kTrajectoryFileName, kFinalDataFileName};
+constexpr const char* kChuteFiles[] = {kSpecFileName,       kResultsFileName,   kCheckpointFileName,
+                                       kTrajectoryFileName, kFinalDataFileName, job::kFinalStateFileName};
 
 bool written_by_chute(const fs::path& name) {
   const std::string n = name.string();

@@ -1,5 +1,6 @@
-// The results directory of one run: DIR/spec.json, DIR/results.h5 and,
-// while the run is unfinished, DIR/checkpoint.h5.
+// The results directory of one run: DIR/spec.json, DIR/results.h5, while
+// the run is unfinished DIR/checkpoint.h5, and once it has finished its
+// exact final state (job::kFinalStateFileName) for `chute run --extend`.
 #pragma once
 
 #include <filesystem>

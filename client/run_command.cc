@@ -16,8 +16,10 @@
 #include "client/results_dir.h"
 #include "client/run_options.h"
 #include "client/stop_signal.h"
+#include "core/checkpoint.h"
 #include "core/chute_run.h"
 #include "core/results_file.h"
+#include "server/job/extend_spec.h"
 #include "server/job/job_spec_json.h"
 #include "server/job/spec_convert.h"
 
@@ -167,9 +169,38 @@ int run_command(const std::vector<std::string>& args) {
   }
 
   const bool resume = !opt.resume_dir.empty();
-  const fs::path dir = resume ? opt.resume_dir : opt.out_dir;
+  const bool extend = !opt.extend_dir.empty();
+  const fs::path dir = resume ? opt.resume_dir : extend ? opt.extend_dir : opt.out_dir;
+  const fs::path final_state = dir / job::kFinalStateFileName;
   ValidJob job;
-  if (resume) {
+  if (extend) {
+    if (fs::exists(dir / kCheckpointFileName)) {
+      print_error("--extend " + dir.string() + ": " + kCheckpointFileName +
+                  " holds an unfinished run; finish it first with chute run --resume " + dir.string());
+      return kExitUsage;
+    }
+    if (!fs::exists(final_state)) {
+      print_error("--extend " + dir.string() + ": no " + job::kFinalStateFileName +
+                  " (the run did not finish, or a chute that kept no final state ran it)");
+      return kExitUsage;
+    }
+    // The spec the final state was reached under, not spec.json: an
+    // extension that died before its first checkpoint left spec.json ahead.
+    try {
+      job.spec_json = job::extended_spec_json(read_checkpoint(final_state.string()).spec_json,
+                                              *opt.extend_sample_tau, "--sample-tau");
+      job.config = job::to_run_config(job::parse_job_spec_json(job.spec_json));
+    } catch (const std::exception& e) {
+      print_error("--extend " + dir.string() + ": " + e.what());
+      return kExitUsage;
+    }
+    try {
+      write_file_atomically(dir / kSpecFileName, job.spec_json);
+    } catch (const std::exception& e) {
+      print_error(e.what());
+      return kExitFailure;
+    }
+  } else if (resume) {
     // Resume what was stored, byte for byte: the checkpoint checks it.
     const fs::path spec_path = dir / kSpecFileName;
     try {
@@ -210,11 +241,14 @@ int run_command(const std::vector<std::string>& args) {
   control.spec_json = job.spec_json;
   control.dump_path = (dir / kTrajectoryFileName).string();
   control.final_data_path = (dir / kFinalDataFileName).string();
+  control.final_state_path = final_state.string();
   ProgressBar bar(stderr);
   RunResults results;
   try {
     const auto show = [&bar](const Progress& p) { bar.update(p); };
-    results = resume ? resume_chute(job.config, show, control) : run_chute(job.config, show, control);
+    results = resume   ? resume_chute(job.config, show, control)
+              : extend ? extend_chute(job.config, show, control, final_state.string())
+                       : run_chute(job.config, show, control);
   } catch (const std::exception& e) {
     bar.finish();
     print_error(std::string("run failed: ") + e.what());

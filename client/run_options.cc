@@ -10,6 +10,7 @@ const char* const kRunUsage =
     "usage: chute run SPEC.json --out DIR [--threads N] [--force]\n"
     "                 [--checkpoint-wall-minutes M]\n"
     "       chute run --resume DIR [--checkpoint-wall-minutes M]\n"
+    "       chute run --extend DIR --sample-tau T [--checkpoint-wall-minutes M]\n"
     "\n"
     "Runs the chute job described by SPEC.json and writes DIR/spec.json (the\n"
     "spec with every default and derived value filled in) and DIR/results.h5.\n"
@@ -21,6 +22,10 @@ const char* const kRunUsage =
     "                replacing them (refused if DIR holds anything else)\n"
     "  --resume DIR  continue the stopped run in DIR from DIR/checkpoint.h5,\n"
     "                exactly as if it had never stopped\n"
+    "  --extend DIR  sample the finished run in DIR for --sample-tau T more\n"
+    "                (tau), from its exact final state DIR/final_state.h5,\n"
+    "                adding to its statistics: the results are those of a run\n"
+    "                whose run.sample_tau had been that much longer\n"
     "  --checkpoint-wall-minutes M\n"
     "                write DIR/checkpoint.h5 every M minutes of wall time\n"
     "                (default 15; 0: never), so that a crash or a kill loses\n"
@@ -31,7 +36,7 @@ const char* const kRunUsage =
     "results so far are written with interrupted = 1, with DIR/checkpoint.h5 to\n"
     "resume from, and the exit status is 130. run.checkpoint_interval_tau\n"
     "also writes checkpoints while the run goes on. A finished run removes\n"
-    "its checkpoint.\n";
+    "its checkpoint and keeps its final state in DIR/final_state.h5.\n";
 
 namespace {
 
@@ -74,6 +79,12 @@ RunOptions parse_run_options(const std::vector<std::string>& args) {
     } else if (auto resume = value_of("--resume")) {
       if (resume->empty()) throw UsageError("--resume needs a directory");
       opt.resume_dir = *resume;
+    } else if (auto extend = value_of("--extend")) {
+      if (extend->empty()) throw UsageError("--extend needs a directory");
+      opt.extend_dir = *extend;
+    } else if (auto more = value_of("--sample-tau")) {
+      opt.extend_sample_tau = parse_value("--sample-tau", *more, std::numeric_limits<double>::min(),
+                                          std::numeric_limits<double>::max(), "a time in tau > 0");
     } else if (auto minutes = value_of("--checkpoint-wall-minutes")) {
       opt.checkpoint_wall_minutes = parse_value("--checkpoint-wall-minutes", *minutes, 0.0, 1e9, "a number of minutes >= 0");
     } else if (auto threads = value_of("--threads")) {
@@ -87,6 +98,14 @@ RunOptions parse_run_options(const std::vector<std::string>& args) {
     }
   }
   if (opt.help) return opt;
+  if (!opt.extend_dir.empty() || opt.extend_sample_tau) {
+    if (opt.extend_dir.empty()) throw UsageError("--sample-tau goes with --extend DIR");
+    if (!opt.extend_sample_tau) throw UsageError("--extend DIR needs --sample-tau T (tau of sampling to add)");
+    // As for --resume: the thread count is the finished run's.
+    if (!opt.spec_path.empty() || have_out || opt.threads || opt.force || !opt.resume_dir.empty())
+      throw UsageError("--extend DIR takes no SPEC.json, --out, --threads, --force or --resume");
+    return opt;
+  }
   if (!opt.resume_dir.empty()) {
     // The spec, the directory and the thread count are the stopped run's:
     // another thread count would sum forces in another order.

@@ -14,6 +14,8 @@ struct RunOptions {
   std::optional<int> threads;  // overrides run.threads
   bool force = false;          // replace an earlier run's results in out_dir
   std::string resume_dir;      // continue the run saved in this results directory
+  std::string extend_dir;      // sample the finished run in this directory for longer
+  std::optional<double> extend_sample_tau;  // with extend_dir: tau of sampling to add
   double checkpoint_wall_minutes = 15.0;  // wall time between checkpoints; 0: none
   bool help = false;
 };

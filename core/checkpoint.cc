@@ -159,6 +159,8 @@ void write_contents(const std::string& file_path, const RunCheckpoint& c) {
       write_attribute(bg.get(), "samples", o.block_samples[b]);
       write_profile_sums(bg.get(), o.block_sums[b]);
     }
+    write_attribute(g.get(), "stretch_start", o.stretch_start);
+    write_attribute(g.get(), "stretch_steps", o.stretch_steps);
     const auto& l = o.lifetimes;
     write_attribute(g.get(), "lifetime_start_step", l.start_step);
     write_attribute(g.get(), "lifetime_base_count", l.base_count);
@@ -254,6 +256,11 @@ RunCheckpoint read_contents(const std::string& path) {
       const Handle bg = open_group(g.get(), name.c_str());
       o.block_samples.push_back(integer(bg.get(), "samples"));
       o.block_sums.push_back(read_profile_sums(bg.get()));
+    }
+    // Checkpoints from before extended runs: stretches over the whole sampling.
+    if (H5Aexists(g.get(), "stretch_start") > 0) {
+      o.stretch_start = integer(g.get(), "stretch_start");
+      o.stretch_steps = integer(g.get(), "stretch_steps");
     }
     auto& l = o.lifetimes;
     l.start_step = integer(g.get(), "lifetime_start_step");

@@ -33,7 +33,8 @@ ChuteObservers::ChuteObservers(const RunConfig& config, const Box& box, double t
       block_profiles_(static_cast<std::size_t>(config.rheology_stretches),
                       ProfileAccumulator(box, config.slab_thickness)),
       lifetimes_(t_col, dt, config.slab_thickness, profiles_.z_origin(), config.lifetime_linear_max,
-                 config.lifetime_bin_width) {}
+                 config.lifetime_bin_width),
+      box_(box) {}
 
 void ChuteObservers::start(Simulation& sim) {
   start_step_ = sim.step_count();
@@ -54,7 +55,17 @@ ChuteObservers::State ChuteObservers::state() const {
   s.lifetimes = lifetimes_.state();
   s.n_c_sum = n_c_sum_;
   s.n_c_samples = n_c_samples_;
+  if (stretch_start_ >= 0) {
+    s.stretch_start = stretch_start_;
+    s.stretch_steps = sample_steps_;
+  }
   return s;
+}
+
+void ChuteObservers::restart_stretches(std::int64_t from_step, std::int64_t steps) {
+  stretch_start_ = from_step;
+  sample_steps_ = std::max<std::int64_t>(1, steps);
+  for (ProfileAccumulator& b : block_profiles_) b = ProfileAccumulator(box_, config_.slab_thickness);
 }
 
 void ChuteObservers::restore(const State& s, Simulation& sim) {
@@ -67,6 +78,10 @@ void ChuteObservers::restore(const State& s, Simulation& sim) {
   lifetimes_.restore(s.lifetimes);
   n_c_sum_ = s.n_c_sum;
   n_c_samples_ = s.n_c_samples;
+  if (s.stretch_start >= 0) {
+    stretch_start_ = s.stretch_start;
+    sample_steps_ = s.stretch_steps;
+  }
   sim.set_record_contact_events(true);
 }
 
@@ -126,7 +141,8 @@ ChuteObservers::Derived ChuteObservers::derive() const {
 
 std::size_t ChuteObservers::block_of(std::int64_t step) const {
   // Step start_step_ + 1 is the first sampled one.
-  const std::int64_t k = std::max<std::int64_t>(0, step - start_step_ - 1);
+  const std::int64_t first = stretch_start_ >= 0 ? stretch_start_ : start_step_;
+  const std::int64_t k = std::max<std::int64_t>(0, step - first - 1);
   const auto n = static_cast<std::int64_t>(block_profiles_.size());
   return static_cast<std::size_t>(std::min<std::int64_t>(n - 1, k * n / sample_steps_));
 }

@@ -29,6 +29,11 @@ class ChuteObservers {
   // Final results; counts contacts still open as censored.
   void finish(const Simulation& sim, RunResults& results) const;
 
+  // The stretches start afresh after step `from_step` and span `steps`
+  // steps: an extended run's stretches are those of its extension, since
+  // the run's first stretches were laid over a shorter sampling.
+  void restart_stretches(std::int64_t from_step, std::int64_t steps);
+
   // Everything accumulated, for checkpoints.
   struct State {
     std::int64_t start_step = 0;
@@ -38,6 +43,9 @@ class ChuteObservers {
     // checkpoints written before there were any).
     std::vector<std::int64_t> block_samples;
     std::vector<ProfileAccumulator::Sums> block_sums;
+    // Where the stretches begin and how many steps they span; -1: at the
+    // sampling's start, over the whole sampling (all but extended runs).
+    std::int64_t stretch_start = -1, stretch_steps = -1;
     LifetimeObserver::State lifetimes;
     double n_c_sum = 0.0;
     std::int64_t n_c_samples = 0;
@@ -64,11 +72,13 @@ class ChuteObservers {
   std::int64_t profile_every_;
   std::int64_t start_step_ = 0;
   ProfileAccumulator profiles_;
-  std::int64_t sample_steps_;                   // the sampling phase's length
+  std::int64_t sample_steps_;                   // the stretches' span: the sampling's length
+  std::int64_t stretch_start_ = -1;             // -1: start_step_
   std::vector<ProfileAccumulator> block_profiles_;  // per stretch of it
   LifetimeObserver lifetimes_;
   double n_c_sum_ = 0.0;
   std::int64_t n_c_samples_ = 0;
+  Box box_;  // for fresh stretches
 };
 
 }  // namespace chute

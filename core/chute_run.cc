@@ -115,6 +115,20 @@ class Runner {
 
   RunResults run(const ProgressCallback& progress, bool resumed);
 
+  // An extension of a finished run: checks that config samples longer and
+  // lays the stretches over the steps still to come.
+  void extend() {
+    if (sample_begin_ < 0)
+      throw std::runtime_error("the state is not a finished run's (it never began sampling)");
+    const std::int64_t done = sim_.step_count() - sample_begin_;
+    const std::int64_t n_sample = std::max<std::int64_t>(1, steps_for(config_.sample_time, dt_));
+    if (n_sample <= done)
+      throw ValidationError("run.sample_tau", format_number(config_.sample_time),
+                            "more than the " + format_number(static_cast<double>(done) * dt_) +
+                                " tau already sampled");
+    observers_.restart_stretches(sim_.step_count(), n_sample - done);
+  }
+
  private:
   SimulationOptions options() const {
     SimulationOptions opt;
@@ -130,7 +144,8 @@ class Runner {
         1, std::llround(config_.steady_window / (static_cast<double>(ts_every()) * dt_)));
   }
   void record();
-  void checkpoint() const;
+  void checkpoint() const { checkpoint_to(control_.checkpoint_path); }
+  void checkpoint_to(const std::string& path) const;
   void report(const ProgressCallback& progress, Phase phase, std::int64_t total);
 
   RunConfig config_;
@@ -167,8 +182,8 @@ void Runner::record() {
   steady_.add(sim_.time(), ke);
 }
 
-void Runner::checkpoint() const {
-  if (control_.checkpoint_path.empty()) return;
+void Runner::checkpoint_to(const std::string& path) const {
+  if (path.empty()) return;
   RunCheckpoint cp;
   cp.spec_json = control_.spec_json;
   cp.box = sim_.box();
@@ -178,7 +193,7 @@ void Runner::checkpoint() const {
   cp.timeseries = timeseries_;
   cp.steady = steady_.state();
   if (sample_begin_ >= 0) cp.observers = observers_.state();
-  write_checkpoint(control_.checkpoint_path, cp);
+  write_checkpoint(path, cp);
 }
 
 void Runner::report(const ProgressCallback& progress, Phase phase, std::int64_t total) {
@@ -267,6 +282,8 @@ RunResults Runner::run(const ProgressCallback& progress, bool resumed) {
     }
   }
 
+  // Before finish(): the state the loop would go on from, for --extend.
+  if (!res.interrupted) checkpoint_to(control_.final_state_path);
   if (config_.write_final_data && !control_.final_data_path.empty())
     write_lammps_data(control_.final_data_path, sim_.box(), sim_.particles());
   res.timeseries = timeseries_;
@@ -338,6 +355,20 @@ RunResults resume_chute(const RunConfig& config, const ProgressCallback& progres
     throw std::runtime_error("checkpoint " + control.checkpoint_path +
                              " holds a different number of flowing spheres");
   Runner runner(config, control, std::move(cp));
+  return runner.run(progress, true);
+}
+
+RunResults extend_chute(const RunConfig& config, const ProgressCallback& progress,
+                        const RunControl& control, const std::string& final_state_path) {
+  config.validate();
+  RunCheckpoint cp = read_checkpoint(final_state_path);
+  if (static_cast<std::int64_t>(cp.sim.particles.size()) - cp.base_particles !=
+      config.geometry.flowing_particles)
+    throw std::runtime_error("final state " + final_state_path +
+                             " holds a different number of flowing spheres");
+  Runner runner(config, control, std::move(cp));
+  runner.extend();
+  // The trajectory goes on in the same file.
   return runner.run(progress, true);
 }
 

@@ -194,6 +194,9 @@ struct RunControl {
   // data file (config.write_final_data) go; empty: not written.
   std::string dump_path;
   std::string final_data_path;
+  // Where a run that finishes (not interrupted) keeps its exact final state,
+  // a checkpoint that extend_chute() continues from; empty: not kept.
+  std::string final_state_path;
 };
 
 // Runs the job. `progress` is called about every progress interval and
@@ -207,6 +210,20 @@ RunResults run_chute(const RunConfig& config, const ProgressCallback& progress,
 // another job (its spec_json differs from control.spec_json).
 RunResults resume_chute(const RunConfig& config, const ProgressCallback& progress,
                         const RunControl& control);
+
+// Continues the finished run whose final state (RunControl::final_state_path
+// of that run) is at `final_state_path`, under `config`, which must be that
+// run's with a longer run.sample_tau (the caller checks the rest of the spec:
+// the checkpoint's spec_json is that run's). The sampling goes on from the
+// exact final state, contact history included, and its statistics are added
+// to, so the results equal bit for bit (wall times aside) those of one run
+// asked for the longer sampling from the start; only the rheology's
+// stretches (omega_mid_blocks) are laid over the extension alone. Throws
+// ValidationError (run.sample_tau) when config samples no longer than the
+// run did, and std::runtime_error when the state is unreadable or not a
+// finished run's.
+RunResults extend_chute(const RunConfig& config, const ProgressCallback& progress,
+                        const RunControl& control, const std::string& final_state_path);
 
 // The same without checkpoints.
 RunResults run_chute(const RunConfig& config, const ProgressCallback& progress,

@@ -54,7 +54,7 @@ target_include_directories(test_terminal_text PRIVATE ${PROJECT_SOURCE_DIR})
 chute_test(test_spec_convert test_spec_convert.cc)
 target_link_libraries(test_spec_convert PRIVATE chute_job)
 
-foreach(cli_test test_bad_specs test_chute_run_cli)
+foreach(cli_test test_bad_specs test_chute_run_cli test_chute_extend_cli)
   chute_test(${cli_test} ${cli_test}.cc)
   target_link_libraries(${cli_test} PRIVATE chute_job chute_test_support)
   target_compile_definitions(${cli_test} PRIVATE CHUTE_BIN="$<TARGET_FILE:chute>")

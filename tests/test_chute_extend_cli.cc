@@ -1,0 +1,172 @@
+// `chute run --extend`, through the real binary: a finished run sampled
+// on for T more gives, bit for bit, the results of one run asked for the
+// longer sampling from the start; what cannot be extended is refused.
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "core/results_file.h"
+#include "server/job/job_spec_json.h"
+#include "tests/subprocess.h"
+#include "tests/temp_dir.h"
+#include "tests/tiny_spec.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using chute::test_support::lines_of;
+using chute::test_support::run_process;
+using chute::test_support::TempDir;
+using chute::test_support::tiny_spec;
+
+std::string read_text(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+fs::path write_spec(const fs::path& path, const chute::v1::JobSpec& spec) {
+  std::ofstream(path) << chute::job::job_spec_to_json(spec);
+  return path;
+}
+
+// Bit for bit, NaN included.
+bool same(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+bool same(const std::vector<double>& a, const std::vector<double>& b) {
+  return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0);
+}
+
+#define EXPECT_SAME(field) EXPECT_TRUE(same(a.field, b.field)) << #field
+
+void expect_same_results(const chute::RunResults& a, const chute::RunResults& b) {
+  EXPECT_EQ(a.steps_equilibrate, b.steps_equilibrate);
+  EXPECT_EQ(a.steps_sample, b.steps_sample);
+  EXPECT_EQ(a.interrupted, b.interrupted);
+  EXPECT_EQ(a.steady_reached, b.steady_reached);
+  EXPECT_SAME(steady_time);
+  EXPECT_SAME(drift.ke_change);
+  EXPECT_SAME(drift.vx_mean_change);
+  EXPECT_EQ(a.drift.samples, b.drift.samples);
+  EXPECT_SAME(timeseries.t);
+  EXPECT_SAME(timeseries.ke_per_particle);
+  EXPECT_SAME(timeseries.vx_mean);
+  EXPECT_SAME(timeseries.n_c);
+  EXPECT_EQ(a.profiles.samples, b.profiles.samples);
+  EXPECT_SAME(profiles.z);
+  EXPECT_SAME(profiles.phi);
+  EXPECT_SAME(profiles.vx);
+  EXPECT_SAME(profiles.shear_rate);
+  EXPECT_SAME(profiles.granular_temperature);
+  EXPECT_SAME(profiles.n_c);
+  EXPECT_SAME(profiles.tau_c_mean_star);
+  EXPECT_SAME(profiles.sigma_xz);
+  EXPECT_SAME(profiles.stress_measured);
+  EXPECT_SAME(profiles.omega);
+  EXPECT_SAME(contacts.linear_density);
+  EXPECT_SAME(contacts.log_density);
+  EXPECT_SAME(contacts.slab_linear_density);
+  EXPECT_SAME(contacts.slab_count);
+  EXPECT_SAME(contacts.slab_mean_tau_star);
+  EXPECT_EQ(a.contacts.bulk.count, b.contacts.bulk.count);
+  EXPECT_SAME(contacts.bulk.mean_tau_star);
+  EXPECT_SAME(contacts.bulk.max_tau_star);
+  EXPECT_SAME(contacts.bulk.tau_l_star);
+  EXPECT_EQ(a.contacts.censored, b.contacts.censored);
+  EXPECT_EQ(a.contacts.base_count, b.contacts.base_count);
+  EXPECT_SAME(contacts.base_mean_tau_star);
+  EXPECT_SAME(contacts.n_c);
+  EXPECT_EQ(a.rheology.fit.ok, b.rheology.fit.ok);
+  EXPECT_SAME(rheology.fit.kappa);
+  EXPECT_SAME(rheology.fit.beta);
+  EXPECT_SAME(rheology.fit.kappa_err);
+  EXPECT_SAME(rheology.h);
+  EXPECT_SAME(rheology.omega_mid);
+  EXPECT_SAME(rheology.gdot_tau_l_mid);
+}
+
+chute::v1::JobSpec extend_spec(double sample_tau) {
+  auto spec = tiny_spec();
+  spec.mutable_geometry()->set_base_length_d(6.0);
+  spec.mutable_geometry()->set_base_width_d(6.0);
+  spec.mutable_geometry()->set_flowing_particles(300);
+  spec.mutable_run()->set_equilibrate_tau(0.5);
+  spec.mutable_run()->set_sample_tau(sample_tau);
+  spec.mutable_output()->set_dump_interval_tau(0.05);
+  spec.mutable_output()->set_write_final_lammps_data(true);
+  return spec;
+}
+
+TEST(ChuteExtendCli, AnExtendedRunEqualsOneThatSampledAsLongFromTheStart) {
+  const TempDir dir;
+  const fs::path whole = dir / "whole", part = dir / "part";
+  const auto w = run_process({CHUTE_BIN, "run", write_spec(dir / "whole.json", extend_spec(1.25)).string(),
+                              "--out", whole.string()});
+  ASSERT_EQ(w.exit_status, 0) << w.err;
+  const auto p = run_process({CHUTE_BIN, "run", write_spec(dir / "part.json", extend_spec(0.5)).string(),
+                              "--out", part.string()});
+  ASSERT_EQ(p.exit_status, 0) << p.err;
+  ASSERT_TRUE(fs::exists(part / "final_state.h5"));
+  EXPECT_FALSE(fs::exists(part / "checkpoint.h5"));
+
+  // In two steps: the extension can itself be extended.
+  for (const char* more : {"0.25", "0.5"}) {
+    const auto e = run_process({CHUTE_BIN, "run", "--extend", part.string(), "--sample-tau", more});
+    ASSERT_EQ(e.exit_status, 0) << e.err;
+  }
+  EXPECT_FALSE(fs::exists(part / "checkpoint.h5"));
+  // The spec records the whole sampling; the files equal the long run's.
+  EXPECT_EQ(read_text(part / "spec.json"), read_text(whole / "spec.json"));
+  // (Not EXPECT_EQ: a failure would print megabytes.)
+  EXPECT_TRUE(read_text(part / "final.data") == read_text(whole / "final.data"));
+  EXPECT_TRUE(read_text(part / "trajectory.lammpstrj") == read_text(whole / "trajectory.lammpstrj"));
+  const chute::RunResults a = chute::read_results_file((whole / "results.h5").string());
+  const chute::RunResults b = chute::read_results_file((part / "results.h5").string());
+  EXPECT_GT(a.contacts.bulk.count, 0);
+  expect_same_results(a, b);
+  // The stretches are laid over the last extension alone.
+  EXPECT_EQ(b.rheology.omega_mid_blocks.size(), a.rheology.omega_mid_blocks.size());
+}
+
+TEST(ChuteExtendCli, WhatCannotBeExtendedIsRefusedInOneLine) {
+  const TempDir dir;
+  const fs::path out = dir / "out";
+  ASSERT_EQ(run_process({CHUTE_BIN, "run", write_spec(dir / "job.json", tiny_spec()).string(), "--out",
+                         out.string()})
+                .exit_status,
+            0);
+  const std::string spec_before = read_text(out / "spec.json");
+  struct Case {
+    std::vector<std::string> args;
+    std::string expected;
+  };
+  const std::vector<Case> cases = {
+      {{"--extend", out.string(), "--sample-tau", "0"}, "--sample-tau 0: expected a time in tau > 0"},
+      {{"--extend", out.string(), "--sample-tau", "nan"}, "--sample-tau nan: expected"},
+      {{"--extend", out.string()}, "needs --sample-tau"},
+      {{"--sample-tau", "1"}, "--sample-tau goes with --extend"},
+      {{"--extend", out.string(), "--sample-tau", "1", "--threads", "2"}, "takes no"},
+      {{"--extend", (dir / "nothing").string(), "--sample-tau", "1"}, "no final_state.h5"},
+  };
+  for (const Case& c : cases) {
+    std::vector<std::string> argv = {CHUTE_BIN, "run"};
+    argv.insert(argv.end(), c.args.begin(), c.args.end());
+    const auto r = run_process(argv);
+    EXPECT_EQ(r.exit_status, 2) << c.expected << ": " << r.err;
+    EXPECT_EQ(lines_of(r.err).size(), 1u) << r.err;
+    EXPECT_NE(r.err.find(c.expected), std::string::npos) << r.err;
+  }
+  // An unfinished run is resumed, not extended.
+  std::ofstream(out / "checkpoint.h5") << "x";
+  const auto r = run_process({CHUTE_BIN, "run", "--extend", out.string(), "--sample-tau", "1"});
+  EXPECT_EQ(r.exit_status, 2);
+  EXPECT_NE(r.err.find("--resume"), std::string::npos) << r.err;
+  EXPECT_EQ(read_text(out / "spec.json"), spec_before);
+}
+
+}  // namespace
