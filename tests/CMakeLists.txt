@@ -1,15 +1,19 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# chute_test(name [PROCESSORS n] [LABELS label...] source...) builds one
-# GoogleTest binary and registers its tests with ctest. PROCESSORS tells
-# ctest -j how many cores a test keeps busy (threaded tests), so that it does
-# not oversubscribe them. LABELS are ctest labels (`ctest -L quick`); the
-# default is `quick`, so a new suite is in the quick subset until it is given
-# `physics`, `daemon` or `stress` (README.md, "Tests"). A slow binary whose
-# tests are mostly quick names its slow tests in chute_slow_tests() below.
+# chute_test(name source... [PROCESSORS n] [LABELS label...]
+#            [SLOW label pattern...])
+# builds one GoogleTest binary and registers its tests with ctest.
+# PROCESSORS tells ctest -j how many cores a test keeps busy (threaded
+# tests), so that it does not oversubscribe them. LABELS are the tests'
+# ctest labels (`ctest -L quick`, README.md "Tests"); the default is
+# `quick`, so a new suite is in the quick subset unless it says otherwise.
+# SLOW gives the tests matching the gtest patterns (Suite.Name, * allowed)
+# the first word as their label instead: the slow few of a quick suite.
+# (Sources first: a keyword takes every argument after it.) The labels
+# below were set from a full ctest -j2 run: quick tests took < 2.5 s each.
 function(chute_test name)
-  cmake_parse_arguments(ARG "" "PROCESSORS" "LABELS" ${ARGN})
+  cmake_parse_arguments(ARG "" "PROCESSORS" "LABELS;SLOW" ${ARGN})
   if(NOT ARG_PROCESSORS)
     set(ARG_PROCESSORS 1)
   endif()
@@ -19,19 +23,37 @@ function(chute_test name)
   add_executable(${name} ${ARG_UNPARSED_ARGUMENTS})
   target_link_libraries(${name} PRIVATE chute_core GTest::gtest GTest::gtest_main)
   target_compile_options(${name} PRIVATE ${CHUTE_WARNINGS})
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
-    PROPERTIES TIMEOUT 600 PROCESSORS ${ARG_PROCESSORS} LABELS "${ARG_LABELS}")
+  set(common DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 PROCESSORS ${ARG_PROCESSORS})
+  # Labels are set by a file ctest reads after the discovered tests (their
+  # TEST_LIST variables): gtest_discover_tests' PROPERTIES flattens a list,
+  # and a test may have two labels (daemon and quick).
+  set(label_file ${CMAKE_CURRENT_BINARY_DIR}/${name}_labels.cmake)
+  if(ARG_SLOW)
+    list(POP_FRONT ARG_SLOW slow_label)
+    list(JOIN ARG_SLOW ":" slow_tests)
+    gtest_discover_tests(${name} TEST_FILTER "-${slow_tests}" TEST_LIST ${name}_fast ${common})
+    gtest_discover_tests(${name} TEST_FILTER "${slow_tests}" TEST_LIST ${name}_slow ${common})
+    file(WRITE ${label_file}
+      "foreach(t IN LISTS ${name}_fast)\n  set_tests_properties(\"\${t}\" PROPERTIES LABELS \"${ARG_LABELS}\")\nendforeach()\n"
+      "foreach(t IN LISTS ${name}_slow)\n  set_tests_properties(\"\${t}\" PROPERTIES LABELS \"${slow_label}\")\nendforeach()\n")
+  else()
+    gtest_discover_tests(${name} TEST_LIST ${name}_all ${common})
+    file(WRITE ${label_file}
+      "foreach(t IN LISTS ${name}_all)\n  set_tests_properties(\"\${t}\" PROPERTIES LABELS \"${ARG_LABELS}\")\nendforeach()\n")
+  endif()
+  set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${label_file})
 endfunction()
 
 chute_test(test_contact_params test_contact_params.cc)
 chute_test(test_collisions test_collisions.cc)
-chute_test(test_integration test_integration.cc)
-chute_test(test_neighbor_list test_neighbor_list.cc)
+chute_test(test_integration test_integration.cc SLOW physics Energy.*)
+chute_test(test_neighbor_list test_neighbor_list.cc
+  SLOW physics NeighborList.ContactHistorySurvivesRebuilds Threads/HistoryAcrossSorts.*)
 chute_test(test_chute_builder test_chute_builder.cc)
-chute_test(test_threads PROCESSORS 2 test_threads.cc)
+chute_test(test_threads test_threads.cc PROCESSORS 2 SLOW physics Threads.OneAndTwoThreadsGiveTheSameFlowStatistics)
 chute_test(test_thread_team PROCESSORS 2 test_thread_team.cc)
 chute_test(test_pair_forces PROCESSORS 2 test_pair_forces.cc)
-chute_test(test_observers test_observers.cc)
+chute_test(test_observers test_observers.cc SLOW physics MomentumBalance.*)
 
 # The user-facing half: spec conversion, results files, the `chute` CLI.
 add_library(chute_test_support STATIC temp_dir.cc subprocess.cc)
@@ -55,7 +77,9 @@ chute_test(test_spec_convert test_spec_convert.cc)
 target_link_libraries(test_spec_convert PRIVATE chute_job)
 
 foreach(cli_test test_bad_specs test_chute_run_cli test_chute_extend_cli)
-  chute_test(${cli_test} ${cli_test}.cc)
+  # Signals and kill -9 mid-run, then --resume: stress.
+  chute_test(${cli_test} ${cli_test}.cc
+    SLOW stress ChuteRunCli.InterruptedRunResumesToTheUninterruptedResults ChuteRunCli.KilledRun*)
   target_link_libraries(${cli_test} PRIVATE chute_job chute_test_support)
   target_compile_definitions(${cli_test} PRIVATE CHUTE_BIN="$<TARGET_FILE:chute>")
   add_dependencies(${cli_test} chute)
@@ -76,10 +100,26 @@ add_library(chute_chuted_harness STATIC chuted_harness.cc test_certs.cc)
 target_link_libraries(chute_chuted_harness PUBLIC chute_test_support chute_grpc chute_digest PRIVATE GTest::gtest)
 target_compile_definitions(chute_chuted_harness PRIVATE CHUTED_BIN="$<TARGET_FILE:chuted>"
   OPENSSL_BIN="${OPENSSL_BIN}")
+# Daemon suites: `daemon`, and `quick` for their fast tests; the crash,
+# recovery, fuzz and watcher-load suites are `stress`.
+foreach(service_test test_chuted test_chute_remote_cli test_chute_auth_cli test_chuted_scheduling
+        test_chuted_limits test_chuted_safety test_chuted_metrics)
+  set(labels_${service_test} daemon quick)
+endforeach()
+foreach(service_test test_chuted_recovery test_chuted_crash test_chuted_fuzz test_chuted_watchers)
+  set(labels_${service_test} daemon stress)
+endforeach()
+set(slow_test_chuted daemon Chuted.SlowWatcherMissesOnlySupersededProgress)
+set(slow_test_chute_remote_cli daemon ChuteRemoteCli.WatchReconnectsAcrossADaemonRestart)
+set(slow_test_chuted_scheduling daemon ChutedScheduling.OneUsersSweepDoesNotStarveAnothersJob
+    ChutedScheduling.PriorityOrdersAnOwnersQueueAndSurvivesARestart)
+set(slow_test_chuted_limits daemon ChutedLimits.LowFreeDiskRefusesNewJobsAndHoldsQueuedOnes)
+set(slow_test_chuted_safety daemon ChutedSafety.RetentionRemovesFilesAfterTheFetchOrTheLongerUnfetchedTime)
 foreach(service_test test_chuted test_chuted_recovery test_chute_remote_cli test_chute_auth_cli
         test_chuted_scheduling test_chuted_limits test_chuted_safety test_chuted_metrics
         test_chuted_crash test_chuted_fuzz test_chuted_watchers)
-  chute_test(${service_test} PROCESSORS 2 ${service_test}.cc)
+  chute_test(${service_test} ${service_test}.cc PROCESSORS 2 LABELS ${labels_${service_test}}
+    SLOW ${slow_${service_test}})
   target_link_libraries(${service_test} PRIVATE chute_chuted_harness chute_job chute_digest)
   target_compile_definitions(${service_test} PRIVATE CHUTE_BIN="$<TARGET_FILE:chute>")
   add_dependencies(${service_test} chute chuted)
@@ -94,7 +134,8 @@ chute_test(test_service_adapter test_service_adapter.cc)
 target_link_libraries(test_service_adapter PRIVATE chute_server chute_test_support)
 
 # Identity: the token file, the Authenticator, and a real chuted with tokens.
-chute_test(test_chuted_auth PROCESSORS 2 test_chuted_auth.cc)
+chute_test(test_chuted_auth test_chuted_auth.cc PROCESSORS 2 LABELS daemon quick
+  SLOW daemon ChutedAuth.SighupRevokesRemovedTokensAndAMalformedFileKeepsTheOldOnes)
 target_link_libraries(test_chuted_auth PRIVATE chute_server chute_chuted_harness)
 target_compile_definitions(test_chuted_auth PRIVATE CHUTED_BIN="$<TARGET_FILE:chuted>")
 add_dependencies(test_chuted_auth chuted)
@@ -103,3 +144,4 @@ add_dependencies(test_chuted_auth chuted)
 chute_test(test_readme_spec_table test_readme_spec_table.cc)
 target_link_libraries(test_readme_spec_table PRIVATE chute_proto)
 target_compile_definitions(test_readme_spec_table PRIVATE CHUTE_README="${PROJECT_SOURCE_DIR}/README.md")
+

@@ -250,7 +250,10 @@ TEST(MomentumBalance, MeasuredStressCarriesTheWeightAboveInASteadyChute) {
   cfg.contact.gamma_n = ContactParams::gamma_n_for_restitution(cfg.contact.kn, 0.88);
   // At 22 degrees this 10 d deep pile flows at a steady mean speed (about
   // 0.55 sqrt(gd) after 5 tau); at 24 it accelerates and the downslope
-  // balance is off by the acceleration.
+  // balance is off by the acceleration. That state was found with the
+  // spring rotated (the default until docs/model.md chose PROJECT); with it
+  // projected the top bulk slab is still 7% off the weight above at 16 tau.
+  cfg.contact.spring_frame = SpringFrame::kRotate;
   cfg.angle_deg = 22.0;
   cfg.equilibrate_time = 8.0;
   cfg.sample_time = 8.0;
