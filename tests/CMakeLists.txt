@@ -145,3 +145,11 @@ chute_test(test_readme_spec_table test_readme_spec_table.cc)
 target_link_libraries(test_readme_spec_table PRIVATE chute_proto)
 target_compile_definitions(test_readme_spec_table PRIVATE CHUTE_README="${PROJECT_SOURCE_DIR}/README.md")
 
+# The .deb: cpack -G DEB, dpkg -x into a scratch root, the unpacked chute
+# runs the example (tests/package_test.sh). Label `package`, not quick.
+find_program(DPKG_DEB_BIN dpkg-deb)
+if(DPKG_DEB_BIN)
+  add_test(NAME Package.DebUnpacksAndRunsTheExample
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/package_test.sh ${PROJECT_BINARY_DIR})
+  set_tests_properties(Package.DebUnpacksAndRunsTheExample PROPERTIES LABELS package TIMEOUT 900)
+endif()
