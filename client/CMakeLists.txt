@@ -11,6 +11,7 @@ add_executable(chute
   terminal_text.cc
   # the commands that talk to chuted
   cancel_command.cc
+  extend_command.cc
   client_config.cc
   fetch_command.cc
   job_follow.cc

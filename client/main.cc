@@ -49,6 +49,7 @@ int main(int argc, char** argv) {
     if (command == "status") return status_command(rest);
     if (command == "ls") return ls_command(rest);
     if (command == "cancel") return cancel_command(rest);
+    if (command == "extend") return extend_command(rest);
     if (command == "watch") return watch_command(rest);
     if (command == "fetch") return fetch_command(rest);
     print_error("unknown command '" + command + "' (see chute --help)");

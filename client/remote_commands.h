@@ -15,6 +15,7 @@ int sweep_command(const std::vector<std::string>& args);
 int status_command(const std::vector<std::string>& args);
 int ls_command(const std::vector<std::string>& args);
 int cancel_command(const std::vector<std::string>& args);
+int extend_command(const std::vector<std::string>& args);
 int watch_command(const std::vector<std::string>& args);
 int fetch_command(const std::vector<std::string>& args);
 

@@ -179,6 +179,15 @@ grpc::Status ChuteServiceImpl::CancelJob(grpc::ServerContext* ctx, const v1::Can
   });
 }
 
+grpc::Status ChuteServiceImpl::ExtendJob(grpc::ServerContext* ctx, const v1::ExtendJobRequest* req, v1::Job* resp) {
+  return guarded([&] {
+    (void)find_for(auth_.authenticate(*ctx), req->job_id());
+    *resp = scheduler_.extend(req->job_id(), req->sample_tau());
+    resp->set_last_seq(hub_.last_seq(req->job_id()));
+    return grpc::Status::OK;
+  });
+}
+
 grpc::Status ChuteServiceImpl::WatchJob(grpc::ServerContext* ctx, const v1::WatchJobRequest* req,
                                         grpc::ServerWriter<v1::WatchJobResponse>* writer) {
   return guarded([&] {

@@ -44,12 +44,19 @@ std::shared_ptr<EventHub::Log> EventHub::log(const std::string& job_id, bool cre
     if (!google::protobuf::util::JsonStringToMessage(line, &e, opts).ok() ||
         e.seq() != static_cast<std::int64_t>(slot->events.size()) + 1)
       break;
-    if (e.has_state() && is_terminal(e.state().state())) slot->ended = true;
+    // The last state change decides: an extended job went on after one.
+    if (e.has_state()) slot->ended = is_terminal(e.state().state());
     slot->events.push_back(std::move(e));
   }
   in.close();
   if (in.bad()) spdlog::warn("job={} {}: unreadable", job_id, path.string());
   if (slot->ended) return slot;  // read only from now on
+  open_for_appending(*slot, job_id);
+  return slot;
+}
+
+void EventHub::open_for_appending(Log& slot, const std::string& job_id) {
+  const auto path = jobs_dir_ / job_id / kEventsFileName;
   std::error_code ec;
   std::filesystem::create_directories(path.parent_path(), ec);
   // Rewrite the whole events so the file holds exactly the events kept
@@ -57,7 +64,7 @@ std::shared_ptr<EventHub::Log> EventHub::log(const std::string& job_id, bool cre
   std::string text;
   google::protobuf::util::JsonPrintOptions po;
   po.preserve_proto_field_names = true;
-  for (const auto& e : slot->events) {
+  for (const auto& e : slot.events) {
     std::string json;
     (void)google::protobuf::util::MessageToJsonString(e, &json, po);
     text += json + "\n";
@@ -68,9 +75,30 @@ std::shared_ptr<EventHub::Log> EventHub::log(const std::string& job_id, bool cre
     std::fclose(f);
     std::filesystem::rename(tmp, path, ec);
   }
-  slot->file = std::fopen(path.c_str(), "ab");
-  if (!slot->file) spdlog::error("job={} {}: cannot open for appending", job_id, path.string());
-  return slot;
+  slot.file = std::fopen(path.c_str(), "ab");
+  if (!slot.file) spdlog::error("job={} {}: cannot open for appending", job_id, path.string());
+}
+
+std::int64_t EventHub::reopen(const std::string& job_id, v1::Job::State state, const std::string& reason) {
+  auto l = log(job_id, true);
+  {
+    std::lock_guard lock(mutex_);
+    ended_last_seq_.erase(job_id);
+  }
+  std::int64_t seq = 0;
+  {
+    std::lock_guard lock(l->mutex);
+    if (l->ended) {
+      l->ended = false;
+      if (!l->file) open_for_appending(*l, job_id);
+    }
+  }
+  v1::JobEvent e;
+  e.mutable_state()->set_state(state);
+  e.mutable_state()->set_reason(reason);
+  seq = append_to(*l, job_id, std::move(e));
+  release(job_id, l);
+  return seq;
 }
 
 void EventHub::release(const std::string& job_id, std::shared_ptr<Log>& held) {

@@ -34,6 +34,10 @@ class EventHub {
   std::int64_t append(const std::string& job_id, v1::JobEvent event);
   std::int64_t append_state(const std::string& job_id, v1::Job::State state, const std::string& reason);
   std::int64_t append_log(const std::string& job_id, const std::string& level, const std::string& text);
+  // An ended job's events go on (an extended job, back in `state`): appends
+  // the state change after its terminal event, numbered on, and accepts
+  // later appends again.
+  std::int64_t reopen(const std::string& job_id, v1::Job::State state, const std::string& reason);
 
   struct Batch {
     std::vector<v1::JobEvent> events;
@@ -58,6 +62,8 @@ class EventHub {
   // reader's finds no events of a job that has no file.
   std::shared_ptr<Log> log(const std::string& job_id, bool create);
   std::int64_t append_to(Log& l, const std::string& job_id, v1::JobEvent event);
+  // Rewrites the job's events file from l.events and opens it for appends.
+  void open_for_appending(Log& l, const std::string& job_id);
   // Drops an ended log from memory when `held` is its only user besides
   // the map; remembers its last seq.
   void release(const std::string& job_id, std::shared_ptr<Log>& held);

@@ -4,8 +4,10 @@
 
 #include <chrono>
 #include <fstream>
+#include <sstream>
 
 #include "core/results_file.h"
+#include "server/job/extend_spec.h"
 #include "server/job/job_spec_json.h"
 #include "server/job/spec_convert.h"
 #include "server/live_stats.h"
@@ -89,6 +91,13 @@ class ProgressPublisher {
   std::optional<Clock::time_point> last_histogram_, last_store_;
 };
 
+std::string read_text(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
 void write_text(const fs::path& path, const std::string& text) {
   const fs::path tmp = path.string() + ".tmp";
   {
@@ -107,7 +116,9 @@ JobOutcome run_job(const std::string& job_id, const fs::path& dir, const std::st
   JobOutcome out;
   try {
     fs::create_directories(dir);
-    if (!fs::exists(dir / kJobSpecFile)) write_text(dir / kJobSpecFile, spec_json);
+    // Written once, and again when ExtendJob changed the spec.
+    if (!fs::exists(dir / kJobSpecFile) || read_text(dir / kJobSpecFile) != spec_json)
+      write_text(dir / kJobSpecFile, spec_json);
     RunConfig config = job::to_run_config(job::parse_job_spec_json(spec_json));
     // The daemon, not the spec, decides how many cores a job gets, and it
     // checkpoints periodically even when the spec asks for none (so that a
@@ -123,6 +134,7 @@ JobOutcome run_job(const std::string& job_id, const fs::path& dir, const std::st
     control.spec_json = spec_json;
     control.dump_path = (dir / "trajectory.lammpstrj").string();
     control.final_data_path = (dir / "final.data").string();
+    control.final_state_path = (dir / job::kFinalStateFileName).string();
 
     ProgressPublisher publish(job_id, options, hub, store, metrics, owner);
     const ProgressCallback callback = [&publish](const Progress& p) { publish(p); };
@@ -141,7 +153,11 @@ JobOutcome run_job(const std::string& job_id, const fs::path& dir, const std::st
         fs::remove(control.checkpoint_path);
       }
     }
-    if (!resumed) {
+    if (!resumed && fs::exists(control.final_state_path)) {
+      // Extended (ExtendJob): the finished run samples on.
+      hub.append_log(job_id, "info", "extending from " + std::string(job::kFinalStateFileName));
+      results = extend_chute(config, callback, control, control.final_state_path);
+    } else if (!resumed) {
       hub.append_log(job_id, "info", "started on " + std::to_string(config.threads) + " thread(s)");
       results = run_chute(config, callback, control);
     }

@@ -273,6 +273,17 @@ bool JobStore::transition(const std::string& id, std::initializer_list<v1::Job::
   return sqlite3_changes(db_) == 1;
 }
 
+bool JobStore::extend(const std::string& id, const std::string& spec_json, const std::string& reason) {
+  std::lock_guard lock(mutex_);
+  Stmt u(db_,
+         "UPDATE jobs SET spec_json = ?, state = ?, reason = ?, end_ms = 0, fetch_ms = 0"
+         " WHERE id = ? AND state = ? AND removed_ms = 0");
+  u.bind(1, spec_json).bind(2, std::int64_t{v1::Job::QUEUED}).bind(3, reason).bind(4, id);
+  u.bind(5, std::int64_t{v1::Job::SUCCEEDED});
+  u.step();
+  return sqlite3_changes(db_) == 1;
+}
+
 bool JobStore::request_cancel(const std::string& id) {
   std::lock_guard lock(mutex_);
   Stmt u(db_, "UPDATE jobs SET cancel_requested = 1 WHERE id = ? AND state = ?");

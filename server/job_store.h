@@ -59,6 +59,11 @@ class JobStore {
   bool transition(const std::string& id, std::initializer_list<v1::Job::State> from,
                   v1::Job::State to, const std::string& reason);
 
+  // A SUCCEEDED job whose files are still there goes back to QUEUED under
+  // `spec_json` (its spec with a longer sampling), unfetched again; false
+  // if it is not such a job (compare-and-set, as transition).
+  bool extend(const std::string& id, const std::string& spec_json, const std::string& reason);
+
   // Records, durably, that a cancel was accepted for the job, if it is
   // RUNNING (check and write in one statement); false otherwise. The
   // worker that ends the job, or the recovery after a crash, makes it

@@ -3,8 +3,13 @@
 #include <spdlog/spdlog.h>
 
 #include <chrono>
+#include <cmath>
+#include <cstdio>
 
+#include "core/checkpoint.h"
+#include "core/validation_error.h"
 #include "server/fair_share.h"
+#include "server/job/extend_spec.h"
 #include "server/job_runner.h"
 #include "server/service_errors.h"
 
@@ -69,6 +74,42 @@ v1::Job Scheduler::cancel(const std::string& id) {
   auto job = store_.get(id);
   if (!job) throw NotFoundError("no job " + id);
   return *job;
+}
+
+v1::Job Scheduler::extend(const std::string& id, double more_sample_tau) {
+  if (!std::isfinite(more_sample_tau) || !(more_sample_tau > 0.0))
+    throw BadRequestError("sample_tau = " + format_number(more_sample_tau) +
+                          " is out of range: allowed (0, inf), the tau of sampling to add");
+  auto job = store_.get(id, false);
+  if (!job) throw NotFoundError("no job " + id);
+  if (job->state() != v1::Job::SUCCEEDED)
+    throw PreconditionError("job " + id + " is " + state_name(job->state()) +
+                            ": only a SUCCEEDED job can be extended");
+  const auto final_state = jobs_dir_ / id / job::kFinalStateFileName;
+  if (job->removed_time_unix_ms() > 0 || !std::filesystem::exists(final_state))
+    throw PreconditionError("job " + id +
+                            " has no final state to go on from (its files were removed, or a chuted "
+                            "that kept none ran it)");
+  // The spec the final state was reached under.
+  const std::string spec =
+      job::extended_spec_json(read_checkpoint(final_state.string()).spec_json, more_sample_tau, "sample_tau");
+  char reason[96];
+  std::snprintf(reason, sizeof reason, "extended by %g tau of sampling", more_sample_tau);
+  std::optional<v1::Job> now;
+  {
+    // Under mutex_, as take_next(): no worker claims the job between the
+    // store's QUEUED and its QUEUED event, and the answer is the job as
+    // this call left it (QUEUED), not as a worker may have taken it since.
+    std::lock_guard lock(mutex_);
+    if (!store_.extend(id, spec, reason))
+      throw PreconditionError("job " + id + " changed state meanwhile; look again");
+    hub_.reopen(id, v1::Job::QUEUED, reason);
+    now = store_.get(id);
+    wake_.notify_all();
+  }
+  spdlog::info("job={} user={} {}", id, job->owner(), reason);
+  if (!now) throw NotFoundError("no job " + id);
+  return *now;
 }
 
 void Scheduler::drain() {

@@ -45,6 +45,13 @@ class Scheduler {
   // running job is still RUNNING until its worker has stopped it, but the
   // cancel is in the store by then).
   v1::Job cancel(const std::string& id);
+  // ExtendJob: a SUCCEEDED job samples `more_sample_tau` more from its exact
+  // final state. Its spec (in the store, spec.json, the results) records the
+  // longer sampling; it goes back to QUEUED, its events numbered on, and a
+  // worker continues it (run_job). Throws PreconditionError unless it is
+  // SUCCEEDED with its final state on disk, BadRequestError naming
+  // sample_tau unless more_sample_tau is finite and > 0.
+  v1::Job extend(const std::string& id, double more_sample_tau);
   // Returns once every worker has stopped.
   void drain();
 

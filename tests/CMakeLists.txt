@@ -103,7 +103,7 @@ target_compile_definitions(chute_chuted_harness PRIVATE CHUTED_BIN="$<TARGET_FIL
 # Daemon suites: `daemon`, and `quick` for their fast tests; the crash,
 # recovery, fuzz and watcher-load suites are `stress`.
 foreach(service_test test_chuted test_chute_remote_cli test_chute_auth_cli test_chuted_scheduling
-        test_chuted_limits test_chuted_safety test_chuted_metrics)
+        test_chuted_limits test_chuted_safety test_chuted_metrics test_chuted_extend)
   set(labels_${service_test} daemon quick)
 endforeach()
 foreach(service_test test_chuted_recovery test_chuted_crash test_chuted_fuzz test_chuted_watchers)
@@ -117,7 +117,7 @@ set(slow_test_chuted_limits daemon ChutedLimits.LowFreeDiskRefusesNewJobsAndHold
 set(slow_test_chuted_safety daemon ChutedSafety.RetentionRemovesFilesAfterTheFetchOrTheLongerUnfetchedTime)
 foreach(service_test test_chuted test_chuted_recovery test_chute_remote_cli test_chute_auth_cli
         test_chuted_scheduling test_chuted_limits test_chuted_safety test_chuted_metrics
-        test_chuted_crash test_chuted_fuzz test_chuted_watchers)
+        test_chuted_crash test_chuted_fuzz test_chuted_watchers test_chuted_extend)
   chute_test(${service_test} ${service_test}.cc PROCESSORS 2 LABELS ${labels_${service_test}}
     SLOW ${slow_${service_test}})
   target_link_libraries(${service_test} PRIVATE chute_chuted_harness chute_job chute_digest)

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "core/checkpoint.h"
 #include "core/results_file.h"
 #include "server/job/job_spec_json.h"
 #include "tests/subprocess.h"
@@ -131,6 +132,40 @@ TEST(ChuteExtendCli, AnExtendedRunEqualsOneThatSampledAsLongFromTheStart) {
   expect_same_results(a, b);
   // The stretches are laid over the last extension alone.
   EXPECT_EQ(b.rheology.omega_mid_blocks.size(), a.rheology.omega_mid_blocks.size());
+}
+
+// The extension goes on from the kept state, not from the start (a rerun
+// with the longer sampling would give the same results): a sphere nudged
+// in final_state.h5 changes what follows.
+TEST(ChuteExtendCli, TheExtensionGoesOnFromTheKeptFinalState) {
+  const TempDir dir;
+  const fs::path whole = dir / "whole", part = dir / "part";
+  ASSERT_EQ(run_process({CHUTE_BIN, "run", write_spec(dir / "whole.json", extend_spec(1.0)).string(), "--out",
+                         whole.string()})
+                .exit_status,
+            0);
+  ASSERT_EQ(run_process({CHUTE_BIN, "run", write_spec(dir / "part.json", extend_spec(0.5)).string(), "--out",
+                         part.string()})
+                .exit_status,
+            0);
+  const std::string state = (part / "final_state.h5").string();
+  chute::RunCheckpoint cp = chute::read_checkpoint(state);
+  for (std::size_t i = 0; i < cp.sim.particles.size(); ++i)
+    if (!cp.sim.particles.frozen[i]) {
+      cp.sim.particles.v[i].x += 1e-3;
+      break;
+    }
+  chute::write_checkpoint(state, cp);
+  const auto e = run_process({CHUTE_BIN, "run", "--extend", part.string(), "--sample-tau", "0.5"});
+  ASSERT_EQ(e.exit_status, 0) << e.err;
+  const chute::RunResults a = chute::read_results_file((whole / "results.h5").string());
+  const chute::RunResults b = chute::read_results_file((part / "results.h5").string());
+  ASSERT_EQ(a.timeseries.ke_per_particle.size(), b.timeseries.ke_per_particle.size());
+  EXPECT_FALSE(same(a.timeseries.ke_per_particle, b.timeseries.ke_per_particle));
+  // Before the extension the two agree to the bit.
+  const std::size_t before = a.timeseries.ke_per_particle.size() / 2;
+  EXPECT_TRUE(std::memcmp(a.timeseries.ke_per_particle.data(), b.timeseries.ke_per_particle.data(),
+                          before * sizeof(double)) == 0);
 }
 
 TEST(ChuteExtendCli, WhatCannotBeExtendedIsRefusedInOneLine) {
