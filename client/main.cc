@@ -31,6 +31,7 @@ const CommandEntry kCommands[] = {
     {"ls", "your jobs, with how busy chuted is", chute::cli::ls_command},
     {"watch", "follow one job live until it ends", chute::cli::watch_command},
     {"cancel", "cancel queued or running jobs", chute::cli::cancel_command},
+    {"extend", "sample a finished job on for longer: chute extend ID --sample-tau T", chute::cli::extend_command},
     {"fetch", "download a finished job's files", chute::cli::fetch_command},
     {"report", "the paper's figures, summary.csv and index.html from result directories",
      chute::cli::report_command},

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <string>
 
+#include "server/job/extend_spec.h"
 #include "server/sha256.h"
 
 namespace chute::cli {
@@ -15,8 +16,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr const char* kChuteFiles[] = {kSpecFileName, kResultsFileName, kCheckpointFileName,
-                                       kTrajectoryFileName, kFinalDataFileName};
+constexpr const char* kChuteFiles[] = {kSpecFileName,       kResultsFileName,   kCheckpointFileName,
+                                       kTrajectoryFileName, kFinalDataFileName, job::kFinalStateFileName};
 
 bool written_by_chute(const fs::path& name) {
   const std::string n = name.string();

@@ -17,8 +17,10 @@
 #include "client/spec_file.h"
 #include "client/run_options.h"
 #include "client/stop_signal.h"
+#include "core/checkpoint.h"
 #include "core/chute_run.h"
 #include "core/results_file.h"
+#include "server/job/extend_spec.h"
 #include "server/job/job_spec_json.h"
 #include "server/job/spec_convert.h"
 #include "server/job/sweep_grid.h"
@@ -148,7 +150,12 @@ void print_summary(const RunResults& r, const RunConfig& config, const fs::path&
 }
 
 // Runs (or resumes) one job in `dir`, whose spec.json is written already.
-int run_job(const ValidJob& job, const fs::path& dir, bool resume, const RunOptions& opt) {
+// How a job directory's run starts: afresh, from its checkpoint, or on from
+// its final state (--extend).
+enum class RunMode { kFresh, kResume, kExtend };
+
+int run_job(const ValidJob& job, const fs::path& dir, RunMode mode, const RunOptions& opt) {
+  const fs::path final_state = dir / job::kFinalStateFileName;
   RunControl control;
   control.stop = &install_stop_handlers();
   control.checkpoint_path = (dir / kCheckpointFileName).string();
@@ -156,11 +163,14 @@ int run_job(const ValidJob& job, const fs::path& dir, bool resume, const RunOpti
   control.spec_json = job.spec_json;
   control.dump_path = (dir / kTrajectoryFileName).string();
   control.final_data_path = (dir / kFinalDataFileName).string();
+  control.final_state_path = final_state.string();
   ProgressBar bar(stderr);
   RunResults results;
   try {
     const auto show = [&bar](const Progress& p) { bar.update(p); };
-    results = resume ? resume_chute(job.config, show, control) : run_chute(job.config, show, control);
+    results = mode == RunMode::kResume   ? resume_chute(job.config, show, control)
+              : mode == RunMode::kExtend ? extend_chute(job.config, show, control, final_state.string())
+                                         : run_chute(job.config, show, control);
   } catch (const std::exception& e) {
     bar.finish();
     print_error(std::string("run failed: ") + e.what());
@@ -263,7 +273,7 @@ int run_sweep(const RunOptions& opt) {
         return kExitFailure;
       }
     }
-    const int rc = run_job(jobs[i].second, dir, state[i] == 'r', opt);
+    const int rc = run_job(jobs[i].second, dir, state[i] == 'r' ? RunMode::kResume : RunMode::kFresh, opt);
     if (rc == kExitInterrupted) {
       std::fprintf(stderr, "chute: sweep stopped at point %zu of %zu; the same command carries on from there\n",
                    i + 1, jobs.size());
@@ -293,9 +303,38 @@ int run_command(const std::vector<std::string>& args) {
 
   if (!opt.sets.empty() || !opt.points_path.empty()) return run_sweep(opt);
   const bool resume = !opt.resume_dir.empty();
-  const fs::path dir = resume ? opt.resume_dir : opt.out_dir;
+  const bool extend = !opt.extend_dir.empty();
+  const fs::path dir = resume ? opt.resume_dir : extend ? opt.extend_dir : opt.out_dir;
+  const fs::path final_state = dir / job::kFinalStateFileName;
   ValidJob job;
-  if (resume) {
+  if (extend) {
+    if (fs::exists(dir / kCheckpointFileName)) {
+      print_error("--extend " + dir.string() + ": " + kCheckpointFileName +
+                  " holds an unfinished run; finish it first with chute run --resume " + dir.string());
+      return kExitUsage;
+    }
+    if (!fs::exists(final_state)) {
+      print_error("--extend " + dir.string() + ": no " + job::kFinalStateFileName +
+                  " (the run did not finish, or a chute that kept no final state ran it)");
+      return kExitUsage;
+    }
+    // The spec the final state was reached under, not spec.json: an
+    // extension that died before its first checkpoint left spec.json ahead.
+    try {
+      job.spec_json = job::extended_spec_json(read_checkpoint(final_state.string()).spec_json,
+                                              *opt.extend_sample_tau, "--sample-tau");
+      job.config = job::to_run_config(job::parse_job_spec_json(job.spec_json));
+    } catch (const std::exception& e) {
+      print_error("--extend " + dir.string() + ": " + e.what());
+      return kExitUsage;
+    }
+    try {
+      write_file_atomically(dir / kSpecFileName, job.spec_json);
+    } catch (const std::exception& e) {
+      print_error(e.what());
+      return kExitFailure;
+    }
+  } else if (resume) {
     // Resume what was stored, byte for byte: the checkpoint checks it.
     const fs::path spec_path = dir / kSpecFileName;
     try {
@@ -329,7 +368,8 @@ int run_command(const std::vector<std::string>& args) {
     }
   }
 
-  const int rc = run_job(job, dir, resume, opt);
+  const RunMode mode = resume ? RunMode::kResume : extend ? RunMode::kExtend : RunMode::kFresh;
+  const int rc = run_job(job, dir, mode, opt);
   if (rc == kExitInterrupted) std::fprintf(stderr, "chute: continue with: chute run --resume %s\n", dir.c_str());
   return rc;
 }

@@ -146,7 +146,7 @@ TEST(SteadyState, ConstantEnergyIsSteadyARampIsNot) {
 
 TEST(SteadyState, ACreepThatEveryPairPassesAddsUpOverTheWindows) {
   // +0.6% per window: each window within 1% of the one before, the fourth
-  // 1.8% above the first. MODEL.md's two windows call it steady at once.
+  // 1.8% above the first. Two windows call it steady at once.
   SteadyStateDetector four(1, 0.01), two(1, 0.01, 2);
   for (int k = 0; k < 20; ++k) {
     four.add(k, std::pow(1.006, k));
@@ -250,7 +250,10 @@ TEST(MomentumBalance, MeasuredStressCarriesTheWeightAboveInASteadyChute) {
   cfg.contact.gamma_n = ContactParams::gamma_n_for_restitution(cfg.contact.kn, 0.88);
   // At 22 degrees this 10 d deep pile flows at a steady mean speed (about
   // 0.55 sqrt(gd) after 5 tau); at 24 it accelerates and the downslope
-  // balance is off by the acceleration.
+  // balance is off by the acceleration. That state was found with the
+  // spring rotated (the default until docs/model.md chose PROJECT); with it
+  // projected the top bulk slab is still 7% off the weight above at 16 tau.
+  cfg.contact.spring_frame = SpringFrame::kRotate;
   cfg.angle_deg = 22.0;
   cfg.equilibrate_time = 8.0;
   cfg.sample_time = 8.0;
