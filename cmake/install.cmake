@@ -40,23 +40,8 @@ install(FILES ${PROJECT_SOURCE_DIR}/README.md ${PROJECT_SOURCE_DIR}/LICENSE ${PR
         DESTINATION ${CMAKE_INSTALL_DOCDIR})
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR})
 
-# --- The Python package -------------------------------------------------
-# python/chute (the package) and the gRPC/protobuf stubs the build
-# generates into build/python go to CHUTE_PYTHON_INSTALL_DIR (Debian's
-# dist-packages by default). The python/ helper's CMake code may set
-# CHUTE_PYTHON_STUBS_DIR; both are installed only where they exist.
-set(CHUTE_PYTHON_INSTALL_DIR "lib/python3/dist-packages" CACHE STRING
-    "where `cmake --install` puts the chute Python package, relative to the prefix")
-if(NOT DEFINED CHUTE_PYTHON_STUBS_DIR)
-  set(CHUTE_PYTHON_STUBS_DIR ${PROJECT_BINARY_DIR}/python)
-endif()
-if(EXISTS ${PROJECT_SOURCE_DIR}/python/chute)
-  install(DIRECTORY ${PROJECT_SOURCE_DIR}/python/chute DESTINATION ${CHUTE_PYTHON_INSTALL_DIR}
-          PATTERN "__pycache__" EXCLUDE)
-  install(DIRECTORY ${CHUTE_PYTHON_STUBS_DIR}/ DESTINATION ${CHUTE_PYTHON_INSTALL_DIR} OPTIONAL
-          FILES_MATCHING PATTERN "*.py")
-endif()
-# ------------------------------------------------------------------------
+# The Python package chute is installed by python/CMakeLists.txt, which
+# owns where it goes (CHUTE_PYTHON_INSTALL_DIR).
 
 # The Debian package: its dependencies are found by dpkg-shlibdeps (from
 # dpkg-dev) from the libraries the binaries link.
