@@ -10,6 +10,8 @@ packages=(
   libeigen3-dev libhdf5-dev libspdlog-dev libgtest-dev libgmock-dev libsqlite3-dev zlib1g-dev
   hdf5-tools python3-h5py python3-numpy
   openssl
+  # The Slurm tests (ctest -L slurm) start a private single-node cluster.
+  slurmctld slurmd slurm-client munge
 )
 
 missing=()

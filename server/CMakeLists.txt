@@ -25,9 +25,11 @@ add_library(chute_server STATIC
   chute_service.cc
   chuted_server.cc
   data_dir_lock.cc
+  event_file.cc
   event_hub.cc
   fair_share.cc
   grpc_status.cc
+  job_dir_lock.cc
   job_runner.cc
   job_store.cc
   listen_credentials.cc
@@ -37,7 +39,10 @@ add_library(chute_server STATIC
   options.cc
   retention.cc
   rpc_metrics.cc
+  run_job_dir.cc
   scheduler.cc
+  slurm_commands.cc
+  slurm_executor.cc
   token_file.cc
 )
 target_include_directories(chute_server PUBLIC ${PROJECT_SOURCE_DIR})

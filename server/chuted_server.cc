@@ -12,6 +12,7 @@
 
 #include "server/listen_credentials.h"
 #include "server/rpc_metrics.h"
+#include "server/slurm_executor.h"
 
 namespace chute::server {
 
@@ -51,7 +52,10 @@ std::unique_ptr<ChutedServer> ChutedServer::BuildAndStart(const Options& options
   s->lock_ = std::make_unique<DataDirLock>(data);
   s->store_ = std::make_unique<JobStore>((data / "jobs.db").string());
   s->hub_ = std::make_unique<EventHub>(jobs);
-  s->scheduler_ = std::make_unique<Scheduler>(s->options_, jobs, *s->store_, *s->hub_, &s->metrics_);
+  std::unique_ptr<Executor> executor;  // null: local workers
+  if (options.executor == "slurm") executor = std::make_unique<SlurmExecutor>(s->options_, *s->hub_, *s->store_);
+  s->scheduler_ =
+      std::make_unique<Scheduler>(s->options_, jobs, *s->store_, *s->hub_, &s->metrics_, std::move(executor));
   s->service_ = std::make_unique<ChuteServiceImpl>(s->options_, jobs, *s->store_, *s->hub_, *s->scheduler_);
   s->retention_ = std::make_unique<Retention>(s->options_, jobs, *s->store_, *s->hub_);
   s->scheduler_->recover();

@@ -22,9 +22,9 @@ namespace {
 // once a second.
 class ProgressPublisher {
  public:
-  ProgressPublisher(const std::string& id, const Options& o, EventHub& hub, JobStore& store, Metrics* metrics,
+  ProgressPublisher(const std::string& id, const Options& o, JobSink& sink, Metrics* metrics,
                     const std::string& owner)
-      : id_(id), options_(o), hub_(hub), store_(store), metrics_(metrics), owner_(owner) {}
+      : id_(id), options_(o), sink_(sink), metrics_(metrics), owner_(owner) {}
 
   void operator()(const Progress& p) {
     const auto now = std::chrono::steady_clock::now();
@@ -35,25 +35,25 @@ class ProgressPublisher {
     v1::JobEvent e;
     *e.mutable_progress() = to_proto(p);
     *live_.mutable_progress() = e.progress();
-    hub_.append(id_, std::move(e));
+    sink_.append(std::move(e));
     if (p.phase == Phase::kSample && seconds_since(last_histogram_, now) >= options_.histogram_interval_seconds) {
       last_histogram_ = now;
       if (p.lifetimes > 0) {
         v1::JobEvent h;
         *h.mutable_histogram() = live_histogram(p);
         *live_.mutable_histogram() = h.histogram();
-        hub_.append(id_, std::move(h));
+        sink_.append(std::move(h));
       }
       if (p.h > 0.0) {
         v1::JobEvent w;
         *w.mutable_omega() = live_omega(p);
         *live_.mutable_omega() = w.omega();
-        hub_.append(id_, std::move(w));
+        sink_.append(std::move(w));
       }
     }
     if (seconds_since(last_store_, now) >= 1.0) {
       last_store_ = now;
-      store_.set_live(id_, live_);
+      sink_.set_live(live_);
     }
   }
 
@@ -67,9 +67,9 @@ class ProgressPublisher {
     *w.mutable_omega() = final_omega(r);
     *live_.mutable_histogram() = h.histogram();
     *live_.mutable_omega() = w.omega();
-    hub_.append(id_, std::move(h));
-    hub_.append(id_, std::move(w));
-    store_.set_live(id_, live_);
+    sink_.append(std::move(h));
+    sink_.append(std::move(w));
+    sink_.set_live(live_);
   }
 
  private:
@@ -80,14 +80,32 @@ class ProgressPublisher {
 
   std::string id_;
   const Options& options_;
-  EventHub& hub_;
-  JobStore& store_;
+  JobSink& sink_;
   Metrics* metrics_;
   std::string owner_;
   std::int64_t last_step_ = 0;  // of the last report, for chuted_steps_total
   v1::LiveStats live_;
   std::optional<Clock::time_point> last_histogram_, last_store_;
 };
+
+class HubSink : public JobSink {
+ public:
+  HubSink(const std::string& id, EventHub& hub, JobStore& store) : id_(id), hub_(hub), store_(store) {}
+  void append(v1::JobEvent event) override { hub_.append(id_, std::move(event)); }
+  void set_live(const v1::LiveStats& live) override { store_.set_live(id_, live); }
+
+ private:
+  std::string id_;
+  EventHub& hub_;
+  JobStore& store_;
+};
+
+void append_log(JobSink& sink, const std::string& level, const std::string& text) {
+  v1::JobEvent e;
+  e.mutable_log()->set_level(level);
+  e.mutable_log()->set_text(text);
+  sink.append(std::move(e));
+}
 
 void write_text(const fs::path& path, const std::string& text) {
   const fs::path tmp = path.string() + ".tmp";
@@ -103,6 +121,13 @@ void write_text(const fs::path& path, const std::string& text) {
 
 JobOutcome run_job(const std::string& job_id, const fs::path& dir, const std::string& spec_json,
                    const Options& options, const std::atomic<bool>& stop, EventHub& hub, JobStore& store,
+                   Metrics* metrics, const std::string& owner) {
+  HubSink sink(job_id, hub, store);
+  return run_job(job_id, dir, spec_json, options, stop, sink, metrics, owner);
+}
+
+JobOutcome run_job(const std::string& job_id, const fs::path& dir, const std::string& spec_json,
+                   const Options& options, const std::atomic<bool>& stop, JobSink& sink,
                    Metrics* metrics, const std::string& owner) {
   JobOutcome out;
   try {
@@ -124,25 +149,25 @@ JobOutcome run_job(const std::string& job_id, const fs::path& dir, const std::st
     control.dump_path = (dir / "trajectory.lammpstrj").string();
     control.final_data_path = (dir / "final.data").string();
 
-    ProgressPublisher publish(job_id, options, hub, store, metrics, owner);
+    ProgressPublisher publish(job_id, options, sink, metrics, owner);
     const ProgressCallback callback = [&publish](const Progress& p) { publish(p); };
     RunResults results;
     bool resumed = false;
     if (fs::exists(control.checkpoint_path)) {
       try {
-        hub.append_log(job_id, "info", "resuming from " + std::string(kJobCheckpointFile));
+        append_log(sink, "info", "resuming from " + std::string(kJobCheckpointFile));
         publish.resuming();
         results = resume_chute(config, callback, control);
         resumed = true;
       } catch (const std::exception& e) {
         // An unusable checkpoint costs the time it saved, not the job.
         spdlog::warn("job={} user={} cannot resume ({}); starting over", job_id, owner, e.what());
-        hub.append_log(job_id, "warn", std::string("cannot resume, starting over: ") + e.what());
+        append_log(sink, "warn", std::string("cannot resume, starting over: ") + e.what());
         fs::remove(control.checkpoint_path);
       }
     }
     if (!resumed) {
-      hub.append_log(job_id, "info", "started on " + std::to_string(config.threads) + " thread(s)");
+      append_log(sink, "info", "started on " + std::to_string(config.threads) + " thread(s)");
       results = run_chute(config, callback, control);
     }
     if (results.interrupted) {
@@ -158,7 +183,7 @@ JobOutcome run_job(const std::string& job_id, const fs::path& dir, const std::st
     std::snprintf(line, sizeof line, "done: %lld steps in %.1f s wall, %.3g particle-steps/s",
                   static_cast<long long>(results.steps_equilibrate + results.steps_sample),
                   results.wall_seconds, results.particle_steps_per_second);
-    hub.append_log(job_id, "info", line);
+    append_log(sink, "info", line);
     out.reason = "finished";
   } catch (const std::exception& e) {
     out.failed = true;

@@ -13,6 +13,7 @@
 
 #include "server/chuted_server.h"
 #include "server/options.h"
+#include "server/run_job_dir.h"
 #include "server/token_file.h"
 
 namespace {
@@ -47,6 +48,7 @@ int main(int argc, char** argv) {
     return 0;
   }
   if (options.hash_token) return print_token_hash();
+  if (!options.run_job_dir.empty()) return run_job_dir(options);
   // Logs go to stderr (spdlog's default is stdout), as documented.
   spdlog::set_default_logger(
       std::make_shared<spdlog::logger>("", std::make_shared<spdlog::sinks::stderr_color_sink_mt>()));

@@ -20,7 +20,12 @@ const char* const kChutedUsage =
     "              [--log-level LEVEL]\n"
     "              [--token-file FILE | --insecure-no-auth]\n"
     "              [--tls-cert FILE --tls-key FILE] [--config FILE]\n"
+    "              [--executor local|slurm] [--slurm-partition P]\n"
+    "              [--slurm-account A] [--slurm-qos Q] [--slurm-max-jobs N]\n"
+    "              [--slurm-extra 'SBATCH WORDS'] [--slurm-poll-interval S]\n"
+    "              [--slurm-rate PARTICLE_STEPS_PER_S] [--slurm-unreachable-minutes M]\n"
     "       chuted --hash-token < TOKEN\n"
+    "       chuted --run-job DIR [--threads-per-job N ...]\n"
     "\n"
     "The chute job daemon: runs submitted jobs one per worker, serves\n"
     "chute.v1.ChuteService, grpc.health.v1 and reflection on --listen.\n"
@@ -56,7 +61,15 @@ const char* const kChutedUsage =
     "\n"
     "TLS: --tls-cert FILE --tls-key FILE (PEM) serve TLS; clients pass the CA\n"
     "with chute --tls-ca. Without TLS, chuted refuses to start with tokens\n"
-    "on an address other than loopback (127.0.0.0/8, ::1, localhost).\n";
+    "on an address other than loopback (127.0.0.0/8, ::1, localhost).\n"
+    "\n"
+    "Slurm: --executor slurm runs each job as one Slurm batch job (sbatch;\n"
+    "SLURM_CONF is honoured) instead of on --workers threads, at most\n"
+    "--slurm-max-jobs (default 50) at once; DATA_DIR must be on a file system\n"
+    "the nodes share, at the same path, and chuted at the same path on them.\n"
+    "Defaults: --slurm-poll-interval 5 --slurm-rate 2e6 (per thread, for\n"
+    "--time) --slurm-unreachable-minutes 10. --run-job DIR runs one job\n"
+    "directory in this process (what the batch job runs on its node).\n";
 
 namespace {
 
@@ -113,6 +126,12 @@ std::vector<std::string> read_flags_file(const std::string& path) {
   while (std::getline(in, line)) {
     const auto hash = line.find('#');
     if (hash != std::string::npos) line.erase(hash);
+    // sbatch's words stay one value: the rest of the line.
+    if (line.rfind("--slurm-extra ", 0) == 0) {
+      out.push_back("--slurm-extra");
+      out.push_back(line.substr(14));
+      continue;
+    }
     std::istringstream words(line);
     std::string word;
     while (words >> word) out.push_back(word);
@@ -148,7 +167,10 @@ void apply(Options& o, const std::vector<std::string>& args, int depth) {
                                          "--max-queued-per-user", "--max-running-per-user",
                                          "--max-spec-bytes", "--max-job-particle-steps", "--retention-hours",
                                          "--unfetched-retention-hours", "--min-free-disk-mb",
-                                         "--metrics-listen"};
+                                         "--metrics-listen", "--executor", "--slurm-partition",
+                                         "--slurm-account", "--slurm-qos", "--slurm-extra", "--slurm-max-jobs",
+                                         "--slurm-poll-interval", "--slurm-rate", "--slurm-unreachable-minutes",
+                                         "--run-job"};
     if (std::find(std::begin(kKnown), std::end(kKnown), flag) == std::end(kKnown))
       throw OptionsError("unknown flag " + flag + " (see chuted --help)");
     if (eq == std::string::npos) {
@@ -176,6 +198,19 @@ void apply(Options& o, const std::vector<std::string>& args, int depth) {
     else if (flag == "--token-file") o.token_file = value;
     else if (flag == "--tls-cert") o.tls_cert = value;
     else if (flag == "--tls-key") o.tls_key = value;
+    else if (flag == "--executor") {
+      if (value != "local" && value != "slurm")
+        throw OptionsError("--executor " + value + ": expected local or slurm");
+      o.executor = value;
+    } else if (flag == "--slurm-partition") o.slurm_partition = value;
+    else if (flag == "--slurm-account") o.slurm_account = value;
+    else if (flag == "--slurm-qos") o.slurm_qos = value;
+    else if (flag == "--slurm-extra") o.slurm_extra = value;
+    else if (flag == "--slurm-max-jobs") o.slurm_max_jobs = to_int(flag, value, 1);
+    else if (flag == "--slurm-poll-interval") o.slurm_poll_seconds = to_positive(flag, value);
+    else if (flag == "--slurm-rate") o.slurm_rate = to_positive(flag, value);
+    else if (flag == "--slurm-unreachable-minutes") o.slurm_unreachable_minutes = to_positive(flag, value);
+    else if (flag == "--run-job") o.run_job_dir = value;
     else if (flag == "--config") {
       if (depth > 0) throw OptionsError("--config inside a --config file");
       apply(o, read_flags_file(value), depth + 1);

@@ -49,6 +49,20 @@ struct Options {
   // them the service is plain TCP, allowed with tokens only on loopback.
   std::string tls_cert;
   std::string tls_key;
+  // Where jobs run: "local" (the worker threads) or "slurm" (one Slurm batch
+  // job each, see slurm_executor.h; --workers is then unused).
+  std::string executor = "local";
+  std::string slurm_partition, slurm_account, slurm_qos;  // empty: Slurm's default
+  std::string slurm_extra;        // more sbatch words, split at spaces
+  int slurm_max_jobs = 50;        // chuted's jobs in Slurm at once
+  double slurm_poll_seconds = 5;  // between the squeue calls (one for all jobs)
+  // Particle-steps per second per thread on the nodes, for --time.
+  double slurm_rate = 2e6;
+  // Slurm unreachable this long: a job that has not started fails.
+  double slurm_unreachable_minutes = 10;
+  // --run-job DIR: run the job in DIR in this process and exit (what a
+  // Slurm batch job runs on its node, see run_job_dir.h).
+  std::string run_job_dir;
   bool hash_token = false;  // --hash-token: print the SHA-256 of the token on stdin and exit
   bool help = false;
 };

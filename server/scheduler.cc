@@ -11,8 +11,9 @@
 namespace chute::server {
 
 Scheduler::Scheduler(const Options& options, std::filesystem::path jobs_dir, JobStore& store, EventHub& hub,
-                     Metrics* metrics)
-    : options_(options), jobs_dir_(std::move(jobs_dir)), store_(store), hub_(hub), metrics_(metrics) {}
+                     Metrics* metrics, std::unique_ptr<Executor> executor)
+    : options_(options), jobs_dir_(std::move(jobs_dir)), store_(store), hub_(hub), metrics_(metrics),
+      executor_(executor ? std::move(executor) : std::make_unique<LocalExecutor>(options, hub, store, metrics)) {}
 
 Scheduler::~Scheduler() { drain(); }
 
@@ -27,6 +28,13 @@ void Scheduler::recover() {
   for (const auto& id : store_.ids_in_state(v1::Job::QUEUED))
     if (hub_.last_seq(id) == 0) hub_.append_state(id, v1::Job::QUEUED, "submitted");
   for (const auto& id : store_.ids_in_state(v1::Job::RUNNING)) {
+    if (executor_->adopts_running()) {
+      // It ran on in Slurm; a cancel accepted before the crash is the
+      // executor's to carry out (the store still has it).
+      spdlog::info("job={} re-adopting the job the daemon left running", id);
+      adopt_.push_back(id);
+      continue;
+    }
     // CancelJob answered OK for it, but the crash came before its worker
     // had stopped it: the cancel holds, the job does not run again.
     const bool cancelled = store_.cancel_requested(id);
@@ -43,7 +51,7 @@ void Scheduler::recover() {
 }
 
 void Scheduler::start() {
-  for (int i = 0; i < options_.workers; ++i) workers_.emplace_back([this] { work(); });
+  for (int i = 0; i < executor_->slots(); ++i) workers_.emplace_back([this] { work(); });
 }
 
 void Scheduler::wake() {
@@ -62,6 +70,9 @@ v1::Job Scheduler::cancel(const std::string& id) {
       // under mutex_).
       store_.request_cancel(id);
       it->second->stop = true;
+    } else if (store_.request_cancel(id)) {
+      // RUNNING but in no worker's hands: re-adopted, waiting for one; it
+      // carries out the cancel when it takes the job.
     } else if (store_.transition(id, {v1::Job::QUEUED}, v1::Job::CANCELLED, "cancelled while queued")) {
       hub_.append_state(id, v1::Job::CANCELLED, "cancelled while queued");
     }
@@ -100,6 +111,13 @@ bool Scheduler::disk_low() {
 }
 
 std::optional<Scheduler::Taken> Scheduler::take_next() {
+  while (!adopt_.empty()) {
+    const std::string id = adopt_.front();
+    adopt_.pop_front();
+    const auto job = store_.get(id, false);
+    if (job && job->state() == v1::Job::RUNNING)
+      return Taken{id, job->owner(), job->create_time_unix_ms(), false, true};
+  }
   const auto queued = store_.count_by_owner(v1::Job::QUEUED);
   if (queued.empty()) return std::nullopt;
   // A job started on a full disk would only fail writing its checkpoints.
@@ -139,13 +157,15 @@ void Scheduler::work() {
     const std::string& id = taken.id;
     const auto started = std::chrono::steady_clock::now();
     if (metrics_ && taken.first_start) metrics_->observe_wait(static_cast<double>(now_unix_ms() - taken.create_ms) / 1e3);
-    hub_.append_state(id, v1::Job::RUNNING, "running");
-    spdlog::info("job={} user={} running", id, taken.owner);
+    if (!taken.adopting) {
+      hub_.append_state(id, v1::Job::RUNNING, "running");
+      spdlog::info("job={} user={} running", id, taken.owner);
+    }
     std::string spec_json;
     JobOutcome outcome;
     try {
       spec_json = store_.spec_json(id);
-      outcome = run_job(id, jobs_dir_ / id, spec_json, options_, running->stop, hub_, store_, metrics_, taken.owner);
+      outcome = executor_->run({id, taken.owner, jobs_dir_ / id, spec_json, taken.adopting}, running->stop);
     } catch (const std::exception& e) {
       outcome.failed = true;
       outcome.reason = e.what();
@@ -155,6 +175,11 @@ void Scheduler::work() {
     {
       std::lock_guard lock(mutex_);
       running_.erase(id);
+      if (outcome.detached) {
+        // Runs on in Slurm while the daemon stops; the next start re-adopts it.
+        wake_.notify_all();
+        continue;
+      }
       // One rule for a cancel that meets the job's end: a cancel accepted
       // (CancelJob answered OK, the store has cancel_requested) before the
       // worker records the outcome wins, whatever the run did: the job
@@ -169,6 +194,10 @@ void Scheduler::work() {
         reason = "cancelled while running";
         if (outcome.failed) reason += " (it had just failed: " + outcome.reason + ")";
         else if (!outcome.stopped) reason += " (it had just finished)";
+        drop_checkpoint(id);
+      } else if (outcome.cancelled) {
+        to = v1::Job::CANCELLED;
+        reason = outcome.reason;
         drop_checkpoint(id);
       } else if (outcome.failed) {
         to = v1::Job::FAILED;

@@ -12,6 +12,7 @@
 
 #include <atomic>
 #include <condition_variable>
+#include <deque>
 #include <filesystem>
 #include <map>
 #include <memory>
@@ -22,6 +23,7 @@
 #include <vector>
 
 #include "server/event_hub.h"
+#include "server/executor.h"
 #include "server/job_store.h"
 #include "server/metrics.h"
 #include "server/options.h"
@@ -30,14 +32,16 @@ namespace chute::server {
 
 class Scheduler {
  public:
+  // Without an executor, jobs run on --workers local threads.
   Scheduler(const Options& options, std::filesystem::path jobs_dir, JobStore& store, EventHub& hub,
-            Metrics* metrics = nullptr);
+            Metrics* metrics = nullptr, std::unique_ptr<Executor> executor = nullptr);
   ~Scheduler();  // drains
 
   // Puts jobs left RUNNING by a crash back in the queue (or ends them
   // CANCELLED when a cancel had been accepted for them), and logs the
-  // QUEUED event of a job whose submit the crash cut short. Call before
-  // start.
+  // QUEUED event of a job whose submit the crash cut short. With an
+  // executor that runs jobs elsewhere (Slurm) a RUNNING job stays RUNNING
+  // and is re-adopted by the first free worker. Call before start.
   void recover();
   void start();
   void wake();  // a job was queued
@@ -62,6 +66,7 @@ class Scheduler {
     std::string id, owner;
     std::int64_t create_ms = 0;
     bool first_start = false;
+    bool adopting = false;
   };
   std::optional<Taken> take_next();
   // Under mutex_: DATA_DIR's disk has less than --min-free-disk-mb free.
@@ -72,7 +77,9 @@ class Scheduler {
   JobStore& store_;
   EventHub& hub_;
   Metrics* metrics_;
+  std::unique_ptr<Executor> executor_;
   std::mutex mutex_;
+  std::deque<std::string> adopt_;  // RUNNING jobs of an earlier daemon, to take over
   std::string last_served_;  // owner of the job started last
   bool disk_low_ = false;    // as last found, to log changes only
   std::condition_variable wake_;

@@ -91,3 +91,19 @@ chute_test(test_chuted_auth PROCESSORS 2 test_chuted_auth.cc)
 target_link_libraries(test_chuted_auth PRIVATE chute_server chute_chuted_harness)
 target_compile_definitions(test_chuted_auth PRIVATE CHUTED_BIN="$<TARGET_FILE:chuted>")
 add_dependencies(test_chuted_auth chuted)
+
+# chuted --executor slurm against a real, private single-node Slurm (label
+# slurm; needs root and Debian's slurmctld, slurmd, slurm-client, munge).
+add_library(chute_slurm_cluster STATIC slurm/slurm_cluster.cc)
+target_link_libraries(chute_slurm_cluster PUBLIC chute_chuted_harness)
+target_compile_definitions(chute_slurm_cluster PRIVATE CHUTE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_options(chute_slurm_cluster PRIVATE ${CHUTE_WARNINGS})
+add_executable(test_chuted_slurm test_chuted_slurm.cc)
+target_link_libraries(test_chuted_slurm PRIVATE chute_slurm_cluster chute_chuted_harness chute_core
+  GTest::gtest GTest::gtest_main ${HDF5_C_LIBRARIES})
+target_include_directories(test_chuted_slurm PRIVATE ${HDF5_C_INCLUDE_DIRS})
+target_compile_definitions(test_chuted_slurm PRIVATE ${HDF5_C_DEFINITIONS} CHUTED_BIN="$<TARGET_FILE:chuted>")
+target_compile_options(test_chuted_slurm PRIVATE ${CHUTE_WARNINGS})
+add_dependencies(test_chuted_slurm chuted)
+gtest_discover_tests(test_chuted_slurm DISCOVERY_TIMEOUT 60
+  PROPERTIES TIMEOUT 300 PROCESSORS 2 LABELS "slurm;daemon" RUN_SERIAL TRUE)
