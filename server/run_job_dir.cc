@@ -52,8 +52,14 @@ int run_job_dir(const Options& options) {
   sigaction(SIGTERM, &sa, nullptr);
   sigaction(SIGINT, &sa, nullptr);
 
+  // A copy that Slurm starts again after the job ended (a requeue after a
+  // controller crash) must not overwrite its results.
+  if (read_run_outcome(dir).kind == "finished" && fs::exists(dir / kJobResultsFile)) {
+    std::fprintf(stderr, "chuted --run-job: %s has finished already; this copy leaves it alone\n", dir.c_str());
+    return 0;
+  }
   std::error_code ignored;
-  fs::remove(dir / kRunOutcomeFile, ignored);  // an earlier run's
+  fs::remove(dir / kRunOutcomeFile, ignored);  // an earlier, unfinished run's
   std::string spec_json;
   {
     std::ifstream in(dir / kJobSpecFile, std::ios::binary);

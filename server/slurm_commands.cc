@@ -200,12 +200,12 @@ void SlurmCommands::scancel(const std::string& id) {
 }
 
 std::vector<SlurmJobRow> SlurmCommands::squeue_mine() {
-  const auto r = run_command({"squeue", "--me", "--noheader", "--states=all", "--format=%i|%T|%j|%k"}, 30);
+  const auto r = run_command({"squeue", "--me", "--noheader", "--states=all", "--format=%i|%T|%r|%j"}, 30);
   if (r.status != 0) throw SlurmError("squeue: " + r.error_text(), true);
   std::vector<SlurmJobRow> rows;
   for (const auto& line : lines(r.out)) {
     const auto f = split(line, '|', 4);
-    if (f.size() == 4) rows.push_back({trim(f[0]), f[2], trim(f[1]), f[3]});
+    if (f.size() == 4) rows.push_back({trim(f[0]), f[3], trim(f[1]), trim(f[2])});
   }
   return rows;
 }

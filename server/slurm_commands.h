@@ -31,7 +31,7 @@ bool on_path(const std::string& name);
 
 // One job as Slurm reports it.
 struct SlurmJobRow {
-  std::string id, name, state, comment;
+  std::string id, name, state, reason;  // reason: why a PENDING job waits
 };
 // Slurm states in which the job may still run (it has not ended).
 bool slurm_state_active(const std::string& state);

@@ -204,7 +204,15 @@ JobOutcome SlurmExecutor::follow(const ExecutorJob& job, const std::atomic<bool>
   JobOutcome out;
   const auto finish = [&](const RunOutcome& o) {
     publish(true);
-    if (!sid.empty()) poller_.untrack(sid);
+    if (!sid.empty()) {
+      // A copy Slurm still holds (requeued after a controller restart)
+      // must not run again: the job is over.
+      const auto snap = poller_.latest();
+      if (const auto it = snap.squeue.find(sid);
+          it != snap.squeue.end() && matches(it->second) && slurm_state_active(it->second.state))
+        SlurmCommands::scancel(sid);
+      poller_.untrack(sid);
+    }
     out.failed = o.kind == "failed";
     out.stopped = o.kind == "stopped";
     out.reason = o.reason.empty() ? o.kind : o.reason;
@@ -290,10 +298,17 @@ JobOutcome SlurmExecutor::follow(const ExecutorJob& job, const std::atomic<bool>
     // Where Slurm has the job.
     std::string ended;  // its end state; empty: it may still run
     if (const auto it = snap.squeue.find(sid); it != snap.squeue.end()) {
-      if (!matches(it->second))
+      if (!matches(it->second)) {
         ended = "LOST (Slurm gave its id to another job)";
-      else if (!slurm_state_active(it->second.state))
+      } else if (!slurm_state_active(it->second.state)) {
         ended = it->second.state;
+      } else if (it->second.state == "PENDING" && it->second.reason.rfind("launch failed requeued held", 0) == 0) {
+        // Slurm holds a job whose launch failed (after a controller
+        // restart, a node that had it running already): it would wait for
+        // an admin. Its run, if any, has ended (the lock tells below).
+        SlurmCommands::scancel(sid);
+        ended = "held by Slurm (launch failed requeued held), cancelled";
+      }
       unknown_polls = 0;
     } else if (const auto at = snap.sacct.find(sid); at != snap.sacct.end() && matches(at->second) &&
                                                    !slurm_state_active(at->second.state)) {

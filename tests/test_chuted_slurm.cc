@@ -327,6 +327,10 @@ TEST_F(SlurmTest, SlurmctldKilledAndRestartedEveryJobStillSucceeds) {
   cluster_->control("kill-ctld");
   std::this_thread::sleep_for(std::chrono::seconds(2));
   cluster_->control("start-ctld");
+  // A job that Slurm starts again on top of its first run leaves the node
+  // DRAIN ("Duplicate jobid"); an admin resumes it, as here.
+  std::this_thread::sleep_for(std::chrono::seconds(6));
+  cluster_->control("resume-node");
   for (const auto& id : ids) {
     SCOPED_TRACE(id);
     const auto c = check_events(watch_all(d.stub(), id, 0, 240));
@@ -334,8 +338,6 @@ TEST_F(SlurmTest, SlurmctldKilledAndRestartedEveryJobStillSucceeds) {
     EXPECT_EQ(c.end, v1::Job::SUCCEEDED) << get_job(d.stub(), id).reason();
     EXPECT_TRUE(fetch_results(d.stub(), id).problems.empty());
   }
-  // A node left DRAIN by a duplicate job id (see the README) is not the
-  // test's concern; the jobs are.
 }
 
 ProcessResult start_chuted(const fs::path& data, const std::vector<std::string>& flags, double seconds = 30) {

@@ -7,6 +7,7 @@
 #   private_slurm.sh start DIR PORT    # slurmctld on PORT, slurmd on PORT+1
 #   private_slurm.sh stop DIR          # everything, then DIR is left for reading
 #   private_slurm.sh kill-ctld DIR | start-ctld DIR | kill-slurmd DIR | start-slurmd DIR
+#   private_slurm.sh resume-node DIR  # what an admin does to a node left DRAIN
 #
 # Clients use it with SLURM_CONF=DIR/slurm.conf.
 set -euo pipefail
@@ -100,5 +101,10 @@ kill-ctld) kill_daemon KILL slurmctld ;;
 start-ctld) start_ctld && wait_idle ;;
 kill-slurmd) kill_daemon KILL slurmd ;;
 start-slurmd) start_slurmd && wait_idle ;;
+resume-node)
+  if sinfo --noheader --format=%T | grep -q drain; then
+    scontrol update NodeName=localhost State=RESUME
+  fi
+  ;;
 *) echo "private_slurm: unknown command $cmd" >&2; exit 2 ;;
 esac
