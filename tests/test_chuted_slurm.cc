@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 #include <hdf5.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
@@ -208,14 +209,19 @@ TEST_F(SlurmTest, SixJobsSucceedWatchedLiveAndMatchLocalWorkersToTheBit) {
     EXPECT_EQ(a.size(), b.size());
     for (const auto& [name, bytes] : a) EXPECT_TRUE(b.count(name) && b.at(name) == bytes) << name << " differs";
   }
-  // The overhead of Slurm per job, for the record.
-  double to_first = 0, to_end = 0;
+  // The overhead of Slurm per job, for the record: the first figure
+  // includes the wait for a free CPU (6 jobs, 2 CPUs), so its minimum is
+  // the overhead proper.
+  std::vector<double> to_first, to_end;
   for (const auto& c : checks) {
-    to_first += static_cast<double>(c.first_run_ms - c.submit_ms) / 1e3 / static_cast<double>(checks.size());
-    to_end += static_cast<double>(c.end_ms - c.last_run_ms) / 1e3 / static_cast<double>(checks.size());
+    to_first.push_back(static_cast<double>(c.first_run_ms - c.submit_ms) / 1e3);
+    to_end.push_back(static_cast<double>(c.end_ms - c.last_run_ms) / 1e3);
   }
-  std::printf("slurm overhead per job (mean of %zu): submit to first event %.2f s, last event to SUCCEEDED %.2f s\n",
-              checks.size(), to_first, to_end);
+  std::sort(to_first.begin(), to_first.end());
+  std::sort(to_end.begin(), to_end.end());
+  std::printf("slurm overhead per job (%zu jobs): submit to first event min %.2f s, max %.2f s (waits for a CPU); "
+              "last event to SUCCEEDED min %.3f s, max %.3f s\n",
+              checks.size(), to_first.front(), to_first.back(), to_end.front(), to_end.back());
 }
 
 TEST_F(SlurmTest, ChuteCancelScancelsTheJobWhichCheckpointsAndEndsCancelled) {
@@ -281,6 +287,7 @@ TEST_F(SlurmTest, ChutedKilledMidRunReadoptsItsSlurmJobsAndSubmitsNoneTwice) {
     EXPECT_EQ(c.problem, "");
     EXPECT_EQ(c.end, v1::Job::SUCCEEDED) << get_job(d.stub(), id).reason();
     EXPECT_EQ(c.submits, 1);
+    EXPECT_EQ(c.starts, 1);  // the run's first events were not republished again
     const auto f = fetch_results(d.stub(), id);
     EXPECT_TRUE(f.status.ok());
     EXPECT_TRUE(f.problems.empty());
@@ -338,6 +345,34 @@ TEST_F(SlurmTest, SlurmctldKilledAndRestartedEveryJobStillSucceeds) {
     EXPECT_EQ(c.end, v1::Job::SUCCEEDED) << get_job(d.stub(), id).reason();
     EXPECT_TRUE(fetch_results(d.stub(), id).problems.empty());
   }
+}
+
+// Killed by Slurm at its time limit (--time=1 through --slurm-extra, which
+// comes after chuted's own --time): the run checkpoints on Slurm's SIGTERM,
+// chuted submits it again and it resumes from the checkpoint.
+TEST_F(SlurmTest, AJobKilledAtItsTimeLimitIsSubmittedAgainAndResumesFromItsCheckpoint) {
+  TempDir data;
+  Chuted d(data.path(), with(kSlurmFlags, {"--slurm-extra", "--time=1"}));
+  v1::Job job;
+  ASSERT_TRUE(submit(d.stub(), medium_spec(5000), &job).ok());
+  const fs::path events = data.path() / "jobs" / job.id() / "events.jsonl";
+  // Slurm enforces limits every 30 s: the kill comes 60 to 90 s in.
+  ASSERT_TRUE(eventually([&] { return read_text(events).find("resuming from checkpoint.h5") != std::string::npos; },
+                         150))
+      << read_text(events);
+  const std::string text = read_text(events);
+  EXPECT_NE(text.find("ended TIMEOUT before the run finished; submitting it again"), std::string::npos);
+  EXPECT_EQ(get_job(d.stub(), job.id()).state(), v1::Job::RUNNING);
+  v1::CancelJobRequest req;
+  req.set_job_id(job.id());
+  v1::Job after;
+  auto ctx = deadline_context();
+  ASSERT_TRUE(d.stub().CancelJob(ctx.get(), req, &after).ok());
+  EXPECT_EQ(wait_terminal(d.stub(), job.id(), 60).state(), v1::Job::CANCELLED);
+  const auto c = check_events(watch_all(d.stub(), job.id()));
+  EXPECT_EQ(c.problem, "");
+  EXPECT_EQ(c.submits, 2);
+  EXPECT_EQ(c.starts, 2);
 }
 
 ProcessResult start_chuted(const fs::path& data, const std::vector<std::string>& flags, double seconds = 30) {
