@@ -272,10 +272,10 @@ TEST_F(SlurmTest, ChutedKilledMidRunReadoptsItsSlurmJobsAndSubmitsNoneTwice) {
     Chuted d(data.path(), flags);
     for (unsigned seed = 1; seed <= 3; ++seed) {
       v1::Job job;
-      ASSERT_TRUE(submit(d.stub(), seeded(medium_spec(), seed), &job).ok());
+      ASSERT_TRUE(submit(d.stub(), seeded(medium_spec(20), seed), &job).ok());
       ids.push_back(job.id());
     }
-    // Two run (2 CPUs), one waits in Slurm's queue.
+    // Two run (2 CPUs, about 5 s each), one waits in Slurm's queue.
     ASSERT_TRUE(eventually([&] { return get_job(d.stub(), ids[0]).live().progress().step() > 0; }, 60));
     d.kill9();
   }
@@ -441,7 +441,6 @@ TEST(RunJobLock, ASecondCopyOfARunningJobRefusesAndTouchesNothing) {
   }
   ChildProcess first({CHUTED_BIN, "--run-job", dir.string(), "--progress-interval", "0.2"});
   ASSERT_TRUE(eventually([&] { return read_text(dir / "run-events.jsonl").find("progress") != std::string::npos; }, 60));
-  std::map<std::string, fs::file_time_type> before;
   const auto snapshot = [&] {
     std::map<std::string, std::uintmax_t> sizes;
     for (const auto& e : fs::directory_iterator(dir)) sizes[e.path().filename()] = 0;
@@ -453,7 +452,7 @@ TEST(RunJobLock, ASecondCopyOfARunningJobRefusesAndTouchesNothing) {
   const auto second = run_process({CHUTED_BIN, "--run-job", dir.string()}, 30);
   EXPECT_EQ(second.exit_status, 75);
   EXPECT_NE(second.err.find("is being run by another process"), std::string::npos) << second.err;
-  EXPECT_EQ(read_text(dir / "run-events.jsonl"), events_before);
+  EXPECT_TRUE(read_text(dir / "run-events.jsonl") == events_before) << "the second copy wrote run-events.jsonl";
   EXPECT_EQ(snapshot(), files_before);
   EXPECT_FALSE(fs::exists(dir / "run-outcome.txt"));
   first.send_signal(SIGCONT);
