@@ -300,6 +300,66 @@ TEST_F(SlurmTest, ChutedKilledMidRunReadoptsItsSlurmJobsAndSubmitsNoneTwice) {
   }
 }
 
+// Fair turns stay chuted's: with --slurm-max-jobs 1 one job at a time is
+// in Slurm (the others wait in chuted's queue, where owners take turns),
+// though the node has room for two.
+TEST_F(SlurmTest, SlurmMaxJobsBoundsTheJobsInSlurmAtOnce) {
+  TempDir data;
+  Chuted d(data.path(), with(kSlurmFlags, {"--slurm-max-jobs", "1"}));
+  std::vector<std::string> ids;
+  for (const char* owner : {"ann", "bob", "ann"}) {
+    v1::Job job;
+    ASSERT_TRUE(submit_as(d.stub(), medium_spec(), owner, &job).ok());
+    ids.push_back(job.id());
+  }
+  std::size_t most = 0;
+  std::vector<std::string> order;  // chute ids in the order Slurm got them
+  while (std::any_of(ids.begin(), ids.end(), [&](const std::string& id) {
+    const auto s = get_job(d.stub(), id).state();
+    return s == v1::Job::QUEUED || s == v1::Job::RUNNING;
+  })) {
+    std::size_t in_slurm = 0;
+    for (const auto& line : lines_of(cluster_->client({"squeue", "--noheader", "--format=%j"}))) {
+      ++in_slurm;
+      if (std::find(order.begin(), order.end(), line) == order.end()) order.push_back(line);
+    }
+    most = std::max(most, in_slurm);
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  }
+  for (const auto& id : ids) EXPECT_EQ(get_job(d.stub(), id).state(), v1::Job::SUCCEEDED);
+  EXPECT_EQ(most, 1u);
+  // ann, then bob (turns), then ann's second.
+  ASSERT_EQ(order.size(), 3u);
+  EXPECT_EQ(order[0], "chute-" + ids[0]);
+  EXPECT_EQ(order[1], "chute-" + ids[1]);
+  EXPECT_EQ(order[2], "chute-" + ids[2]);
+}
+
+// SIGTERM: chuted stops, its Slurm jobs run on; the next chuted re-adopts
+// them and they end SUCCEEDED, submitted once.
+TEST_F(SlurmTest, ChutedStoppedWithSigtermLeavesItsJobsRunningInSlurm) {
+  TempDir data;
+  const auto flags = with(kSlurmFlags, {"--listen", "127.0.0.1:" + std::to_string(free_port())});
+  std::string id, sid;
+  {
+    Chuted d(data.path(), flags);
+    v1::Job job;
+    ASSERT_TRUE(submit(d.stub(), medium_spec(20), &job).ok());
+    id = job.id();
+    ASSERT_TRUE(eventually([&] { return get_job(d.stub(), id).live().progress().step() > 0; }, 60));
+    sid = slurm_id(data.path(), id);
+    EXPECT_EQ(d.terminate(60).exit_status, 0);
+  }
+  EXPECT_NE(cluster_->client({"squeue", "--noheader", "--format=%T", "--jobs=" + sid}).find("RUNNING"),
+            std::string::npos);
+  Chuted d(data.path(), flags);
+  const auto c = check_events(watch_all(d.stub(), id, 0, 240));
+  EXPECT_EQ(c.problem, "");
+  EXPECT_EQ(c.end, v1::Job::SUCCEEDED) << get_job(d.stub(), id).reason();
+  EXPECT_EQ(c.submits, 1);
+  EXPECT_EQ(c.starts, 1);
+}
+
 // slurmd killed mid-job and restarted: the job runs on (Slurm keeps it
 // while slurmd is back within SlurmdTimeout) or is submitted again; it
 // ends SUCCEEDED, never with two runs at once.
