@@ -236,6 +236,10 @@ JobOutcome SlurmExecutor::follow(const ExecutorJob& job, const std::atomic<bool>
     }
     if (sid.empty()) {
       if (cancelling) return finish({"stopped", "cancelled"});
+      // It ended while no Slurm id was stored (the daemon died between
+      // that end and a resubmission): nothing to submit.
+      if (const auto o = read_run_outcome(dir); (o.kind == "finished" || o.kind == "failed") && !job_dir_locked(dir))
+        return finish(o);
       if (submits >= kMaxSubmits)
         return finish({"failed", "ran " + std::to_string(submits) + " times in Slurm without finishing (last: " +
                                      last_end + ")"});
