@@ -291,6 +291,14 @@ JobOutcome SlurmExecutor::follow(const ExecutorJob& job, const std::atomic<bool>
     }
     seen_generation = snap.generation;
     if (!snap.ok) {
+      // Slurm down for good must not hold the job for ever: once the limit
+      // has passed and no run holds the job's lock (none is running), it
+      // fails with the reason.
+      if (unreachable_since == Clock::time_point{}) unreachable_since = Clock::now();
+      if (Clock::now() - unreachable_since > std::chrono::duration<double>(60 * options_.slurm_unreachable_minutes) &&
+          !job_dir_locked(dir) && read_run_outcome(dir).kind != "finished")
+        return finish({"failed", "Slurm unreachable for " + fmt(options_.slurm_unreachable_minutes) +
+                                     " minute(s) (--slurm-unreachable-minutes) and the job not running: " + snap.error});
       if (!told_unreachable)
         log("warn", "Slurm unreachable (" + snap.error + "); the job's events still flow, its state is read again "
                     "when Slurm answers");
@@ -299,6 +307,7 @@ JobOutcome SlurmExecutor::follow(const ExecutorJob& job, const std::atomic<bool>
     }
     if (told_unreachable) log("info", "Slurm answers again");
     told_unreachable = false;
+    unreachable_since = {};
     // Where Slurm has the job.
     std::string ended;  // its end state; empty: it may still run
     if (const auto it = snap.squeue.find(sid); it != snap.squeue.end()) {

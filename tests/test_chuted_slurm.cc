@@ -471,19 +471,27 @@ TEST_F(SlurmTest, BadConfigurationIsAClearErrorAtStart) {
   }
 }
 
-// Slurm down while a job waits to be submitted: the job fails with the
-// reason after --slurm-unreachable-minutes, it does not hang.
-TEST_F(SlurmTest, SlurmDownMidRunFailsAWaitingJobWithTheReason) {
+// Slurm down mid-run: a job waiting in Slurm's queue (held back by
+// --begin) and one waiting to be submitted both fail with the reason after
+// --slurm-unreachable-minutes; neither hangs.
+TEST_F(SlurmTest, SlurmDownMidRunFailsTheJobsNotRunningWithTheReason) {
   TempDir data;
-  Chuted d(data.path(), with(kSlurmFlags, {"--slurm-unreachable-minutes", "0.1"}));
+  Chuted d(data.path(), with(kSlurmFlags, {"--slurm-unreachable-minutes", "0.1", "--slurm-extra", "--begin=now+3600"}));
+  v1::Job pending, waiting;
+  ASSERT_TRUE(submit(d.stub(), quick_spec(), &pending).ok());
+  ASSERT_TRUE(eventually([&] { return !slurm_id(data.path(), pending.id()).empty(); }, 30));
   cluster_->control("kill-ctld");
-  v1::Job job;
-  ASSERT_TRUE(submit(d.stub(), quick_spec(), &job).ok());
-  const auto end = wait_terminal(d.stub(), job.id(), 90);
-  EXPECT_EQ(end.state(), v1::Job::FAILED);
-  EXPECT_NE(end.reason().find("Slurm unreachable for 0.1 minute(s) (--slurm-unreachable-minutes)"), std::string::npos)
-      << end.reason();
-  EXPECT_NE(end.reason().find("Unable to contact slurm controller"), std::string::npos) << end.reason();
+  ASSERT_TRUE(submit(d.stub(), quick_spec(), &waiting).ok());
+  const auto p = wait_terminal(d.stub(), pending.id(), 90);
+  EXPECT_EQ(p.state(), v1::Job::FAILED);
+  EXPECT_NE(p.reason().find("Slurm unreachable for 0.1 minute(s) (--slurm-unreachable-minutes) and the job not running"),
+            std::string::npos)
+      << p.reason();
+  const auto w = wait_terminal(d.stub(), waiting.id(), 90);
+  EXPECT_EQ(w.state(), v1::Job::FAILED);
+  EXPECT_NE(w.reason().find("Slurm unreachable for 0.1 minute(s) (--slurm-unreachable-minutes)"), std::string::npos)
+      << w.reason();
+  EXPECT_NE(w.reason().find("Unable to contact slurm controller"), std::string::npos) << w.reason();
 }
 
 // Two copies of one job can never run at once: the second finds the job's
