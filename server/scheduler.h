@@ -1,7 +1,8 @@
 // The worker threads: each takes the next QUEUED job (owners take turns,
 // fair_share.h; within an owner's queue the highest priority, then the
-// oldest), sets it RUNNING in the store (compare-and-set), runs it with
-// run_job and records the outcome. An owner running --max-running-per-user
+// oldest), sets it RUNNING in the store (compare-and-set), hands it to the
+// executor (executor.h: run_job on this thread, or a Slurm job) and records
+// the outcome. An owner running --max-running-per-user
 // jobs waits for one of them to end; every queued job waits while the disk
 // has less than --min-free-disk-mb free.
 // Cancelling a queued job ends it at once; cancelling a running one records
