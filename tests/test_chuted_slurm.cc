@@ -16,6 +16,7 @@
 #include <set>
 #include <sstream>
 #include <thread>
+#include <tuple>
 
 #include "tests/chuted_harness.h"
 #include "tests/service_specs.h"
@@ -461,6 +462,16 @@ TEST_F(SlurmTest, BadConfigurationIsAClearErrorAtStart) {
     EXPECT_EQ(r.exit_status, 1);
     EXPECT_NE(r.err.find("sbatch is not on PATH"), std::string::npos) << r.err;
   }
+  for (const auto& [flag, value, message] :
+       std::vector<std::tuple<std::string, std::string, std::string>>{
+           {"--slurm-max-jobs", "0", "--slurm-max-jobs 0: expected an integer >= 1"},
+           {"--slurm-poll-interval", "0", "--slurm-poll-interval 0: expected a positive number"},
+           {"--slurm-rate", "-1", "--slurm-rate -1: expected a positive number"},
+           {"--slurm-unreachable-minutes", "x", "--slurm-unreachable-minutes x: expected a positive number"}}) {
+    const auto r = start_chuted(data.path(), {"--executor", "slurm", flag, value});
+    EXPECT_EQ(r.exit_status, 2) << flag;
+    EXPECT_NE(r.err.find(message), std::string::npos) << r.err;
+  }
   cluster_->control("kill-ctld");
   {
     const auto t0 = Clock::now();
@@ -476,10 +487,13 @@ TEST_F(SlurmTest, BadConfigurationIsAClearErrorAtStart) {
 // --slurm-unreachable-minutes; neither hangs.
 TEST_F(SlurmTest, SlurmDownMidRunFailsTheJobsNotRunningWithTheReason) {
   TempDir data;
-  Chuted d(data.path(), with(kSlurmFlags, {"--slurm-unreachable-minutes", "0.1", "--slurm-extra", "--begin=now+3600"}));
+  // From a flags file, where --slurm-extra takes the rest of its line.
+  const fs::path flags_file = data.path() / "chuted.flags";
+  std::ofstream(flags_file) << "--slurm-unreachable-minutes 0.1\n--slurm-extra --begin=now+3600 --nice=10  # held back\n";
+  Chuted d(data.path() / "data", with(kSlurmFlags, {"--config", flags_file.string()}));
   v1::Job pending, waiting;
   ASSERT_TRUE(submit(d.stub(), quick_spec(), &pending).ok());
-  ASSERT_TRUE(eventually([&] { return !slurm_id(data.path(), pending.id()).empty(); }, 30));
+  ASSERT_TRUE(eventually([&] { return !slurm_id(data.path() / "data", pending.id()).empty(); }, 30));
   cluster_->control("kill-ctld");
   ASSERT_TRUE(submit(d.stub(), quick_spec(), &waiting).ok());
   const auto p = wait_terminal(d.stub(), pending.id(), 90);
