@@ -3,6 +3,8 @@
 // exact final state (job::kFinalStateFileName) for `chute run --extend`.
 #pragma once
 
+#include "server/job/atomic_file.h"
+
 #include <filesystem>
 #include <stdexcept>
 #include <string>
@@ -45,8 +47,7 @@ void prepare_results_dir(const std::filesystem::path& dir, bool force);
 inline constexpr std::size_t kMaxDirNameBytes = 96;
 std::string results_dir_name(std::string_view name, std::string_view suffix = "");
 
-// Writes `text` to `path.tmp` and renames it onto `path`, so that a reader
-// sees the old file or the whole new one. Throws std::runtime_error.
-void write_file_atomically(const std::filesystem::path& path, std::string_view text);
+// The one atomic writer (server/job/atomic_file.h).
+using job::write_file_atomically;
 
 }  // namespace chute::cli

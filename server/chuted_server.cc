@@ -1,3 +1,4 @@
+#include "server/job/atomic_file.h"
 #include "server/chuted_server.h"
 
 #include <grpc/grpc.h>
@@ -29,9 +30,7 @@ namespace {
 constexpr std::int64_t kRequestMargin = 1024 * 1024;
 
 void write_address_file(const fs::path& data, const char* name, const std::string& address) {
-  const fs::path tmp = data / (std::string(name) + ".tmp");
-  std::ofstream(tmp) << address << "\n";
-  fs::rename(tmp, data / name);
+  job::write_file_atomically(data / name, address + "\n");
 }
 
 }  // namespace

@@ -1,3 +1,4 @@
+#include "server/job/atomic_file.h"
 #include "server/event_file.h"
 
 #include <google/protobuf/util/json_util.h>
@@ -19,16 +20,6 @@ bool parse_line(const std::string& line, v1::JobEvent& e) {
   return google::protobuf::util::JsonStringToMessage(line, &e, opts).ok();
 }
 
-void write_atomically(const fs::path& path, const std::string& text) {
-  const fs::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out << text;
-    out.flush();
-    if (!out) throw std::runtime_error(tmp.string() + ": cannot write");
-  }
-  fs::rename(tmp, path);
-}
 
 }  // namespace
 
@@ -101,11 +92,11 @@ void EventFileReader::load_cursor() {
 }
 
 void EventFileReader::save_cursor() const {
-  write_atomically(dir_ / kRunEventsCursorFile, std::to_string(offset_) + " " + std::to_string(seq_) + "\n");
+  job::write_file_atomically(dir_ / kRunEventsCursorFile, std::to_string(offset_) + " " + std::to_string(seq_) + "\n");
 }
 
 void write_run_outcome(const fs::path& job_dir, const std::string& kind, const std::string& reason) {
-  write_atomically(job_dir / kRunOutcomeFile, kind + "\n" + reason);
+  job::write_file_atomically(job_dir / kRunOutcomeFile, kind + "\n" + reason);
 }
 
 RunOutcome read_run_outcome(const fs::path& job_dir) {

@@ -1,3 +1,4 @@
+#include "server/job/atomic_file.h"
 #include "server/job_intake.h"
 
 #include <google/protobuf/util/message_differencer.h>
@@ -192,7 +193,8 @@ PreparedJob JobIntake::prepare(const Caller& caller, const v1::SubmitJobRequest&
   // A LAMMPS initial state comes with the request: the path in the spec is
   // the client's, which this daemon never opens.
   const bool names_file = req.spec().geometry().has_initial_state_lammps_data();
-  if (names_file && !req.has_initial_state() && !shared_upload)
+  const bool uploaded = shared_upload || req.has_initial_state();
+  if (names_file && !uploaded)
     throw BadRequestError(
         "initial_state is required: spec.geometry.initial_state_lammps_data names a LAMMPS data file, whose "
         "content must be sent with the job (chuted does not open a client's path)");
@@ -255,10 +257,7 @@ void JobIntake::announce(const v1::Job& job, const PreparedJob& p) {
   fs::create_directories(jobs_dir_ / id);
   // Before the QUEUED event, after which a worker may start the job.
   if (p.initial_state) place_upload(p, id);
-  {
-    std::ofstream out(jobs_dir_ / id / kJobSpecFile, std::ios::binary | std::ios::trunc);
-    out << p.spec_json;
-  }
+  job::write_file_atomically(jobs_dir_ / id / kJobSpecFile, p.spec_json);
   // The workers claim a job only once this event is logged (Scheduler).
   hub_.append_state(id, v1::Job::QUEUED, "submitted");
   if (job.sweep_id().empty())

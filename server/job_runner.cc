@@ -1,3 +1,4 @@
+#include "server/job/atomic_file.h"
 #include "server/job_runner.h"
 
 #include <spdlog/spdlog.h>
@@ -120,15 +121,6 @@ void append_log(JobSink& sink, const std::string& level, const std::string& text
   sink.append(std::move(e));
 }
 
-void write_text(const fs::path& path, const std::string& text) {
-  const fs::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out << text;
-    if (!out) throw std::runtime_error(tmp.string() + ": cannot write");
-  }
-  fs::rename(tmp, path);
-}
 
 }  // namespace
 
@@ -148,7 +140,7 @@ JobOutcome run_job(const std::string& job_id, const fs::path& dir, const std::st
     fs::create_directories(dir);
     // Written once, and again when ExtendJob changed the spec.
     if (!fs::exists(dir / kJobSpecFile) || read_text(dir / kJobSpecFile) != spec_json)
-      write_text(dir / kJobSpecFile, spec_json);
+      job::write_file_atomically(dir / kJobSpecFile, spec_json);
     v1::JobSpec spec = job::parse_job_spec_json(spec_json);
     // An uploaded initial state is named relative to the job's directory
     // (kJobInitialStateFile), so that a moved data directory still finds it.

@@ -1,3 +1,4 @@
+#include "server/job/atomic_file.h"
 #include "server/slurm_executor.h"
 
 #include <google/protobuf/util/message_differencer.h>
@@ -21,16 +22,6 @@ using Clock = std::chrono::steady_clock;
 
 namespace {
 
-void write_file(const fs::path& path, const std::string& text) {
-  const fs::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out << text;
-    out.flush();
-    if (!out) throw std::runtime_error(tmp.string() + ": cannot write");
-  }
-  fs::rename(tmp, path);
-}
 
 std::string read_word(const fs::path& path) {
   std::ifstream in(path);
@@ -123,7 +114,7 @@ JobOutcome SlurmExecutor::follow(const ExecutorJob& job, const std::atomic<bool>
   const std::string& id = job.id;
   const fs::path& dir = job.dir;
   fs::create_directories(dir);
-  if (!fs::exists(dir / kJobSpecFile)) write_file(dir / kJobSpecFile, job.spec_json);
+  if (!fs::exists(dir / kJobSpecFile)) job::write_file_atomically(dir / kJobSpecFile, job.spec_json);
   const auto log = [&](const std::string& level, const std::string& text) {
     hub_.append_log(id, level, text);
     if (level == "warn") spdlog::warn("job={} user={} {}", id, job.owner, text);
@@ -175,7 +166,7 @@ JobOutcome SlurmExecutor::follow(const ExecutorJob& job, const std::atomic<bool>
       std::error_code ignored;
       fs::remove(dir / kSlurmJobIdFile, ignored);
     } else {
-      write_file(dir / kSlurmJobIdFile, s + "\n");
+      job::write_file_atomically(dir / kSlurmJobIdFile, s + "\n");
       poller_.track(s);
     }
   };
@@ -254,7 +245,7 @@ JobOutcome SlurmExecutor::follow(const ExecutorJob& job, const std::atomic<bool>
                            " --histogram-interval " + fmt(options_.histogram_interval_seconds) +
                            " --checkpoint-interval-tau " + fmt(options_.checkpoint_interval_tau) +
                            " --checkpoint-wall-minutes " + fmt(options_.checkpoint_wall_minutes) + "\n";
-      write_file(dir / kSlurmScriptFile, script);
+      job::write_file_atomically(dir / kSlurmScriptFile, script);
       fs::permissions(dir / kSlurmScriptFile, fs::perms::owner_all, fs::perm_options::add);
       std::error_code ignored;
       fs::remove(dir / kRunOutcomeFile, ignored);

@@ -1,6 +1,7 @@
 # Job-spec handling shared by `chute run` and the daemon's workers: JSON in
 # and out, validation, conversion to the core's RunConfig.
 add_library(chute_job STATIC
+  atomic_file.cc
   extend_spec.cc
   job_cost.cc
   job_memory.cc
