@@ -38,8 +38,10 @@ FollowResult follow_job(Remote& remote, const std::string& job_id,
         }
       }
       on_message(msg);
-      if (msg.has_event() && msg.event().has_state() && is_terminal_state(msg.event().state().state()))
-        result.reached_end = true;
+      // Not sticky: an extended job's log holds an earlier terminal state
+      // change, and the job's end is its last one.
+      if (msg.has_event() && msg.event().has_state())
+        result.reached_end = is_terminal_state(msg.event().state().state());
     }
     const grpc::Status status = reader->Finish();
     if (result.reached_end) return result;

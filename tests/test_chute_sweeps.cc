@@ -121,7 +121,9 @@ TEST(ChuteSweeps, AGridWithReplicasIsOneSweepThatEveryCommandTakes) {
 
   r = chute(d.address(), {"ls", "--sweep", sweep});
   ASSERT_EQ(r.exit_status, 0) << r.err;
-  EXPECT_EQ(lines_of(r.out).size(), 8u) << r.out;
+  // The daemon's load and the column header, then a line a job.
+  EXPECT_EQ(lines_of(r.out).size(), 2u + 8u) << r.out;
+  EXPECT_EQ(count_of(r.out, "SUCCEEDED"), 8) << r.out;
   r = chute(d.address(), {"ls", "--sweeps"});
   ASSERT_EQ(r.exit_status, 0) << r.err;
   EXPECT_NE(r.out.find(sweep), std::string::npos) << r.out;

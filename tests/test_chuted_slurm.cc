@@ -345,7 +345,9 @@ TEST_F(SlurmTest, ChutedStoppedWithSigtermLeavesItsJobsRunningInSlurm) {
   {
     Chuted d(data.path(), flags);
     v1::Job job;
-    ASSERT_TRUE(submit(d.stub(), medium_spec(20), &job).ok());
+    // Long enough (about 15 s here) that it is still running when the
+    // stopped chuted is gone and squeue is asked (20 tau raced that).
+    ASSERT_TRUE(submit(d.stub(), medium_spec(100), &job).ok());
     id = job.id();
     ASSERT_TRUE(eventually([&] { return get_job(d.stub(), id).live().progress().step() > 0; }, 60));
     sid = slurm_id(data.path(), id);

@@ -190,7 +190,8 @@ class Client:
         up (ChuteError UNAVAILABLE) after `reconnect_for` seconds without
         reaching chuted. Each connection has a deadline of stream_timeout
         seconds, after which it is resumed the same way."""
-        last, snapshot, down_since, wait = after_seq, None, None, 0.2
+        last, down_since, wait = after_seq, None, 0.2
+        state = None  # the job's state as of event `last`
         while True:
             stream = self._stub.WatchJob(pb.WatchJobRequest(job_id=job_id, after_seq=last),
                                          timeout=stream_timeout, metadata=self._metadata)
@@ -198,17 +199,21 @@ class Client:
                 for msg in stream:
                     down_since, wait = None, 0.2
                     if msg.HasField("snapshot"):
-                        snapshot = msg.snapshot
+                        if msg.snapshot.last_seq <= last:
+                            state = msg.snapshot.state
                         continue
                     event = msg.event
                     if event.seq <= last:
                         continue
                     last = event.seq
+                    if event.HasField("state"):
+                        state = event.state.state
                     yield event
-                    if event.HasField("state") and event.state.state in TERMINAL:
-                        return
-                # The stream ended without a terminal event after last: it has none to send.
-                if snapshot is not None and snapshot.state in TERMINAL and snapshot.last_seq <= last:
+                # chuted ends a stream after the job's terminal state change. An
+                # extended job's log holds an earlier one too, so the end is where
+                # the stream ends with the last state seen terminal, not the first
+                # terminal event.
+                if state in TERMINAL:
                     return
             except grpc.RpcError as e:
                 if e.code() not in RETRYABLE:
