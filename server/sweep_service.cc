@@ -123,7 +123,11 @@ v1::Sweep ChuteServiceImpl::find_sweep_for(const Caller& caller, const std::stri
   // Another user's sweep is answered as one that does not exist, so that
   // ids cannot be probed.
   if (!sweep || (!caller.admin && sweep->owner() != caller.user)) throw NotFoundError("no sweep " + id);
-  for (auto& j : *sweep->mutable_jobs()) j.set_last_seq(hub_.last_seq(j.id()));
+  std::optional<std::map<std::string, QueuePlace>> forecast;  // one for the sweep
+  for (auto& j : *sweep->mutable_jobs()) {
+    j.set_last_seq(hub_.last_seq(j.id()));
+    add_queue_place(j, forecast);
+  }
   return *sweep;
 }
 

@@ -185,6 +185,11 @@ TEST(ChuteSweeps, CancelBySweepIdEndsEveryUnfinishedJob) {
   ASSERT_EQ(ids.size(), 4u);
   const std::string sweep = ids[0];
   ASSERT_TRUE(eventually([&] { return get_job(d.stub(), ids[1]).state() == v1::Job::RUNNING; }));
+  // The two waiting behind it show their places, as in ls and status.
+  r = chute(d.address(), {"status", sweep});
+  ASSERT_EQ(r.exit_status, 0) << r.err;
+  EXPECT_NE(r.out.find("#1 in queue"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("#2 in queue"), std::string::npos) << r.out;
   r = chute(d.address(), {"cancel", sweep});
   ASSERT_EQ(r.exit_status, 0) << r.err;
   for (std::size_t i = 1; i < ids.size(); ++i) EXPECT_EQ(wait_terminal(d.stub(), ids[i]).state(), v1::Job::CANCELLED);

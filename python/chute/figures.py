@@ -160,7 +160,11 @@ def fig4_omega_against_kn(points: list[Point]):
         _log_limits(ax, all_m)
     if ax.get_legend_handles_labels()[1]:
         ax.legend(fontsize=7, loc="lower left")
-    inset = ax.inset_axes([0.58, 0.58, 0.38, 0.38])
+    # The points keep to the lower 55% of the axes, so that the inset above
+    # them hides none (a stiff point with a large Omega sat under it).
+    lo, hi = ax.get_ylim()
+    ax.set_ylim(lo, lo * (hi / lo) ** (1 / 0.55) if positive else lo + (hi - lo) / 0.55)
+    inset = ax.inset_axes([0.58, 0.6, 0.38, 0.36])
     for p in pts:
         z, m, _ = p.profile("profiles", "z", "omega")
         ok = np.isfinite(m) & (m > 0)
