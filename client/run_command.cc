@@ -150,6 +150,23 @@ void print_summary(const RunResults& r, const RunConfig& config, const fs::path&
 }
 
 // Runs (or resumes) one job in `dir`, whose spec.json is written already.
+// Makes DIR ready for a fresh run (prepare_results_dir) and writes its
+// spec.json; reports a failure as one error line and returns the exit
+// status (kExitUsage for an unusable DIR), kExitOk otherwise.
+int start_results_dir(const fs::path& dir, bool force, const std::string& spec_json) {
+  try {
+    prepare_results_dir(dir, force);
+    write_file_atomically(dir / kSpecFileName, spec_json);
+  } catch (const ResultsDirError& e) {
+    print_error(e.what());
+    return kExitUsage;
+  } catch (const std::exception& e) {
+    print_error(e.what());
+    return kExitFailure;
+  }
+  return kExitOk;
+}
+
 // How a job directory's run starts: afresh, from its checkpoint, or on from
 // its final state (--extend).
 enum class RunMode { kFresh, kResume, kExtend };
@@ -261,18 +278,9 @@ int run_sweep(const RunOptions& opt) {
       std::fprintf(stderr, "chute: %s: done already, skipped\n", dir.c_str());
       continue;
     }
-    if (state[i] == 'n') {
-      try {
-        prepare_results_dir(dir, opt.force || own[i]);
-        write_file_atomically(dir / kSpecFileName, jobs[i].second.spec_json);
-      } catch (const ResultsDirError& e) {
-        print_error(e.what());
-        return kExitUsage;
-      } catch (const std::exception& e) {
-        print_error(e.what());
-        return kExitFailure;
-      }
-    }
+    if (state[i] == 'n')
+      if (const int rc = start_results_dir(dir, opt.force || own[i], jobs[i].second.spec_json); rc != kExitOk)
+        return rc;
     const int rc = run_job(jobs[i].second, dir, state[i] == 'r' ? RunMode::kResume : RunMode::kFresh, opt);
     if (rc == kExitInterrupted) {
       std::fprintf(stderr, "chute: sweep stopped at point %zu of %zu; the same command carries on from there\n",
@@ -356,16 +364,7 @@ int run_command(const std::vector<std::string>& args) {
       print_error(opt.spec_path + ": " + e.what());
       return kExitUsage;
     }
-    try {
-      prepare_results_dir(dir, opt.force);
-      write_file_atomically(dir / kSpecFileName, job.spec_json);
-    } catch (const ResultsDirError& e) {
-      print_error(e.what());
-      return kExitUsage;
-    } catch (const std::exception& e) {
-      print_error(e.what());
-      return kExitFailure;
-    }
+    if (const int rc = start_results_dir(dir, opt.force, job.spec_json); rc != kExitOk) return rc;
   }
 
   const RunMode mode = resume ? RunMode::kResume : extend ? RunMode::kExtend : RunMode::kFresh;

@@ -14,6 +14,7 @@
 #include "core/results_file.h"
 #include "server/job/job_spec_json.h"
 #include "tests/subprocess.h"
+#include "tests/test_files.h"
 #include "tests/temp_dir.h"
 #include "tests/tiny_spec.h"
 
@@ -21,21 +22,11 @@ namespace {
 
 namespace fs = std::filesystem;
 using chute::test_support::lines_of;
+using chute::test_support::read_text;
+using chute::test_support::write_spec;
 using chute::test_support::run_process;
 using chute::test_support::TempDir;
 using chute::test_support::tiny_spec;
-
-std::string read_text(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
-fs::path write_spec(const fs::path& path, const chute::v1::JobSpec& spec) {
-  std::ofstream(path) << chute::job::job_spec_to_json(spec);
-  return path;
-}
 
 // Bit for bit, NaN included.
 bool same(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }

@@ -13,6 +13,7 @@
 #include "server/job/job_spec_json.h"
 #include "server/sha256.h"
 #include "tests/chuted_harness.h"
+#include "tests/test_files.h"
 #include "tests/service_specs.h"
 #include "tests/temp_dir.h"
 
@@ -22,21 +23,9 @@ namespace {
 using namespace test_support;
 namespace fs = std::filesystem;
 
-ProcessResult chute(const std::string& server, std::vector<std::string> args, double timeout = 240) {
-  args.insert(args.begin(), CHUTE_BIN);
-  args.push_back("--server");
-  args.push_back(server);
-  return run_process(args, timeout);
-}
-
 ProcessResult chute_here(std::vector<std::string> args, double timeout = 240) {
   args.insert(args.begin(), CHUTE_BIN);
   return run_process(args, timeout);
-}
-
-fs::path write_spec(const fs::path& path, const v1::JobSpec& spec) {
-  std::ofstream(path) << job::job_spec_to_json(spec);
-  return path;
 }
 
 int count_of(const std::string& text, const std::string& what) {

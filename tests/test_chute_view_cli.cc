@@ -14,6 +14,7 @@
 
 #include "server/job/job_spec_json.h"
 #include "tests/chuted_harness.h"
+#include "tests/test_files.h"
 #include "tests/service_specs.h"
 #include "tests/temp_dir.h"
 
@@ -22,13 +23,6 @@ namespace {
 
 using namespace test_support;
 namespace fs = std::filesystem;
-
-ProcessResult chute(const std::string& server, std::vector<std::string> args, double timeout = 120) {
-  args.insert(args.begin(), CHUTE_BIN);
-  args.push_back("--server");
-  args.push_back(server);
-  return run_process(args, timeout);
-}
 
 std::size_t count_of(const std::string& text, const std::string& what) {
   std::size_t n = 0;

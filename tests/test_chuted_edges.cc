@@ -9,6 +9,7 @@
 #include <string>
 
 #include "tests/chuted_harness.h"
+#include "tests/test_files.h"
 #include "tests/service_specs.h"
 #include "tests/subprocess.h"
 #include "tests/temp_dir.h"
@@ -18,15 +19,6 @@ namespace {
 
 using namespace test_support;
 namespace fs = std::filesystem;
-
-bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
-
-std::string read_text(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
 
 // Without SO_REUSEPORT refused, the kernel would split the connections
 // between the two daemons and their two job lists.

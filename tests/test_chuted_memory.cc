@@ -12,6 +12,7 @@
 #include "server/job/job_memory.h"
 #include "server/job/spec_convert.h"
 #include "tests/chuted_harness.h"
+#include "tests/test_files.h"
 #include "tests/service_specs.h"
 #include "tests/subprocess.h"
 #include "tests/temp_dir.h"
@@ -21,8 +22,6 @@ namespace {
 
 using namespace test_support;
 namespace fs = std::filesystem;
-
-bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
 
 // 10 million spheres over a 100 x 100 d base (the particle-step limit is
 // raised for it): some 7 GB, and over 1 GB for its particles alone, which

@@ -15,6 +15,7 @@
 #include "core/lammps_data.h"
 #include "server/sha256.h"
 #include "tests/chuted_harness.h"
+#include "tests/test_files.h"
 #include "tests/service_specs.h"
 #include "tests/temp_dir.h"
 
@@ -23,15 +24,6 @@ namespace {
 
 using namespace test_support;
 namespace fs = std::filesystem;
-
-bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
-
-std::string read_text(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
 
 std::string sha256_hex(const std::string& bytes) {
   server::Sha256 h;
