@@ -235,7 +235,8 @@ int run_sweep(const RunOptions& opt) {
     const auto points = job::expand_sweep(grid);
     const auto filled = job::filled_points(points);
     for (std::size_t i = 0; i < points.size(); ++i)
-      jobs.emplace_back(results_dir_name(points[i].name), ValidJob{job::to_run_config(filled[i]), job::job_spec_to_json(filled[i])});
+      jobs.emplace_back(results_dir_name(points[i].name),
+                        ValidJob{filled[i].config, job::job_spec_to_json(filled[i].spec)});
   } catch (const job::SweepGridError& e) {
     print_error(where + ": " + e.what());
     return kExitUsage;

@@ -76,7 +76,7 @@ TEST(SweepGrid, AValueOutOfRangeIsFoundWhenThePointsAreFilled) {
   }
   const auto good = job::filled_points(job::expand_sweep(grid_of({"contact.restitution=0.5,0.7"})));
   ASSERT_EQ(good.size(), 2u);
-  EXPECT_TRUE(good[1].has_run());  // filled: defaults written
+  EXPECT_TRUE(good[1].spec.has_run());  // filled: defaults written
 }
 
 TEST(SweepGrid, PointsFromCsv) {

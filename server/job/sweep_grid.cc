@@ -289,12 +289,12 @@ std::vector<SweepPointSpec> expand_sweep(const SweepGrid& grid) {
   return out;
 }
 
-std::vector<v1::JobSpec> filled_points(const std::vector<SweepPointSpec>& points) {
-  std::vector<v1::JobSpec> out;
+std::vector<FilledPoint> filled_points(const std::vector<SweepPointSpec>& points) {
+  std::vector<FilledPoint> out;
   for (std::size_t p = 0; p < points.size(); ++p) {
     try {
-      v1::JobSpec filled = filled_spec(points[p].spec);
-      (void)to_run_config(filled);
+      FilledPoint filled{filled_spec(points[p].spec), {}};
+      filled.config = to_run_config(filled.spec);
       out.push_back(std::move(filled));
     } catch (const std::exception& e) {
       // ValidationError and MissingFieldError name the field; a spec
