@@ -15,6 +15,7 @@ add_library(chute_core
   steady_state.cc
   sampling_drift.cc
   chute_observers.cc
+  run_config.cc
   chute_run.cc
   results_file.cc
   checkpoint.cc

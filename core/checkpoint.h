@@ -11,7 +11,7 @@
 
 #include "core/box.h"
 #include "core/chute_observers.h"
-#include "core/chute_run.h"
+#include "core/run_results.h"
 #include "core/simulation.h"
 #include "core/steady_state.h"
 

@@ -8,9 +8,10 @@
 #include <cstdint>
 #include <vector>
 
-#include "core/chute_run.h"
 #include "core/lifetime_observer.h"
 #include "core/profiles.h"
+#include "core/run_config.h"
+#include "core/run_results.h"
 #include "core/simulation.h"
 
 namespace chute {

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <optional>
 #include <stdexcept>
+#include <string>
+#include <utility>
 
 #include "core/checkpoint.h"
 #include "core/lammps_data.h"
@@ -16,48 +18,9 @@
 
 namespace chute {
 
-const char* phase_name(Phase phase) {
-  switch (phase) {
-    case Phase::kEquilibrate: return "equilibrate";
-    case Phase::kSample: return "sample";
-    case Phase::kDone: return "done";
-  }
-  return "unknown";
-}
-
-void RunConfig::validate() const {
-  geometry.validate();
-  if (!initial_state_path.empty() && frozen_type < 1)
-    throw ValidationError("geometry.lammps_frozen_type", std::to_string(frozen_type), "[1, inf)");
-  contact.validate();
-  require_in_range("angle_deg", angle_deg, 0.0, false, 90.0, true);
-  require_non_negative("run.dt_tau", dt);
-  if (dt > 0.0 && dt > 0.5 * contact.collision_time())
-    throw ValidationError("run.dt_tau", format_number(dt),
-                          "[0, " + format_number(0.5 * contact.collision_time()) +
-                              "] (0 = automatic; at most t_col/2 to resolve a collision)");
-  require_non_negative("run.equilibrate_tau", equilibrate_time);
-  require_positive("run.sample_tau", sample_time);
-  require_in_range("run.skin_d", skin, 0.0, true, 0.5, false);
-  require_in_range("run.threads", threads, 1, 1024);
-  require_positive("output.timeseries_interval_tau", timeseries_interval);
-  require_positive("output.profile_interval_tau", profile_interval);
-  require_in_range("output.slab_thickness_d", slab_thickness, 0.0, true, 100.0, false);
-  require_positive("run.steady_window_tau", steady_window);
-  require_non_negative("run.checkpoint_interval_tau", checkpoint_interval);
-  require_non_negative("output.dump_interval_tau", dump_interval);
-  require_in_range("run.steady_tolerance", steady_tolerance, 0.0, true, 1.0, false);
-  require_in_range("run.steady_windows", steady_windows, 2, 64);
-  require_in_range("output.bulk_lo_fraction", bulk_lo, 0.0, false, 1.0, true);
-  require_in_range("output.bulk_hi_fraction", bulk_hi, bulk_lo, true, 1.0, false);  // > bulk_lo
-  require_in_range("output.lifetime_bin_width", lifetime_bin_width, 0.0, true, 10.0, false);
-  require_in_range("output.lifetime_linear_max", lifetime_linear_max, 10.0 * lifetime_bin_width,
-                   false, 1e5, false);
-  require_in_range("output.tau_l_density_threshold", tau_l_threshold, 0.0, true, 1.0, true);
-  require_in_range("output.rheology_stretches", rheology_stretches, 2, 64);
-}
-
 namespace {
+
+using Clock = std::chrono::steady_clock;
 
 std::int64_t steps_for(double duration, double dt) {
   return static_cast<std::int64_t>(std::llround(duration / dt));
@@ -77,59 +40,79 @@ double mean_vx(const Particles& p) {
   return n > 0 ? sum / static_cast<double>(n) : 0.0;
 }
 
-}  // namespace
+double seconds_since(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
 
-namespace {
+// Goes off `seconds` of wall time after each restart (never when off).
+class WallAlarm {
+ public:
+  WallAlarm(bool on, double seconds)
+      : on_(on),
+        every_(std::chrono::duration_cast<Clock::duration>(
+            std::chrono::duration<double>(on ? seconds : 0.0))) {
+    restart();
+  }
+  bool due(Clock::time_point now) const { return on_ && now >= next_; }
+  void restart() { next_ = Clock::now() + every_; }
+
+ private:
+  bool on_;
+  Clock::duration every_;
+  Clock::time_point next_;
+};
 
 // One run, fresh or resumed: the simulation, its observers and the run
 // loop's own state, which together are exactly what a checkpoint holds.
 class Runner {
  public:
   Runner(const RunConfig& config, const RunControl& control, ChuteState scenario)
-      : config_(config),
-        control_(control),
-        dt_(config.effective_dt()),
-        n_flowing_(static_cast<double>(config.geometry.flowing_particles)),
-        sim_(std::move(scenario.particles), scenario.box, config.contact, options()),
-        steady_(window_samples(), config.steady_tolerance, config.steady_windows),
-        observers_(config, scenario.box, config.contact.collision_time(), dt_) {
+      : Runner(config, control, scenario.box, std::move(scenario.particles)) {
     base_particles_ =
         static_cast<std::int64_t>(sim_.particles().size()) - config.geometry.flowing_particles;
     record();
   }
 
   Runner(const RunConfig& config, const RunControl& control, RunCheckpoint cp)
-      : config_(config),
-        control_(control),
-        dt_(config.effective_dt()),
-        n_flowing_(static_cast<double>(config.geometry.flowing_particles)),
-        sim_(std::move(cp.sim), cp.box, config.contact, options()),
-        steady_(window_samples(), config.steady_tolerance, config.steady_windows),
-        observers_(config, cp.box, config.contact.collision_time(), dt_),
-        base_particles_(cp.base_particles),
-        sample_begin_(cp.sample_begin),
-        timeseries_(std::move(cp.timeseries)) {
+      : Runner(config, control, cp.box, std::move(cp.sim)) {
+    base_particles_ = cp.base_particles;
+    sample_begin_ = cp.sample_begin;
+    timeseries_ = std::move(cp.timeseries);
     steady_.restore(cp.steady);
-    if (sample_begin_ >= 0) observers_.restore(cp.observers, sim_);
+    if (sampling()) observers_.restore(cp.observers, sim_);
   }
 
+  // Steps to the end of the sampling (or a stop) and hands back the results.
   RunResults run(const ProgressCallback& progress, bool resumed);
 
   // An extension of a finished run: checks that config samples longer and
   // lays the stretches over the steps still to come.
   void extend() {
-    if (sample_begin_ < 0)
+    if (!sampling())
       throw std::runtime_error("the state is not a finished run's (it never began sampling)");
     const std::int64_t done = sim_.step_count() - sample_begin_;
-    const std::int64_t n_sample = std::max<std::int64_t>(1, steps_for(config_.sample_time, dt_));
-    if (n_sample <= done)
+    if (n_sample_ <= done)
       throw ValidationError("run.sample_tau", format_number(config_.sample_time),
                             "more than the " + format_number(static_cast<double>(done) * dt_) +
                                 " tau already sampled");
-    observers_.restart_stretches(sim_.step_count(), n_sample - done);
+    observers_.restart_stretches(sim_.step_count(), n_sample_ - done);
   }
 
  private:
+  // `start`: the particles of a fresh run or the state of a checkpoint.
+  template <class Start>
+  Runner(const RunConfig& config, const RunControl& control, const Box& box, Start&& start)
+      : config_(config),
+        control_(control),
+        dt_(config.effective_dt()),
+        n_flowing_(static_cast<double>(config.geometry.flowing_particles)),
+        every_ts_(interval_steps(config.timeseries_interval, dt_)),
+        n_eq_(steps_for(config.equilibrate_time, dt_)),
+        n_sample_(std::max<std::int64_t>(1, steps_for(config.sample_time, dt_))),
+        sim_(std::forward<Start>(start), box, config.contact, options()),
+        steady_(window_samples(), config.steady_tolerance, config.steady_windows),
+        observers_(config, box, config.contact.collision_time(), dt_) {}
+
   SimulationOptions options() const {
     SimulationOptions opt;
     opt.dt = dt_;
@@ -138,29 +121,119 @@ class Runner {
     opt.gravity = chute_gravity(config_.angle_deg);
     return opt;
   }
-  std::int64_t ts_every() const { return interval_steps(config_.timeseries_interval, dt_); }
   std::int64_t window_samples() const {
     return std::max<std::int64_t>(
-        1, std::llround(config_.steady_window / (static_cast<double>(ts_every()) * dt_)));
+        1, std::llround(config_.steady_window / (static_cast<double>(every_ts_) * dt_)));
   }
+  bool sampling() const { return sample_begin_ >= 0; }
+  bool sampling_done() const { return sampling() && sim_.step_count() >= sample_begin_ + n_sample_; }
+  // Both phases; the equilibration's length is known once sampling began.
+  std::int64_t total_steps() const { return (sampling() ? sample_begin_ : n_eq_) + n_sample_; }
+
+  void open_dump(bool resumed);
+  bool step_until_done(const ProgressCallback& progress);
+  bool stop_requested() const;
+  void start_sampling_when_due();
+  void advance();
   void record();
   void checkpoint() const { checkpoint_to(control_.checkpoint_path); }
   void checkpoint_to(const std::string& path) const;
-  void report(const ProgressCallback& progress, Phase phase, std::int64_t total);
+  void report(const ProgressCallback& progress, Phase phase);
+  void write_final_files(bool interrupted) const;
+  RunResults results(bool interrupted) const;
 
   RunConfig config_;
   RunControl control_;
   double dt_, n_flowing_;
+  std::int64_t every_ts_;           // steps between time-series samples
+  std::int64_t n_eq_, n_sample_;    // steps of each phase (equilibration: at most)
   Simulation sim_;
   SteadyStateDetector steady_;
   ChuteObservers observers_;
   std::int64_t base_particles_ = 0;
   std::int64_t sample_begin_ = -1;  // step at which sampling began
   TimeSeries timeseries_;
-  using Clock = std::chrono::steady_clock;
+  std::optional<LammpsDumpWriter> dump_;
   Clock::time_point stepping_start_ = Clock::now();
   std::int64_t first_step_ = 0;  // of this process, for the rate
+  double observer_seconds_ = 0.0;
 };
+
+RunResults Runner::run(const ProgressCallback& progress, bool resumed) {
+  stepping_start_ = Clock::now();
+  first_step_ = sim_.step_count();
+  open_dump(resumed);
+  const bool interrupted = step_until_done(progress);
+  write_final_files(interrupted);
+  RunResults res = results(interrupted);
+  report(progress, Phase::kDone);
+  return res;
+}
+
+// A resumed run appends to the trajectory it had written.
+void Runner::open_dump(bool resumed) {
+  if (config_.dump_interval <= 0.0 || control_.dump_path.empty()) return;
+  dump_.emplace(control_.dump_path, resumed);
+  if (!resumed) dump_->write(sim_.step_count(), sim_.box(), sim_.particles());
+}
+
+// The step loop, with the checkpoints, trajectory snapshots and progress
+// reports that fall due between steps. True when stopped early (after a
+// checkpoint).
+bool Runner::step_until_done(const ProgressCallback& progress) {
+  const std::int64_t every_cp =
+      config_.checkpoint_interval > 0.0 ? interval_steps(config_.checkpoint_interval, dt_) : 0;
+  const std::int64_t every_dump = dump_ ? interval_steps(config_.dump_interval, dt_) : 0;
+  // The first report waits one interval, when the rate means something.
+  WallAlarm report_due(true, control_.progress_interval_seconds);
+  WallAlarm wall_checkpoint_due(
+      control_.checkpoint_wall_seconds > 0.0 && !control_.checkpoint_path.empty(),
+      control_.checkpoint_wall_seconds);
+  while (!sampling_done()) {
+    if (stop_requested()) {
+      checkpoint();
+      return true;
+    }
+    start_sampling_when_due();
+    advance();
+    const std::int64_t s = sim_.step_count();
+    // One clock read a step serves both wall-time tests.
+    const auto now = Clock::now();
+    if ((every_cp > 0 && s % every_cp == 0) || wall_checkpoint_due.due(now)) {
+      checkpoint();
+      wall_checkpoint_due.restart();
+    }
+    if (every_dump > 0 && s % every_dump == 0) dump_->write(s, sim_.box(), sim_.particles());
+    if (report_due.due(now)) {
+      report(progress, sampling() ? Phase::kSample : Phase::kEquilibrate);
+      report_due.restart();
+    }
+  }
+  return false;
+}
+
+bool Runner::stop_requested() const {
+  const bool asked = control_.stop && control_.stop->load(std::memory_order_relaxed);
+  return asked || (control_.stop_after_step >= 0 && sim_.step_count() >= control_.stop_after_step);
+}
+
+void Runner::start_sampling_when_due() {
+  if (sampling()) return;
+  if (sim_.step_count() >= n_eq_ || (config_.equilibrate_until_steady && steady_.steady())) {
+    sample_begin_ = sim_.step_count();
+    observers_.start(sim_);
+  }
+}
+
+// One step, then the time series and (while sampling) the observers.
+void Runner::advance() {
+  sim_.step();
+  if (sim_.step_count() % every_ts_ == 0) record();
+  if (!sampling()) return;
+  const auto t0 = Clock::now();
+  observers_.after_step(sim_);
+  observer_seconds_ += seconds_since(t0);
+}
 
 void Runner::record() {
   const double ke = sim_.kinetic_energy() / n_flowing_;
@@ -192,17 +265,17 @@ void Runner::checkpoint_to(const std::string& path) const {
   cp.sample_begin = sample_begin_;
   cp.timeseries = timeseries_;
   cp.steady = steady_.state();
-  if (sample_begin_ >= 0) cp.observers = observers_.state();
+  if (sampling()) cp.observers = observers_.state();
   write_checkpoint(path, cp);
 }
 
-void Runner::report(const ProgressCallback& progress, Phase phase, std::int64_t total) {
+void Runner::report(const ProgressCallback& progress, Phase phase) {
   if (!progress) return;
-  const double elapsed = std::chrono::duration<double>(Clock::now() - stepping_start_).count();
+  const double elapsed = seconds_since(stepping_start_);
   Progress pr;
   pr.phase = phase;
   pr.step = sim_.step_count();
-  pr.total_steps = total;
+  pr.total_steps = total_steps();
   pr.time = sim_.time();
   pr.steps_per_second = elapsed > 0.0 ? static_cast<double>(pr.step - first_step_) / elapsed : 0.0;
   pr.eta_seconds = pr.steps_per_second > 0.0
@@ -213,79 +286,23 @@ void Runner::report(const ProgressCallback& progress, Phase phase, std::int64_t 
   const PairStats& c = sim_.contacts();
   pr.n_c = static_cast<double>(2 * c.flowing_contacts + c.base_contacts) / n_flowing_;
   pr.steady = steady_.steady();
-  if (sample_begin_ >= 0) observers_.fill_live(pr);
+  if (sampling()) observers_.fill_live(pr);
   progress(pr);
 }
 
-RunResults Runner::run(const ProgressCallback& progress, bool resumed) {
-  const auto wall_start = Clock::now();
-  // A resumed run appends to the trajectory it had written.
-  std::optional<LammpsDumpWriter> dump;
-  const std::int64_t every_dump =
-      config_.dump_interval > 0.0 && !control_.dump_path.empty()
-          ? interval_steps(config_.dump_interval, dt_)
-          : 0;
-  if (every_dump > 0) {
-    dump.emplace(control_.dump_path, resumed);
-    if (!resumed) dump->write(sim_.step_count(), sim_.box(), sim_.particles());
-  }
-  stepping_start_ = wall_start;
-  first_step_ = sim_.step_count();
-  const std::int64_t n_eq = steps_for(config_.equilibrate_time, dt_);
-  const std::int64_t n_sample = std::max<std::int64_t>(1, steps_for(config_.sample_time, dt_));
-  const std::int64_t every_ts = ts_every();
-  const std::int64_t every_cp = config_.checkpoint_interval > 0.0
-                                    ? interval_steps(config_.checkpoint_interval, dt_)
-                                    : 0;
-  auto total_now = [&] { return (sample_begin_ >= 0 ? sample_begin_ : n_eq) + n_sample; };
-
-  RunResults res;
-  const auto report_every = std::chrono::duration_cast<Clock::duration>(
-      std::chrono::duration<double>(control_.progress_interval_seconds));
-  // The first report waits one interval, when the rate means something.
-  auto next_report = Clock::now() + report_every;
-  const bool wall_cp = control_.checkpoint_wall_seconds > 0.0 && !control_.checkpoint_path.empty();
-  const auto wall_cp_every = std::chrono::duration_cast<Clock::duration>(
-      std::chrono::duration<double>(wall_cp ? control_.checkpoint_wall_seconds : 0.0));
-  auto next_wall_cp = Clock::now() + wall_cp_every;
-  double observer_seconds = 0.0;
-  while (sample_begin_ < 0 || sim_.step_count() < sample_begin_ + n_sample) {
-    const bool asked = control_.stop && control_.stop->load(std::memory_order_relaxed);
-    if (asked || (control_.stop_after_step >= 0 && sim_.step_count() >= control_.stop_after_step)) {
-      res.interrupted = true;
-      checkpoint();
-      break;
-    }
-    if (sample_begin_ < 0 &&
-        (sim_.step_count() >= n_eq || (config_.equilibrate_until_steady && steady_.steady()))) {
-      sample_begin_ = sim_.step_count();
-      observers_.start(sim_);
-    }
-    sim_.step();
-    const std::int64_t s = sim_.step_count();
-    if (s % every_ts == 0) record();
-    if (sample_begin_ >= 0) {
-      const auto t0 = Clock::now();
-      observers_.after_step(sim_);
-      observer_seconds += std::chrono::duration<double>(Clock::now() - t0).count();
-    }
-    // One clock read a step serves both wall-time tests.
-    const auto now = Clock::now();
-    if ((every_cp > 0 && s % every_cp == 0) || (wall_cp && now >= next_wall_cp)) {
-      checkpoint();
-      next_wall_cp = Clock::now() + wall_cp_every;
-    }
-    if (every_dump > 0 && s % every_dump == 0) dump->write(s, sim_.box(), sim_.particles());
-    if (now >= next_report) {
-      report(progress, sample_begin_ >= 0 ? Phase::kSample : Phase::kEquilibrate, total_now());
-      next_report = Clock::now() + report_every;
-    }
-  }
-
-  // Before finish(): the state the loop would go on from, for --extend.
-  if (!res.interrupted) checkpoint_to(control_.final_state_path);
+// The files a run leaves besides its results: the exact final state that
+// --extend goes on from (not of a stopped run) and the final LAMMPS data.
+void Runner::write_final_files(bool interrupted) const {
+  if (!interrupted) checkpoint_to(control_.final_state_path);
   if (config_.write_final_data && !control_.final_data_path.empty())
     write_lammps_data(control_.final_data_path, sim_.box(), sim_.particles());
+}
+
+// What the steps so far give: the time series, the phases' lengths, the
+// observers' statistics once sampling began, and the costs.
+RunResults Runner::results(bool interrupted) const {
+  RunResults res;
+  res.interrupted = interrupted;
   res.timeseries = timeseries_;
   res.dt = dt_;
   res.t_col = config_.contact.collision_time();
@@ -293,23 +310,21 @@ RunResults Runner::run(const ProgressCallback& progress, bool resumed) {
   res.base_particles = base_particles_;
   res.steady_reached = steady_.steady();
   res.steady_time = steady_.steady_time();
-  res.steps_equilibrate = sample_begin_ >= 0 ? sample_begin_ : sim_.step_count();
+  res.steps_equilibrate = sampling() ? sample_begin_ : sim_.step_count();
   res.steps_sample = sim_.step_count() - res.steps_equilibrate;
-  if (sample_begin_ >= 0) {
+  if (sampling()) {
     observers_.finish(sim_, res);
     // Half a step below the first sample's time: times are sums of steps.
     res.drift = sampling_drift(timeseries_.t, timeseries_.ke_per_particle, timeseries_.vx_mean,
                                (static_cast<double>(sample_begin_) - 0.5) * dt_);
   }
-  res.observer_seconds = observer_seconds;
-  res.stepping_seconds =
-      std::chrono::duration<double>(Clock::now() - stepping_start_).count() - observer_seconds;
-  res.wall_seconds = std::chrono::duration<double>(Clock::now() - wall_start).count();
+  res.observer_seconds = observer_seconds_;
+  res.wall_seconds = seconds_since(stepping_start_);
+  res.stepping_seconds = res.wall_seconds - observer_seconds_;
   res.particle_steps_per_second =
       res.wall_seconds > 0.0
           ? n_flowing_ * static_cast<double>(sim_.step_count() - first_step_) / res.wall_seconds
           : 0.0;
-  report(progress, Phase::kDone, total_now());
   return res;
 }
 

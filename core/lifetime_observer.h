@@ -12,15 +12,9 @@
 #include "core/neighbor_list.h"
 #include "core/pair_forces.h"
 #include "core/particles.h"
+#include "core/run_results.h"
 
 namespace chute {
-
-struct LifetimeSummary {
-  std::int64_t count = 0;     // completed flowing-flowing contacts
-  double mean_tau_star = 0.0;
-  double max_tau_star = 0.0;  // largest observed
-  double tau_l_star = 0.0;    // beyond it P stays below the threshold
-};
 
 class LifetimeObserver {
  public:

@@ -9,9 +9,9 @@
 #include <vector>
 
 #include "core/box.h"
-#include "core/chute_run.h"
 #include "core/pair_forces.h"
 #include "core/particles.h"
+#include "core/run_results.h"
 
 namespace chute {
 

@@ -17,7 +17,7 @@
 
 #include <string>
 
-#include "core/chute_run.h"
+#include "core/run_results.h"
 
 namespace chute {
 

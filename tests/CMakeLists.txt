@@ -66,6 +66,9 @@ target_link_libraries(test_checkpoint PRIVATE chute_test_support ${HDF5_C_LIBRAR
 target_include_directories(test_checkpoint PRIVATE ${HDF5_C_INCLUDE_DIRS})
 target_compile_definitions(test_checkpoint PRIVATE ${HDF5_C_DEFINITIONS})
 
+chute_test(test_run_outputs test_run_outputs.cc)
+target_link_libraries(test_run_outputs PRIVATE chute_test_support)
+
 chute_test(test_results_file test_results_file.cc)
 target_link_libraries(test_results_file PRIVATE chute_test_support)
 
