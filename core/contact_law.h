@@ -1,8 +1,14 @@
 // Contact laws as small evaluators. A law only says how the spring-dashpot
 // forces scale with overlap (docs/model.md: f(delta) = 1 for Hooke,
-// sqrt(delta/d) for Hertz); evaluate_contact() applies the common spring-dashpot, the
-// tangential spring history and the Coulomb cap, and the one pair loop in
-// pair_forces.cc calls it for every contact. A new law is a new struct here.
+// sqrt(delta/d) for Hertz); with_law() is the one place that picks the law
+// of a ContactModel. The force of one contact is written twice:
+// evaluate_contact(), the scalar reference kernel, which states the model
+// (the common spring-dashpot, the tangential spring history and the Coulomb
+// cap) one contact at a time, and evaluate_contacts(), the batched kernel
+// that the pair loop in pair_forces.cc runs, the same operations without
+// branches so that they vectorise. tests/test_contact_law.cc holds the
+// batched kernel to the reference for both laws. A new law is a new struct
+// here and a case in with_law().
 #pragma once
 
 #include <cmath>
@@ -28,6 +34,18 @@ struct HertzLaw {
   }
 };
 
+// Calls f(HookeLaw{}) or f(HertzLaw{}) as `model` says and returns what it
+// returns: code generic in the law (a lambda on `auto law`, then
+// decltype(law)) is written once and instantiated for each.
+template <class F>
+decltype(auto) with_law(ContactModel model, F&& f) {
+  switch (model) {
+    case ContactModel::kHertz: return f(HertzLaw{});
+    case ContactModel::kHooke: break;
+  }
+  return f(HookeLaw{});
+}
+
 // Everything the evaluator needs to know about one touching pair.
 struct ContactInput {
   Vec3 n;            // unit normal, from j to i
@@ -43,7 +61,10 @@ struct ContactOutput {
   double normal_force;  // signed magnitude along n (may be negative: the dashpot pulls)
 };
 
-// Updates the tangential spring in place (brought into the current tangent
+// The reference kernel: the law for one contact, written for reading. The
+// batched kernel below must give the same bits; PairForces also calls this
+// one where it visits contacts one by one (for_each_contact_force, for the
+// stress). Updates the tangential spring in place (brought into the current tangent
 // plane, then advanced by v_t dt, then capped by Coulomb) and returns the
 // forces. With advance = false the spring is taken as already current for
 // this configuration (forces recomputed without a step in between). With
@@ -113,9 +134,10 @@ struct ContactBatch {
   std::uint32_t i[kCapacity], j[kCapacity], k[kCapacity];
 };
 
-// evaluate_contact() for contacts [0, m) of a batch, operation for
-// operation (so the results are the same to the bit): the two branches of
-// the scalar law become selects.
+// The batched kernel: evaluate_contact() for contacts [0, m) of a batch,
+// operation for operation (so the results are the same to the bit, which
+// tests/test_contact_law.cc checks): the two branches of the scalar law
+// become selects.
 template <class Law, bool kAdvance>
 [[gnu::always_inline]] inline void evaluate_contacts(const ContactParams& p, double kt, double dt,
                                                      ContactBatch& b, int m) {

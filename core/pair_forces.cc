@@ -399,11 +399,10 @@ void PairForces::layout_blocks(const NeighborList& list, std::size_t n, int nb) 
 PairStats PairForces::compute(double dt, std::int64_t step, const Box& box, Particles& p,
                               NeighborList& list, ThreadTeam* team, const Vec3& weight,
                               bool update_history, BlockFn after_block, void* ctx) {
-  if (params_.model == ContactModel::kHertz)
-    return compute_with<HertzLaw>(dt, step, box, p, list, team, weight, update_history,
-                                  after_block, ctx);
-  return compute_with<HookeLaw>(dt, step, box, p, list, team, weight, update_history,
-                                after_block, ctx);
+  return with_law(params_.model, [&](auto law) {
+    return compute_with<decltype(law)>(dt, step, box, p, list, team, weight, update_history,
+                                       after_block, ctx);
+  });
 }
 
 void PairForces::contact_forces(double dt, const Box& box, const Particles& p,

@@ -83,11 +83,7 @@ class PairForces {
   template <class F>
   void for_each_contact_force(double dt, const Box& box, const Particles& p,
                               const NeighborList& list, F&& f) const {
-    if (params_.model == ContactModel::kHertz) {
-      visit_contacts<HertzLaw>(dt, box, p, list, f);
-    } else {
-      visit_contacts<HookeLaw>(dt, box, p, list, f);
-    }
+    with_law(params_.model, [&](auto law) { visit_contacts<decltype(law)>(dt, box, p, list, f); });
   }
 
   // When on, compute() collects the contacts that ended in that call.

@@ -210,11 +210,11 @@ double Simulation::elastic_energy() const {
       const double r = norm(box_.delta(p_.x[i], p_.x[j]));
       if (r >= units::kDiameter) continue;
       const double overlap = units::kDiameter - r;
-      const double en = c.model == ContactModel::kHertz ? HertzLaw::normal_energy(c.kn, overlap)
-                                                        : HookeLaw::normal_energy(c.kn, overlap);
       // The tangential spring is Hookean in u_t but scaled by f(delta).
-      const double f = c.model == ContactModel::kHertz ? HertzLaw::scale(overlap) : 1.0;
-      e += en + 0.5 * f * kt * norm2(list_.springs()[k]);
+      e += with_law(c.model, [&](auto law) {
+        return law.normal_energy(c.kn, overlap) +
+               0.5 * law.scale(overlap) * kt * norm2(list_.springs()[k]);
+      });
     }
   }
   return e;

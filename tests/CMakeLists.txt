@@ -53,6 +53,9 @@ chute_test(test_chute_builder test_chute_builder.cc)
 chute_test(test_threads test_threads.cc PROCESSORS 2 SLOW physics Threads.OneAndTwoThreadsGiveTheSameFlowStatistics)
 chute_test(test_thread_team PROCESSORS 2 test_thread_team.cc)
 chute_test(test_pair_forces PROCESSORS 2 test_pair_forces.cc)
+chute_test(test_contact_law test_contact_law.cc)
+# As chute_core is built: the two kernels are held to the same bits.
+target_compile_options(test_contact_law PRIVATE -ffp-contract=off)
 chute_test(test_observers test_observers.cc SLOW physics MomentumBalance.*)
 
 # The user-facing half: spec conversion, results files, the `chute` CLI.
