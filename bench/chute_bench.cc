@@ -6,6 +6,10 @@
 // (bench/compare_lammps.sh). The production observables (contact
 // lifetimes, depth profiles, stress: chute::ChuteObservers, as in `chute
 // run`'s sampling phase) run inside the timed loop, after every step.
+// The loop is the benchmark's own, not run_chute()'s (core/chute_run.h):
+// the thread counts take turns in chunks of steps, which one run from
+// start to end cannot do. It leaves out what the run loop adds between
+// steps: a time-series sample every 0.1 tau and the stop and clock tests.
 #include <malloc.h>
 #include <sys/resource.h>
 
@@ -27,8 +31,9 @@
 #include "bench/machine_ceiling.h"
 #include "core/chute_builder.h"
 #include "core/chute_observers.h"
-#include "core/chute_run.h"
 #include "core/lammps_data.h"
+#include "core/run_config.h"
+#include "core/run_results.h"
 #include "core/simulation.h"
 #include "core/units.h"
 
