@@ -19,6 +19,8 @@ find_package(Threads REQUIRED)
 
 add_subdirectory(core)
 add_subdirectory(proto)
+add_subdirectory(common)
+add_subdirectory(jobs)
 add_subdirectory(server)
 add_subdirectory(python)
 add_subdirectory(client)

@@ -28,7 +28,7 @@ add_executable(chute
   watch_command.cc
   watch_view.cc
 )
-target_link_libraries(chute PRIVATE chute_job chute_grpc chute_digest chute_loopback)
+target_link_libraries(chute PRIVATE chute_jobs chute_common chute_grpc)
 target_compile_options(chute PRIVATE ${CHUTE_WARNINGS})
 target_compile_definitions(chute PRIVATE CHUTE_VERSION="${PROJECT_VERSION}")
 # `chute report` runs the Python package with the interpreter the build found.

@@ -19,7 +19,8 @@
 #include "client/run_options.h"
 #include "client/sweep_view.h"
 #include "client/terminal_text.h"
-#include "server/sha256.h"
+#include "common/sha256.h"
+#include "jobs/atomic_file.h"
 
 namespace chute::cli {
 
@@ -71,7 +72,7 @@ bool fetched_already(const fs::path& dir, const v1::Job& job) {
     std::error_code ec;
     if (name.empty() || static_cast<std::int64_t>(fs::file_size(dir / name, ec)) != f.size || ec) return false;
     try {
-      if (server::sha256_file(dir / name).sha256_hex != f.sha256_hex) return false;
+      if (chute::sha256_file(dir / name).sha256_hex != f.sha256_hex) return false;
     } catch (const std::exception&) {
       return false;
     }
@@ -101,10 +102,10 @@ class Receiver {
       skip_ = false;
       std::error_code ec;
       if (fs::is_regular_file(dir_ / name_, ec) && static_cast<std::int64_t>(fs::file_size(dir_ / name_, ec)) == size_ &&
-          !ec && server::sha256_file(dir_ / name_).sha256_hex == sha_) {
+          !ec && chute::sha256_file(dir_ / name_).sha256_hex == sha_) {
         skip_ = true;
       } else {
-        hash_ = std::make_unique<server::Sha256>();
+        hash_ = std::make_unique<chute::Sha256>();
         out_.open(dir_ / (name_ + ".part"), std::ios::binary | std::ios::trunc);
         if (!out_) throw std::runtime_error((dir_ / (name_ + ".part")).string() + ": cannot write");
       }
@@ -147,7 +148,7 @@ class Receiver {
   std::string name_, sha_;
   std::int64_t size_ = 0, got_ = 0;
   bool skip_ = false;
-  std::unique_ptr<server::Sha256> hash_;
+  std::unique_ptr<chute::Sha256> hash_;
   std::ofstream out_;
   std::map<std::string, FileRecord> files_;
   int written_ = 0, kept_ = 0;
@@ -178,7 +179,7 @@ int fetch_job(Remote& remote, const v1::Job& job, const fs::path& dir) {
     const auto status = reader->Finish();
     if (!status.ok()) return remote.fail(status, "fetch " + printable(id));
     receiver.close();
-    write_file_atomically(dir / kFetchedRecord, record_text(job, receiver.files()));
+    job::write_file_atomically(dir / kFetchedRecord, record_text(job, receiver.files()));
     if (json)
       std::printf("{\"job_id\":\"%s\",\"dir\":%s,\"files\":%zu,\"written\":%d}\n", printable(id).c_str(),
                   json_string(dir.string()).c_str(), receiver.files().size(), receiver.written());

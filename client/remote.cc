@@ -16,7 +16,7 @@
 #include "client/exit_status.h"
 #include "client/run_options.h"
 #include "client/terminal_text.h"
-#include "server/loopback_address.h"
+#include "common/loopback_address.h"
 
 namespace chute::cli {
 
@@ -91,7 +91,7 @@ RemoteOptions parse_remote_options(const std::vector<std::string>& args) {
     o.tls_ca_pem = pem.str();
     if (o.tls_ca_pem.find("-----BEGIN CERTIFICATE-----") == std::string::npos)
       throw UsageError("--tls-ca " + o.tls_ca + ": not a PEM certificate");
-  } else if (!o.token.empty() && !server::is_loopback_address(o.server)) {
+  } else if (!o.token.empty() && !chute::is_loopback_address(o.server)) {
     // A token in clear over the network is as good as published.
     throw UsageError("refusing to send the token to " + o.server +
                      " over plain TCP: give --tls-ca CA.pem (the CA of chuted's --tls-cert), or reach chuted on "

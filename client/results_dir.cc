@@ -7,8 +7,8 @@
 #include <fstream>
 #include <string>
 
-#include "server/job/extend_spec.h"
-#include "server/sha256.h"
+#include "common/sha256.h"
+#include "jobs/job_dir.h"
 
 namespace chute::cli {
 
@@ -16,12 +16,9 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr const char* kChuteFiles[] = {kSpecFileName,       kResultsFileName,   kCheckpointFileName,
-                                       kTrajectoryFileName, kFinalDataFileName, job::kFinalStateFileName};
-
 bool written_by_chute(const fs::path& name) {
   const std::string n = name.string();
-  for (const char* f : kChuteFiles)
+  for (const char* f : job::kRunCommandFiles)
     if (n == f || n == std::string(f) + ".tmp") return true;
   return false;
 }
@@ -71,7 +68,7 @@ std::string results_dir_name(std::string_view name, std::string_view suffix) {
   }
   if (out[0] == '.') out[0] = '_';
   if (cut) {
-    server::Sha256 hash;
+    chute::Sha256 hash;
     hash.update(name);
     out += '~';
     out.append(hash.hex(), 0, 8);
@@ -101,7 +98,7 @@ void prepare_results_dir(const fs::path& dir, bool force) {
                             entry.path().filename().string() +
                             ", which chute did not write; --force only replaces a results directory");
   }
-  for (const char* name : kChuteFiles) {
+  for (const char* name : job::kRunCommandFiles) {
     fs::remove(dir / name);
     fs::remove(dir / (std::string(name) + ".tmp"));
   }

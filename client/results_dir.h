@@ -1,9 +1,6 @@
-// The results directory of one run: DIR/spec.json, DIR/results.h5, while
-// the run is unfinished DIR/checkpoint.h5, and once it has finished its
-// exact final state (job::kFinalStateFileName) for `chute run --extend`.
+// The results directory of one `chute run`: a job directory
+// (jobs/job_dir.h), made ready for the run, and named from the job.
 #pragma once
-
-#include "server/job/atomic_file.h"
 
 #include <filesystem>
 #include <stdexcept>
@@ -11,15 +8,6 @@
 #include <string_view>
 
 namespace chute::cli {
-
-inline constexpr const char* kSpecFileName = "spec.json";
-inline constexpr const char* kResultsFileName = "results.h5";
-// Present while a run can be resumed (`chute run --resume DIR`); removed once
-// the run has finished.
-inline constexpr const char* kCheckpointFileName = "checkpoint.h5";
-// With output.dump_interval_tau and output.write_final_lammps_data.
-inline constexpr const char* kTrajectoryFileName = "trajectory.lammpstrj";
-inline constexpr const char* kFinalDataFileName = "final.data";
 
 // The directory cannot be used as asked (it is a file, or holds files and
 // --force was not given): a user error, unlike a failing disk.
@@ -46,8 +34,5 @@ void prepare_results_dir(const std::filesystem::path& dir, bool force);
 // always far below the 255 bytes a file name may have.
 inline constexpr std::size_t kMaxDirNameBytes = 96;
 std::string results_dir_name(std::string_view name, std::string_view suffix = "");
-
-// The one atomic writer (server/job/atomic_file.h).
-using job::write_file_atomically;
 
 }  // namespace chute::cli

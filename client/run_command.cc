@@ -20,10 +20,13 @@
 #include "core/checkpoint.h"
 #include "core/chute_run.h"
 #include "core/results_file.h"
-#include "server/job/extend_spec.h"
-#include "server/job/job_spec_json.h"
-#include "server/job/spec_convert.h"
-#include "server/job/sweep_grid.h"
+#include "jobs/atomic_file.h"
+#include "jobs/extend_spec.h"
+#include "jobs/job_dir.h"
+#include "jobs/job_spec_json.h"
+#include "jobs/run_in_dir.h"
+#include "jobs/spec_convert.h"
+#include "jobs/sweep_grid.h"
 
 namespace chute::cli {
 
@@ -57,9 +60,8 @@ v1::JobSpec read_base_spec(const RunOptions& opt) {
 // Everything that can be wrong with the spec is found here, before the
 // results directory exists.
 ValidJob load_job(const RunOptions& opt) {
-  v1::JobSpec spec = job::filled_spec(read_base_spec(opt));
-  // Run what was stored: the filled spec converts to the same config.
-  return ValidJob{job::to_run_config(spec), job::job_spec_to_json(spec)};
+  job::FilledJob filled = job::fill_job(read_base_spec(opt));
+  return ValidJob{std::move(filled.config), job::job_spec_to_json(filled.spec)};
 }
 
 // The spread of Omega(h/2) between stretches of the sampling, when known.
@@ -156,7 +158,7 @@ void print_summary(const RunResults& r, const RunConfig& config, const fs::path&
 int start_results_dir(const fs::path& dir, bool force, const std::string& spec_json) {
   try {
     prepare_results_dir(dir, force);
-    write_file_atomically(dir / kSpecFileName, spec_json);
+    job::write_file_atomically(dir / job::kSpecFile, spec_json);
   } catch (const ResultsDirError& e) {
     print_error(e.what());
     return kExitUsage;
@@ -167,45 +169,25 @@ int start_results_dir(const fs::path& dir, bool force, const std::string& spec_j
   return kExitOk;
 }
 
-// How a job directory's run starts: afresh, from its checkpoint, or on from
-// its final state (--extend).
-enum class RunMode { kFresh, kResume, kExtend };
-
-int run_job(const ValidJob& job, const fs::path& dir, RunMode mode, const RunOptions& opt) {
-  const fs::path final_state = dir / job::kFinalStateFileName;
-  RunControl control;
-  control.stop = &install_stop_handlers();
-  control.checkpoint_path = (dir / kCheckpointFileName).string();
-  control.checkpoint_wall_seconds = 60.0 * opt.checkpoint_wall_minutes;
-  control.spec_json = job.spec_json;
-  control.dump_path = (dir / kTrajectoryFileName).string();
-  control.final_data_path = (dir / kFinalDataFileName).string();
-  control.final_state_path = final_state.string();
+// Runs the job in `dir` (jobs/run_in_dir.h): afresh, from its checkpoint
+// (--resume, a sweep's stopped point) or on from its final state
+// (--extend), as the directory says; what was asked was checked before.
+int run_job(const ValidJob& job, const fs::path& dir, const RunOptions& opt) {
   ProgressBar bar(stderr);
+  job::DirRunSettings settings;
+  settings.stop = &install_stop_handlers();
+  settings.checkpoint_wall_seconds = 60.0 * opt.checkpoint_wall_minutes;
+  settings.progress = [&bar](const Progress& p) { bar.update(p); };
+  settings.write_interrupted_results = true;
   RunResults results;
   try {
-    const auto show = [&bar](const Progress& p) { bar.update(p); };
-    results = mode == RunMode::kResume   ? resume_chute(job.config, show, control)
-              : mode == RunMode::kExtend ? extend_chute(job.config, show, control, final_state.string())
-                                         : run_chute(job.config, show, control);
+    results = job::run_job_in_dir(job.config, job.spec_json, dir, settings);
   } catch (const std::exception& e) {
     bar.finish();
     print_error(std::string("run failed: ") + e.what());
     return kExitFailure;
   }
   bar.finish();
-
-  try {
-    write_results_file((dir / kResultsFileName).string(), results, job.spec_json);
-  } catch (const std::exception& e) {
-    print_error(e.what());
-    return kExitFailure;
-  }
-  // A finished run has nothing left to resume.
-  if (!results.interrupted) {
-    std::error_code ignored;
-    fs::remove(dir / kCheckpointFileName, ignored);
-  }
   print_summary(results, job.config, dir);
   return results.interrupted ? kExitInterrupted : kExitOk;
 }
@@ -256,10 +238,10 @@ int run_sweep(const RunOptions& opt) {
   for (std::size_t i = 0; i < jobs.size(); ++i) {
     const fs::path dir = root / jobs[i].first;
     std::error_code ec;
-    if (!fs::exists(dir / kSpecFileName, ec)) continue;
+    if (!fs::exists(dir / job::kSpecFile, ec)) continue;
     std::string stored;
     try {
-      stored = read_spec_text((dir / kSpecFileName).string());
+      stored = read_spec_text((dir / job::kSpecFile).string());
     } catch (const std::exception&) {
     }
     if (stored != jobs[i].second.spec_json) {
@@ -268,8 +250,8 @@ int run_sweep(const RunOptions& opt) {
       return kExitUsage;
     }
     own[i] = 1;
-    if (fs::exists(dir / kCheckpointFileName, ec)) state[i] = 'r';
-    else if (fs::exists(dir / kResultsFileName, ec)) state[i] = 'd';
+    if (fs::exists(dir / job::kCheckpointFile, ec)) state[i] = 'r';
+    else if (fs::exists(dir / job::kResultsFile, ec)) state[i] = 'd';
   }
   int failed = 0;
   for (std::size_t i = 0; i < jobs.size(); ++i) {
@@ -282,7 +264,7 @@ int run_sweep(const RunOptions& opt) {
     if (state[i] == 'n')
       if (const int rc = start_results_dir(dir, opt.force || own[i], jobs[i].second.spec_json); rc != kExitOk)
         return rc;
-    const int rc = run_job(jobs[i].second, dir, state[i] == 'r' ? RunMode::kResume : RunMode::kFresh, opt);
+    const int rc = run_job(jobs[i].second, dir, opt);
     if (rc == kExitInterrupted) {
       std::fprintf(stderr, "chute: sweep stopped at point %zu of %zu; the same command carries on from there\n",
                    i + 1, jobs.size());
@@ -314,47 +296,48 @@ int run_command(const std::vector<std::string>& args) {
   const bool resume = !opt.resume_dir.empty();
   const bool extend = !opt.extend_dir.empty();
   const fs::path dir = resume ? opt.resume_dir : extend ? opt.extend_dir : opt.out_dir;
-  const fs::path final_state = dir / job::kFinalStateFileName;
+  const fs::path final_state = dir / job::kFinalStateFile;
   ValidJob job;
   if (extend) {
-    if (fs::exists(dir / kCheckpointFileName)) {
-      print_error("--extend " + dir.string() + ": " + kCheckpointFileName +
+    if (fs::exists(dir / job::kCheckpointFile)) {
+      print_error("--extend " + dir.string() + ": " + job::kCheckpointFile +
                   " holds an unfinished run; finish it first with chute run --resume " + dir.string());
       return kExitUsage;
     }
     if (!fs::exists(final_state)) {
-      print_error("--extend " + dir.string() + ": no " + job::kFinalStateFileName +
+      print_error("--extend " + dir.string() + ": no " + job::kFinalStateFile +
                   " (the run did not finish, or a chute that kept no final state ran it)");
       return kExitUsage;
     }
     // The spec the final state was reached under, not spec.json: an
     // extension that died before its first checkpoint left spec.json ahead.
     try {
-      job.spec_json = job::extended_spec_json(read_checkpoint(final_state.string()).spec_json,
-                                              *opt.extend_sample_tau, "--sample-tau");
-      job.config = job::to_run_config(job::parse_job_spec_json(job.spec_json));
+      job::FilledJob extended = job::extended_job(read_checkpoint(final_state.string()).spec_json,
+                                                  *opt.extend_sample_tau, "--sample-tau", dir);
+      job.spec_json = job::job_spec_to_json(extended.spec);
+      job.config = std::move(extended.config);
     } catch (const std::exception& e) {
       print_error("--extend " + dir.string() + ": " + e.what());
       return kExitUsage;
     }
     try {
-      write_file_atomically(dir / kSpecFileName, job.spec_json);
+      job::write_file_atomically(dir / job::kSpecFile, job.spec_json);
     } catch (const std::exception& e) {
       print_error(e.what());
       return kExitFailure;
     }
   } else if (resume) {
     // Resume what was stored, byte for byte: the checkpoint checks it.
-    const fs::path spec_path = dir / kSpecFileName;
+    const fs::path spec_path = dir / job::kSpecFile;
     try {
       job.spec_json = read_spec_text(spec_path.string());
-      job.config = job::to_run_config(job::parse_job_spec_json(job.spec_json));
+      job.config = job::stored_job(job.spec_json, dir).config;
     } catch (const std::exception& e) {
       print_error(spec_path.string() + ": " + e.what());
       return kExitUsage;
     }
-    if (!fs::exists(dir / kCheckpointFileName)) {
-      print_error("--resume " + dir.string() + ": no " + kCheckpointFileName +
+    if (!fs::exists(dir / job::kCheckpointFile)) {
+      print_error("--resume " + dir.string() + ": no " + job::kCheckpointFile +
                   " (the run finished, or never wrote one)");
       return kExitUsage;
     }
@@ -368,8 +351,7 @@ int run_command(const std::vector<std::string>& args) {
     if (const int rc = start_results_dir(dir, opt.force, job.spec_json); rc != kExitOk) return rc;
   }
 
-  const RunMode mode = resume ? RunMode::kResume : extend ? RunMode::kExtend : RunMode::kFresh;
-  const int rc = run_job(job, dir, mode, opt);
+  const int rc = run_job(job, dir, opt);
   if (rc == kExitInterrupted) std::fprintf(stderr, "chute: continue with: chute run --resume %s\n", dir.c_str());
   return rc;
 }

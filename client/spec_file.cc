@@ -9,8 +9,8 @@
 #include <filesystem>
 #include <stdexcept>
 
-#include "server/job/job_spec_json.h"
-#include "server/sha256.h"
+#include "jobs/job_spec_json.h"
+#include "common/sha256.h"
 
 namespace chute::cli {
 
@@ -76,7 +76,7 @@ SpecFile read_spec_file(const std::string& path, bool read_initial_state) {
   } catch (const std::exception& e) {
     throw std::runtime_error(path + ": geometry.initial_state_lammps_data " + data.string() + ": " + e.what());
   }
-  server::Sha256 hash;
+  chute::Sha256 hash;
   hash.update(state.content);
   state.sha256_hex = hash.hex();
   out.initial_state = std::move(state);

@@ -12,7 +12,7 @@
 #include "client/submit_jobs.h"
 #include "client/sweep_view.h"
 #include "client/terminal_text.h"
-#include "server/job/sweep_grid.h"
+#include "jobs/sweep_grid.h"
 
 namespace chute::cli {
 

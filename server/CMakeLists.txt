@@ -1,23 +1,8 @@
-# job/ holds the worker code shared by `chute run` and chuted.
-add_subdirectory(job)
-
 find_package(gRPC CONFIG REQUIRED)
 find_package(OpenSSL REQUIRED)
 find_package(PkgConfig REQUIRED)
 find_package(spdlog REQUIRED)
 pkg_check_modules(SQLITE3 REQUIRED IMPORTED_TARGET sqlite3)
-
-# SHA-256 of files, shared by chuted and `chute fetch`.
-add_library(chute_digest STATIC sha256.cc)
-target_include_directories(chute_digest PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(chute_digest PUBLIC OpenSSL::Crypto)
-target_compile_options(chute_digest PRIVATE ${CHUTE_WARNINGS})
-
-# Whether an address is loopback: the rule for tokens without TLS, shared by
-# chuted and `chute`.
-add_library(chute_loopback STATIC loopback_address.cc)
-target_include_directories(chute_loopback PUBLIC ${PROJECT_SOURCE_DIR})
-target_compile_options(chute_loopback PRIVATE ${CHUTE_WARNINGS})
 
 # The daemon's parts, a library so that tests can reach them.
 add_library(chute_server STATIC
@@ -49,7 +34,7 @@ add_library(chute_server STATIC
   token_file.cc
 )
 target_include_directories(chute_server PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(chute_server PUBLIC chute_job chute_grpc chute_digest chute_loopback gRPC::grpc++_reflection
+target_link_libraries(chute_server PUBLIC chute_jobs chute_common chute_grpc gRPC::grpc++_reflection
   PkgConfig::SQLITE3 spdlog::spdlog Threads::Threads)
 target_compile_options(chute_server PRIVATE ${CHUTE_WARNINGS})
 # GetServerStatus and chuted --version say it.

@@ -5,10 +5,10 @@
 #include <fstream>
 
 #include "server/grpc_status.h"
-#include "server/job_files.h"
+#include "jobs/job_dir.h"
 #include "server/job_runner.h"
 #include "server/service_errors.h"
-#include "server/sha256.h"
+#include "common/sha256.h"
 
 namespace chute::server {
 
@@ -229,7 +229,7 @@ grpc::Status ChuteServiceImpl::FetchResults(grpc::ServerContext* ctx, const v1::
     // So that events.jsonl is complete.
     ensure_terminal_event(job, std::chrono::seconds(5));
     const fs::path dir = jobs_dir_ / job.id();
-    for (const auto& file : kFetchableFiles) {
+    for (const auto& file : job::kFetchableFiles) {
       std::error_code ec;
       if (!file.required && !fs::is_regular_file(dir / file.name, ec)) continue;
       if (!send_file(dir, file.name, *writer)) return grpc::Status::OK;  // the client went away

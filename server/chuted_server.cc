@@ -1,4 +1,4 @@
-#include "server/job/atomic_file.h"
+#include "jobs/atomic_file.h"
 #include "server/chuted_server.h"
 
 #include <grpc/grpc.h>

@@ -1,4 +1,4 @@
-#include "server/job/atomic_file.h"
+#include "jobs/atomic_file.h"
 #include "server/event_file.h"
 
 #include <google/protobuf/util/json_util.h>
@@ -24,7 +24,7 @@ bool parse_line(const std::string& line, v1::JobEvent& e) {
 }  // namespace
 
 EventFileWriter::EventFileWriter(const fs::path& job_dir) {
-  const fs::path path = job_dir / kRunEventsFile;
+  const fs::path path = job_dir / job::kRunEventsFile;
   // Keep the whole, well-numbered lines of earlier runs; cut the rest.
   std::int64_t keep = 0;
   {
@@ -58,7 +58,7 @@ void EventFileWriter::append(v1::JobEvent event) {
   json += '\n';
   if (std::fwrite(json.data(), 1, json.size(), file_) != json.size() || std::fflush(file_) != 0 ||
       ::fdatasync(fileno(file_)) != 0)
-    throw std::runtime_error(std::string(kRunEventsFile) + ": cannot append");
+    throw std::runtime_error(std::string(job::kRunEventsFile) + ": cannot append");
   ++seq_;
 }
 
@@ -66,7 +66,7 @@ EventFileReader::EventFileReader(fs::path job_dir) : dir_(std::move(job_dir)) {}
 
 std::vector<v1::JobEvent> EventFileReader::read_new() {
   std::vector<v1::JobEvent> out;
-  std::ifstream in(dir_ / kRunEventsFile, std::ios::binary);
+  std::ifstream in(dir_ / job::kRunEventsFile, std::ios::binary);
   if (!in) return out;
   in.seekg(offset_);
   if (!in) return out;
@@ -83,7 +83,7 @@ std::vector<v1::JobEvent> EventFileReader::read_new() {
 }
 
 void EventFileReader::load_cursor() {
-  std::ifstream in(dir_ / kRunEventsCursorFile);
+  std::ifstream in(dir_ / job::kRunEventsCursorFile);
   std::int64_t offset = 0, seq = 0;
   if (in >> offset >> seq && offset >= 0 && seq >= 0) {
     offset_ = offset;
@@ -92,16 +92,16 @@ void EventFileReader::load_cursor() {
 }
 
 void EventFileReader::save_cursor() const {
-  job::write_file_atomically(dir_ / kRunEventsCursorFile, std::to_string(offset_) + " " + std::to_string(seq_) + "\n");
+  job::write_file_atomically(dir_ / job::kRunEventsCursorFile, std::to_string(offset_) + " " + std::to_string(seq_) + "\n");
 }
 
 void write_run_outcome(const fs::path& job_dir, const std::string& kind, const std::string& reason) {
-  job::write_file_atomically(job_dir / kRunOutcomeFile, kind + "\n" + reason);
+  job::write_file_atomically(job_dir / job::kRunOutcomeFile, kind + "\n" + reason);
 }
 
 RunOutcome read_run_outcome(const fs::path& job_dir) {
   RunOutcome o;
-  std::ifstream in(job_dir / kRunOutcomeFile, std::ios::binary);
+  std::ifstream in(job_dir / job::kRunOutcomeFile, std::ios::binary);
   if (!in || !std::getline(in, o.kind)) return {};
   std::stringstream rest;
   rest << in.rdbuf();

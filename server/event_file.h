@@ -21,14 +21,9 @@
 #include <vector>
 
 #include "chute/v1/chute_service.pb.h"
+#include "jobs/job_dir.h"
 
 namespace chute::server {
-
-inline constexpr const char* kRunEventsFile = "run-events.jsonl";
-inline constexpr const char* kRunEventsCursorFile = "run-events.cursor";
-// What the run on the node ended with: "finished", "stopped" (a signal
-// asked it to; it checkpointed) or "failed", a newline, the reason.
-inline constexpr const char* kRunOutcomeFile = "run-outcome.txt";
 
 class EventFileWriter {
  public:
@@ -67,8 +62,10 @@ class EventFileReader {
   std::int64_t seq_ = 0;     // of the last line consumed
 };
 
-// Writes the outcome file atomically; reads it (nullopt-like: empty kind
-// when there is none).
+// job::kRunOutcomeFile: what the run on the node ended with, "finished",
+// "stopped" (a signal asked it to; it checkpointed) or "failed", a
+// newline, the reason. Written atomically; read (an empty kind when there
+// is none).
 void write_run_outcome(const std::filesystem::path& job_dir, const std::string& kind, const std::string& reason);
 struct RunOutcome {
   std::string kind;  // "", "finished", "stopped", "failed"

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <fstream>
 
+#include "jobs/atomic_file.h"
 #include "server/job_store.h"
 
 namespace chute::server {
@@ -27,7 +28,7 @@ EventHub::~EventHub() = default;
 std::shared_ptr<EventHub::Log> EventHub::log(const std::string& job_id, bool create) {
   std::lock_guard lock(mutex_);
   if (auto it = logs_.find(job_id); it != logs_.end()) return it->second;
-  const auto path = jobs_dir_ / job_id / kEventsFileName;
+  const auto path = jobs_dir_ / job_id / job::kEventsFile;
   // Not kept: the job may get its file later, from a writer.
   if (!create && !std::filesystem::exists(path)) return std::make_shared<Log>();
   auto& slot = logs_[job_id];
@@ -56,7 +57,7 @@ std::shared_ptr<EventHub::Log> EventHub::log(const std::string& job_id, bool cre
 }
 
 void EventHub::open_for_appending(Log& slot, const std::string& job_id) {
-  const auto path = jobs_dir_ / job_id / kEventsFileName;
+  const auto path = jobs_dir_ / job_id / job::kEventsFile;
   std::error_code ec;
   std::filesystem::create_directories(path.parent_path(), ec);
   // Rewrite the whole events so the file holds exactly the events kept
@@ -69,11 +70,11 @@ void EventHub::open_for_appending(Log& slot, const std::string& job_id) {
     (void)google::protobuf::util::MessageToJsonString(e, &json, po);
     text += json + "\n";
   }
-  const auto tmp = path.string() + ".tmp";
-  if (std::FILE* f = std::fopen(tmp.c_str(), "wb")) {
-    std::fwrite(text.data(), 1, text.size(), f);
-    std::fclose(f);
-    std::filesystem::rename(tmp, path, ec);
+  try {
+    job::write_file_atomically(path, text);
+  } catch (const std::exception& e) {
+    // The old file stays as it was; appending to it loses nothing.
+    spdlog::error("job={} {}", job_id, e.what());
   }
   slot.file = std::fopen(path.c_str(), "ab");
   if (!slot.file) spdlog::error("job={} {}: cannot open for appending", job_id, path.string());
@@ -138,7 +139,7 @@ std::int64_t EventHub::append_to(Log& l, const std::string& job_id, v1::JobEvent
     // The event stays in memory for watchers either way; a full disk
     // costs the file its tail, which a restart then drops as torn.
     if (std::fwrite(json.data(), 1, json.size(), l.file) != json.size() || std::fflush(l.file) != 0)
-      spdlog::error("job={} cannot append to {}", job_id, kEventsFileName);
+      spdlog::error("job={} cannot append to {}", job_id, job::kEventsFile);
   }
   const std::int64_t seq = event.seq();
   l.events.push_back(std::move(event));

@@ -20,7 +20,7 @@
 #include <vector>
 
 #include "chute/v1/chute_service.pb.h"
-#include "server/job_files.h"  // kEventsFileName
+#include "jobs/job_dir.h"  // job::kEventsFile
 
 namespace chute::server {
 

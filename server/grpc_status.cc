@@ -5,8 +5,8 @@
 #include <string>
 
 #include "core/validation_error.h"
-#include "server/job/spec_error.h"
-#include "server/job/sweep_grid.h"
+#include "jobs/spec_error.h"
+#include "jobs/sweep_grid.h"
 #include "server/service_errors.h"
 
 namespace chute::server {

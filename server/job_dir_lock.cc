@@ -8,6 +8,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "jobs/job_dir.h"
+
 namespace chute::server {
 
 namespace {
@@ -24,7 +26,7 @@ struct flock whole_file(short type) {
 }  // namespace
 
 JobDirLock::JobDirLock(const std::filesystem::path& job_dir) {
-  const auto path = job_dir / kJobLockFile;
+  const auto path = job_dir / job::kRunLockFile;
   fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
   if (fd_ < 0) throw std::runtime_error(path.string() + ": " + std::strerror(errno));
   auto l = whole_file(F_WRLCK);
@@ -44,7 +46,7 @@ JobDirLock::~JobDirLock() {
 }
 
 bool job_dir_locked(const std::filesystem::path& job_dir) {
-  const auto path = job_dir / kJobLockFile;
+  const auto path = job_dir / job::kRunLockFile;
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) return false;  // never run
   auto l = whole_file(F_WRLCK);

@@ -33,6 +33,4 @@ struct JobDirBusy : std::runtime_error {
 // nothing, so that it can never make a starting run refuse).
 bool job_dir_locked(const std::filesystem::path& job_dir);
 
-inline constexpr const char* kJobLockFile = "run.lock";
-
 }  // namespace chute::server

@@ -1,4 +1,4 @@
-#include "server/job/atomic_file.h"
+#include "jobs/atomic_file.h"
 #include "server/job_intake.h"
 
 #include <google/protobuf/util/message_differencer.h>
@@ -15,13 +15,13 @@
 #include <fstream>
 
 #include "core/validation_error.h"
-#include "server/job/job_cost.h"
-#include "server/job/job_memory.h"
-#include "server/job/job_spec_json.h"
-#include "server/job/spec_convert.h"
+#include "jobs/job_cost.h"
+#include "jobs/job_memory.h"
+#include "jobs/job_spec_json.h"
+#include "jobs/spec_convert.h"
 #include "server/job_runner.h"
 #include "server/service_errors.h"
-#include "server/sha256.h"
+#include "common/sha256.h"
 
 namespace chute::server {
 
@@ -141,7 +141,7 @@ std::shared_ptr<const StagedUpload> JobIntake::stage_upload(const v1::DataFile& 
 }
 
 void JobIntake::place_upload(const PreparedJob& p, const std::string& id) const {
-  const fs::path dest = jobs_dir_ / id / kJobInitialStateFile;
+  const fs::path dest = jobs_dir_ / id / job::kInitialStateFile;
   const fs::path tmp = dest.string() + ".tmp";
   std::error_code ec;
   fs::remove(tmp, ec);
@@ -205,8 +205,9 @@ PreparedJob JobIntake::prepare(const Caller& caller, const v1::SubmitJobRequest&
     p.initial_state = shared_upload ? shared_upload : stage_upload(req.initial_state());
     spec.mutable_geometry()->set_initial_state_lammps_data(p.initial_state->path.string());
   }
+  job::FilledJob filled;
   try {
-    p.spec = job::filled_spec(spec);
+    filled = job::fill_job(spec);
   } catch (const ValidationError& e) {
     if (!p.initial_state) throw;
     // Name the upload as the client knows it, not by where it lies here.
@@ -214,11 +215,12 @@ PreparedJob JobIntake::prepare(const Caller& caller, const v1::SubmitJobRequest&
     const std::string as_sent = "initial_state '" + p.initial_state->name + "'";
     throw ValidationError(e.field(), replaced(e.value(), here, as_sent), replaced(e.allowed(), here, as_sent));
   }
-  const RunConfig config = job::to_run_config(p.spec);
-  check_cost(job::job_cost(config), options_);
-  check_memory(job::job_memory(config), options_);
+  p.spec = std::move(filled.spec);
+  p.cost = job::job_cost(filled.config);
+  check_cost(p.cost, options_);
+  check_memory(job::job_memory(filled.config), options_);
   check_free_disk();
-  if (p.initial_state) p.spec.mutable_geometry()->set_initial_state_lammps_data(kJobInitialStateFile);
+  if (p.initial_state) p.spec.mutable_geometry()->set_initial_state_lammps_data(job::kInitialStateFile);
   p.spec_json = job::job_spec_to_json(p.spec);
   p.request_id = req.request_id();
   p.priority = req.priority();
@@ -235,7 +237,7 @@ void JobIntake::check_retry(const Caller& caller, const JobStore::Inserted& inse
   // A retry must be the same request: a reused request_id with another
   // spec (or for another owner) would otherwise silently get a job that
   // is not the one asked for.
-  const fs::path upload = jobs_dir_ / id / kJobInitialStateFile;
+  const fs::path upload = jobs_dir_ / id / job::kInitialStateFile;
   bool upload_missing = false;
   bool same_upload = true;
   if (p.initial_state) {
@@ -257,7 +259,8 @@ void JobIntake::announce(const v1::Job& job, const PreparedJob& p) {
   fs::create_directories(jobs_dir_ / id);
   // Before the QUEUED event, after which a worker may start the job.
   if (p.initial_state) place_upload(p, id);
-  job::write_file_atomically(jobs_dir_ / id / kJobSpecFile, p.spec_json);
+  job::write_file_atomically(jobs_dir_ / id / job::kSpecFile, p.spec_json);
+  scheduler_.set_cost(id, p.cost);
   // The workers claim a job only once this event is logged (Scheduler).
   hub_.append_state(id, v1::Job::QUEUED, "submitted");
   if (job.sweep_id().empty())

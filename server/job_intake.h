@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "chute/v1/chute_service.pb.h"
+#include "jobs/job_cost.h"
 #include "server/authenticator.h"
 #include "server/event_hub.h"
 #include "server/job_store.h"
@@ -45,9 +46,10 @@ struct PreparedJob {
   std::string owner;  // as the caller may submit for (never taken on trust)
   int priority = 0;
   // Filled: every default written in, `derived` set; an uploaded initial
-  // state named kJobInitialStateFile (relative to the job's directory).
+  // state named job::kInitialStateFile (relative to the job's directory).
   v1::JobSpec spec;
   std::string spec_json;  // spec as stored (spec.json)
+  job::JobCost cost;      // from the one conversion of the spec, for the scheduler
   std::shared_ptr<const StagedUpload> initial_state;  // with an upload only
 };
 

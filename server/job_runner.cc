@@ -1,4 +1,3 @@
-#include "server/job/atomic_file.h"
 #include "server/job_runner.h"
 
 #include <spdlog/spdlog.h>
@@ -6,15 +5,11 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <new>
-#include <sstream>
 
-#include "core/results_file.h"
-#include "server/job/extend_spec.h"
-#include "server/job/job_memory.h"
-#include "server/job/job_spec_json.h"
-#include "server/job/spec_convert.h"
+#include "jobs/job_dir.h"
+#include "jobs/job_memory.h"
+#include "jobs/run_in_dir.h"
 #include "server/live_stats.h"
 
 namespace chute::server {
@@ -95,13 +90,6 @@ class ProgressPublisher {
   std::optional<Clock::time_point> last_histogram_, last_store_;
 };
 
-std::string read_text(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
 class HubSink : public JobSink {
  public:
   HubSink(const std::string& id, EventHub& hub, JobStore& store) : id_(id), hub_(hub), store_(store) {}
@@ -137,17 +125,10 @@ JobOutcome run_job(const std::string& job_id, const fs::path& dir, const std::st
   JobOutcome out;
   job::JobMemory memory;  // for the message of an allocation failure
   try {
-    fs::create_directories(dir);
-    // Written once, and again when ExtendJob changed the spec.
-    if (!fs::exists(dir / kJobSpecFile) || read_text(dir / kJobSpecFile) != spec_json)
-      job::write_file_atomically(dir / kJobSpecFile, spec_json);
-    v1::JobSpec spec = job::parse_job_spec_json(spec_json);
-    // An uploaded initial state is named relative to the job's directory
-    // (kJobInitialStateFile), so that a moved data directory still finds it.
-    if (auto& g = *spec.mutable_geometry();
-        g.has_initial_state_lammps_data() && fs::path(g.initial_state_lammps_data()).is_relative())
-      g.set_initial_state_lammps_data((dir / g.initial_state_lammps_data()).string());
-    RunConfig config = job::to_run_config(spec);
+    // A different process from the intake's after a restart: the one
+    // conversion of this run, from what the job's directory holds.
+    job::FilledJob job = job::stored_job(spec_json, dir);
+    RunConfig& config = job.config;
     memory = job::job_memory(config);
     // The daemon, not the spec, decides how many cores a job gets, and it
     // checkpoints periodically even when the spec asks for none (so that a
@@ -155,49 +136,36 @@ JobOutcome run_job(const std::string& job_id, const fs::path& dir, const std::st
     config.threads = options.threads_per_job;
     if (config.checkpoint_interval <= 0.0) config.checkpoint_interval = options.checkpoint_interval_tau;
 
-    RunControl control;
-    control.stop = &stop;
-    control.progress_interval_seconds = options.progress_interval_seconds;
-    control.checkpoint_path = (dir / kJobCheckpointFile).string();
-    control.checkpoint_wall_seconds = 60.0 * options.checkpoint_wall_minutes;
-    control.spec_json = spec_json;
-    control.dump_path = (dir / kJobTrajectoryFile).string();
-    control.final_data_path = (dir / kJobFinalDataFile).string();
-    control.final_state_path = (dir / job::kFinalStateFileName).string();
-
     ProgressPublisher publish(job_id, options, sink, metrics, owner);
-    const ProgressCallback callback = [&publish](const Progress& p) { publish(p); };
-    RunResults results;
-    bool resumed = false;
-    if (fs::exists(control.checkpoint_path)) {
-      try {
-        append_log(sink, "info", "resuming from " + std::string(kJobCheckpointFile));
-        publish.resuming();
-        results = resume_chute(config, callback, control);
-        resumed = true;
-      } catch (const std::exception& e) {
-        // An unusable checkpoint costs the time it saved, not the job.
-        spdlog::warn("job={} user={} cannot resume ({}); starting over", job_id, owner, e.what());
-        append_log(sink, "warn", std::string("cannot resume, starting over: ") + e.what());
-        fs::remove(control.checkpoint_path);
+    job::DirRunSettings run;
+    run.stop = &stop;
+    run.progress_interval_seconds = options.progress_interval_seconds;
+    run.checkpoint_wall_seconds = 60.0 * options.checkpoint_wall_minutes;
+    run.progress = [&publish](const Progress& p) { publish(p); };
+    run.starting = [&](job::RunStart how) {
+      switch (how) {
+        case job::RunStart::kResume:
+          append_log(sink, "info", "resuming from " + std::string(job::kCheckpointFile));
+          publish.resuming();
+          return;
+        case job::RunStart::kExtend:  // ExtendJob: the finished run samples on
+          append_log(sink, "info", "extending from " + std::string(job::kFinalStateFile));
+          return;
+        case job::RunStart::kFresh:
+          append_log(sink, "info", "started on " + std::to_string(config.threads) + " thread(s)");
+          return;
       }
-    }
-    if (!resumed && fs::exists(control.final_state_path)) {
-      // Extended (ExtendJob): the finished run samples on.
-      append_log(sink, "info", "extending from " + std::string(job::kFinalStateFileName));
-      results = extend_chute(config, callback, control, control.final_state_path);
-    } else if (!resumed) {
-      append_log(sink, "info", "started on " + std::to_string(config.threads) + " thread(s)");
-      results = run_chute(config, callback, control);
-    }
+    };
+    run.starting_over = [&](const std::string& why) {
+      spdlog::warn("job={} user={} cannot resume ({}); starting over", job_id, owner, why);
+      append_log(sink, "warn", "cannot resume, starting over: " + why);
+    };
+    const RunResults results = job::run_job_in_dir(config, spec_json, dir, run);
     if (results.interrupted) {
       out.stopped = true;
       out.reason = "stopped";
       return out;
     }
-    write_results_file((dir / kJobResultsFile).string(), results, spec_json);
-    std::error_code ignored;
-    fs::remove(control.checkpoint_path, ignored);
     publish.finish(results);
     char line[256];
     std::snprintf(line, sizeof line, "done: %lld steps in %.1f s wall, %.3g particle-steps/s",

@@ -1,7 +1,7 @@
-// Runs one job of the daemon through the core, the code path of `chute run`:
-// resume_chute when the job's directory holds a checkpoint, run_chute
-// otherwise; progress, Omega and histogram events go to the hub, the live
-// statistics to the store, results.h5 to the job's directory.
+// Runs one job of the daemon in its directory, as `chute run` does
+// (jobs/run_in_dir.h: resumed from a checkpoint, extended from a final
+// state, or fresh); progress, Omega and histogram events go to the hub, the
+// live statistics to the store.
 #pragma once
 
 #include <atomic>
@@ -10,7 +10,7 @@
 
 #include "chute/v1/chute_service.pb.h"
 #include "server/event_hub.h"
-#include "server/job_files.h"
+#include "jobs/job_dir.h"
 #include "server/job_store.h"
 #include "server/metrics.h"
 #include "server/options.h"

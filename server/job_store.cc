@@ -7,7 +7,7 @@
 #include <random>
 #include <stdexcept>
 
-#include "server/job/job_spec_json.h"
+#include "jobs/job_spec_json.h"
 #include "server/service_errors.h"
 
 namespace chute::server {

@@ -11,7 +11,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "server/loopback_address.h"
+#include "common/loopback_address.h"
 
 namespace chute::server {
 

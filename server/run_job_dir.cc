@@ -54,21 +54,21 @@ int run_job_dir(const Options& options) {
 
   // A copy that Slurm starts again after the job ended (a requeue after a
   // controller crash) must not overwrite its results.
-  if (read_run_outcome(dir).kind == "finished" && fs::exists(dir / kJobResultsFile)) {
+  if (read_run_outcome(dir).kind == "finished" && fs::exists(dir / job::kResultsFile)) {
     std::fprintf(stderr, "chuted --run-job: %s has finished already; this copy leaves it alone\n", dir.c_str());
     return 0;
   }
   std::error_code ignored;
-  fs::remove(dir / kRunOutcomeFile, ignored);  // an earlier, unfinished run's
+  fs::remove(dir / job::kRunOutcomeFile, ignored);  // an earlier, unfinished run's
   std::string spec_json;
   {
-    std::ifstream in(dir / kJobSpecFile, std::ios::binary);
+    std::ifstream in(dir / job::kSpecFile, std::ios::binary);
     std::stringstream s;
     s << in.rdbuf();
     spec_json = s.str();
     if (!in || spec_json.empty()) {
-      std::fprintf(stderr, "chuted --run-job: %s: cannot read\n", (dir / kJobSpecFile).c_str());
-      write_run_outcome(dir, "failed", "the node cannot read " + (dir / kJobSpecFile).string());
+      std::fprintf(stderr, "chuted --run-job: %s: cannot read\n", (dir / job::kSpecFile).c_str());
+      write_run_outcome(dir, "failed", "the node cannot read " + (dir / job::kSpecFile).string());
       return 1;
     }
   }

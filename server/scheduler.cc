@@ -10,9 +10,10 @@
 #include "core/checkpoint.h"
 #include "core/validation_error.h"
 #include "server/fair_share.h"
-#include "server/job/extend_spec.h"
-#include "server/job/job_spec_json.h"
-#include "server/job/spec_convert.h"
+#include "jobs/extend_spec.h"
+#include "jobs/job_spec_json.h"
+#include "jobs/run_in_dir.h"
+#include "jobs/spec_convert.h"
 #include "server/job_runner.h"
 #include "server/service_errors.h"
 
@@ -27,7 +28,7 @@ Scheduler::~Scheduler() { drain(); }
 
 void Scheduler::drop_checkpoint(const std::string& id) const {
   std::error_code ignored;
-  std::filesystem::remove(jobs_dir_ / id / kJobCheckpointFile, ignored);
+  std::filesystem::remove(jobs_dir_ / id / job::kCheckpointFile, ignored);
 }
 
 void Scheduler::recover() {
@@ -99,14 +100,16 @@ v1::Job Scheduler::extend(const std::string& id, double more_sample_tau) {
   if (job->state() != v1::Job::SUCCEEDED)
     throw PreconditionError("job " + id + " is " + state_name(job->state()) +
                             ": only a SUCCEEDED job can be extended");
-  const auto final_state = jobs_dir_ / id / job::kFinalStateFileName;
+  const auto final_state = jobs_dir_ / id / job::kFinalStateFile;
   if (job->removed_time_unix_ms() > 0 || !std::filesystem::exists(final_state))
     throw PreconditionError("job " + id +
                             " has no final state to go on from (its files were removed, or a chuted "
                             "that kept none ran it)");
   // The spec the final state was reached under.
-  const std::string spec =
-      job::extended_spec_json(read_checkpoint(final_state.string()).spec_json, more_sample_tau, "sample_tau");
+  const job::FilledJob extended =
+      job::extended_job(read_checkpoint(final_state.string()).spec_json, more_sample_tau, "sample_tau",
+                        jobs_dir_ / id);
+  const std::string spec = job::job_spec_to_json(extended.spec);
   char reason[96];
   std::snprintf(reason, sizeof reason, "extended by %g tau of sampling", more_sample_tau);
   std::optional<v1::Job> now;
@@ -121,6 +124,7 @@ v1::Job Scheduler::extend(const std::string& id, double more_sample_tau) {
     now = store_.get(id);
     wake_.notify_all();
   }
+  set_cost(id, job::job_cost(extended.config));
   spdlog::info("job={} user={} {}", id, job->owner(), reason);
   if (!now) throw NotFoundError("no job " + id);
   return *now;
@@ -272,11 +276,16 @@ void Scheduler::work() {
   }
 }
 
+void Scheduler::set_cost(const std::string& id, const job::JobCost& cost) {
+  std::lock_guard lock(forecast_mutex_);
+  costs_[id] = cost;
+}
+
 job::JobCost Scheduler::cost_of(const std::string& id) {
   if (auto it = costs_.find(id); it != costs_.end()) return it->second;
   job::JobCost cost;
   try {
-    cost = job::job_cost(job::to_run_config(job::parse_job_spec_json(store_.spec_json(id))));
+    cost = job::job_cost(job::stored_job(store_.spec_json(id), jobs_dir_ / id).config);
   } catch (const std::exception& e) {
     // Validated at submit; a spec that no longer parses only loses its ETA.
     spdlog::debug("job={}: no cost for the queue forecast: {}", id, e.what());

@@ -25,7 +25,7 @@
 
 #include "server/event_hub.h"
 #include "server/executor.h"
-#include "server/job/job_cost.h"
+#include "jobs/job_cost.h"
 #include "server/job_store.h"
 #include "server/metrics.h"
 #include "server/options.h"
@@ -61,6 +61,11 @@ class Scheduler {
   v1::Job extend(const std::string& id, double more_sample_tau);
   // Returns once every worker has stopped.
   void drain();
+
+  // The cost of a job just queued, as its intake found it, so that
+  // forecast() need not convert its spec again (it does for a job queued
+  // before this daemon started).
+  void set_cost(const std::string& id, const job::JobCost& cost);
 
   // Each queued job's place in the order the workers will take them and
   // the seconds until it starts (queue_forecast.h), keyed by job id.

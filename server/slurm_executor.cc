@@ -1,4 +1,4 @@
-#include "server/job/atomic_file.h"
+#include "jobs/atomic_file.h"
 #include "server/slurm_executor.h"
 
 #include <google/protobuf/util/message_differencer.h>
@@ -9,10 +9,9 @@
 #include <sstream>
 
 #include "server/event_file.h"
-#include "server/job/job_cost.h"
-#include "server/job/job_memory.h"
-#include "server/job/job_spec_json.h"
-#include "server/job/spec_convert.h"
+#include "jobs/job_cost.h"
+#include "jobs/job_memory.h"
+#include "jobs/run_in_dir.h"
 #include "server/job_dir_lock.h"
 
 namespace chute::server {
@@ -68,7 +67,7 @@ SlurmExecutor::SlurmExecutor(const Options& options, EventHub& hub, JobStore& st
 SlurmExecutor::~SlurmExecutor() { poller_.stop(); }
 
 std::vector<std::string> SlurmExecutor::sbatch_args(const ExecutorJob& job, int time_factor) const {
-  const auto config = job::to_run_config(job::parse_job_spec_json(job.spec_json));
+  const auto config = job::stored_job(job.spec_json, job.dir).config;
   const auto cost = job::job_cost(config);
   const int threads = options_.threads_per_job;
   // The same estimate the intake admits the job by (--max-job-memory-mb),
@@ -95,7 +94,7 @@ std::vector<std::string> SlurmExecutor::sbatch_args(const ExecutorJob& job, int 
   if (!options_.slurm_qos.empty()) a.push_back("--qos=" + options_.slurm_qos);
   std::istringstream extra(options_.slurm_extra);
   for (std::string w; extra >> w;) a.push_back(w);
-  a.push_back((job.dir / kSlurmScriptFile).string());
+  a.push_back((job.dir / job::kSlurmScriptFile).string());
   return a;
 }
 
@@ -114,7 +113,7 @@ JobOutcome SlurmExecutor::follow(const ExecutorJob& job, const std::atomic<bool>
   const std::string& id = job.id;
   const fs::path& dir = job.dir;
   fs::create_directories(dir);
-  if (!fs::exists(dir / kJobSpecFile)) job::write_file_atomically(dir / kJobSpecFile, job.spec_json);
+  if (!fs::exists(dir / job::kSpecFile)) job::write_file_atomically(dir / job::kSpecFile, job.spec_json);
   const auto log = [&](const std::string& level, const std::string& text) {
     hub_.append_log(id, level, text);
     if (level == "warn") spdlog::warn("job={} user={} {}", id, job.owner, text);
@@ -159,14 +158,14 @@ JobOutcome SlurmExecutor::follow(const ExecutorJob& job, const std::atomic<bool>
     }
   };
 
-  std::string sid = read_word(dir / kSlurmJobIdFile);
+  std::string sid = read_word(dir / job::kSlurmJobIdFile);
   const auto record = [&](const std::string& s) {
     sid = s;
     if (s.empty()) {
       std::error_code ignored;
-      fs::remove(dir / kSlurmJobIdFile, ignored);
+      fs::remove(dir / job::kSlurmJobIdFile, ignored);
     } else {
-      job::write_file_atomically(dir / kSlurmJobIdFile, s + "\n");
+      job::write_file_atomically(dir / job::kSlurmJobIdFile, s + "\n");
       poller_.track(s);
     }
   };
@@ -245,10 +244,10 @@ JobOutcome SlurmExecutor::follow(const ExecutorJob& job, const std::atomic<bool>
                            " --histogram-interval " + fmt(options_.histogram_interval_seconds) +
                            " --checkpoint-interval-tau " + fmt(options_.checkpoint_interval_tau) +
                            " --checkpoint-wall-minutes " + fmt(options_.checkpoint_wall_minutes) + "\n";
-      job::write_file_atomically(dir / kSlurmScriptFile, script);
-      fs::permissions(dir / kSlurmScriptFile, fs::perms::owner_all, fs::perm_options::add);
+      job::write_file_atomically(dir / job::kSlurmScriptFile, script);
+      fs::permissions(dir / job::kSlurmScriptFile, fs::perms::owner_all, fs::perm_options::add);
       std::error_code ignored;
-      fs::remove(dir / kRunOutcomeFile, ignored);
+      fs::remove(dir / job::kRunOutcomeFile, ignored);
       try {
         const std::string s = SlurmCommands::sbatch(args);
         record(s);

@@ -19,13 +19,12 @@
 // submits a job twice. While the daemon drains the jobs run on.
 #pragma once
 
+#include "jobs/job_dir.h"
 #include "server/executor.h"
 #include "server/slurm_commands.h"
 
 namespace chute::server {
 
-inline constexpr const char* kSlurmJobIdFile = "slurm-job";
-inline constexpr const char* kSlurmScriptFile = "slurm-job.sh";
 inline constexpr int kMaxSubmits = 5;
 
 class SlurmExecutor : public Executor {

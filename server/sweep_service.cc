@@ -7,7 +7,7 @@
 #include "server/chute_service.h"
 #include "server/job_intake.h"
 #include "server/grpc_status.h"
-#include "server/job/sweep_grid.h"
+#include "jobs/sweep_grid.h"
 #include "server/service_errors.h"
 
 namespace chute::server {

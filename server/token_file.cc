@@ -7,7 +7,7 @@
 #include <map>
 #include <sstream>
 
-#include "server/sha256.h"
+#include "common/sha256.h"
 
 namespace chute::server {
 

@@ -74,13 +74,13 @@ chute_test(test_terminal_text test_terminal_text.cc ${PROJECT_SOURCE_DIR}/client
 target_include_directories(test_terminal_text PRIVATE ${PROJECT_SOURCE_DIR})
 
 chute_test(test_spec_convert test_spec_convert.cc)
-target_link_libraries(test_spec_convert PRIVATE chute_job)
+target_link_libraries(test_spec_convert PRIVATE chute_jobs)
 
 foreach(cli_test test_bad_specs test_chute_run_cli test_chute_extend_cli)
   # Signals and kill -9 mid-run, then --resume: stress.
   chute_test(${cli_test} ${cli_test}.cc
     SLOW stress ChuteRunCli.InterruptedRunResumesToTheUninterruptedResults ChuteRunCli.KilledRun*)
-  target_link_libraries(${cli_test} PRIVATE chute_job chute_test_support)
+  target_link_libraries(${cli_test} PRIVATE chute_jobs chute_test_support)
   target_compile_definitions(${cli_test} PRIVATE CHUTE_BIN="$<TARGET_FILE:chute>")
   add_dependencies(${cli_test} chute)
 endforeach()
@@ -97,7 +97,7 @@ find_package(gRPC CONFIG REQUIRED)
 # The TLS tests make a throw-away CA with the openssl program.
 find_program(OPENSSL_BIN openssl REQUIRED)
 add_library(chute_chuted_harness STATIC chuted_harness.cc test_certs.cc)
-target_link_libraries(chute_chuted_harness PUBLIC chute_test_support chute_grpc chute_digest PRIVATE GTest::gtest)
+target_link_libraries(chute_chuted_harness PUBLIC chute_test_support chute_grpc chute_common PRIVATE GTest::gtest)
 target_compile_definitions(chute_chuted_harness PRIVATE CHUTED_BIN="$<TARGET_FILE:chuted>"
   OPENSSL_BIN="${OPENSSL_BIN}")
 # Daemon suites: `daemon`, and `quick` for their fast tests; the crash,
@@ -122,7 +122,7 @@ foreach(service_test test_chuted test_chuted_recovery test_chute_remote_cli test
         test_chuted_upload test_chuted_memory)
   chute_test(${service_test} ${service_test}.cc PROCESSORS 2 LABELS ${labels_${service_test}}
     SLOW ${slow_${service_test}})
-  target_link_libraries(${service_test} PRIVATE chute_chuted_harness chute_job chute_digest)
+  target_link_libraries(${service_test} PRIVATE chute_chuted_harness chute_jobs chute_common)
   target_compile_definitions(${service_test} PRIVATE CHUTE_BIN="$<TARGET_FILE:chute>")
   add_dependencies(${service_test} chute chuted)
 endforeach()
@@ -136,7 +136,7 @@ target_link_libraries(test_chuted_recovery PRIVATE chute_server)
 
 # What the CLI shows of what chuted sends; also runs chuted --version.
 chute_test(test_chute_view_cli test_chute_view_cli.cc PROCESSORS 2 LABELS daemon)
-target_link_libraries(test_chute_view_cli PRIVATE chute_chuted_harness chute_job chute_digest)
+target_link_libraries(test_chute_view_cli PRIVATE chute_chuted_harness chute_jobs chute_common)
 target_compile_definitions(test_chute_view_cli PRIVATE CHUTE_BIN="$<TARGET_FILE:chute>"
   CHUTED_BIN="$<TARGET_FILE:chuted>" CHUTE_VERSION="${PROJECT_VERSION}")
 add_dependencies(test_chute_view_cli chute chuted)
@@ -148,7 +148,7 @@ set(watch_view_sources watch_view.cc job_text.cc progress_bar.cc terminal_text.c
   error_line.cc run_options.cc)
 list(TRANSFORM watch_view_sources PREPEND ${PROJECT_SOURCE_DIR}/client/)
 chute_test(test_watch_view test_watch_view.cc ${watch_view_sources})
-target_link_libraries(test_watch_view PRIVATE chute_grpc chute_loopback)
+target_link_libraries(test_watch_view PRIVATE chute_grpc chute_common)
 
 # The crash test starts a second daemon by hand.
 target_compile_definitions(test_chuted_crash PRIVATE CHUTED_BIN="$<TARGET_FILE:chuted>")
@@ -167,10 +167,10 @@ add_dependencies(test_chuted_auth chuted)
 # sweep, submit and fetch commands end to end through a real chuted
 # (daemon).
 chute_test(test_sweep_grid test_sweep_grid.cc ${PROJECT_SOURCE_DIR}/client/results_dir.cc)
-target_link_libraries(test_sweep_grid PRIVATE chute_job chute_digest chute_test_support)
+target_link_libraries(test_sweep_grid PRIVATE chute_jobs chute_common chute_test_support)
 chute_test(test_chute_sweeps test_chute_sweeps.cc PROCESSORS 2 LABELS daemon)
 # The migration test writes an old store with SQLite itself.
-target_link_libraries(test_chute_sweeps PRIVATE chute_chuted_harness chute_server chute_job chute_digest)
+target_link_libraries(test_chute_sweeps PRIVATE chute_chuted_harness chute_server chute_jobs chute_common)
 target_compile_definitions(test_chute_sweeps PRIVATE CHUTE_BIN="$<TARGET_FILE:chute>")
 add_dependencies(test_chute_sweeps chute chuted)
 

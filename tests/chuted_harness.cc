@@ -3,7 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "grpc/health/v1/health.grpc.pb.h"
-#include "server/sha256.h"
+#include "common/sha256.h"
 
 #include <arpa/inet.h>
 #include <netinet/in.h>
@@ -20,7 +20,7 @@
 #include <sstream>
 #include <thread>
 
-#include "server/sha256.h"
+#include "common/sha256.h"
 
 namespace chute::test_support {
 
@@ -70,7 +70,7 @@ bool has_flag(const std::vector<std::string>& flags, const std::string& flag) {
 std::string token_file_text(const std::vector<TestUser>& users) {
   std::string text = "# written by the test harness\n";
   for (const auto& u : users) {
-    server::Sha256 h;
+    chute::Sha256 h;
     h.update(u.token);
     text += u.name + " " + u.role + " " + h.hex() + "\n";
   }
@@ -308,7 +308,7 @@ Fetched fetch_results(v1::ChuteService::Stub& stub, const std::string& id, doubl
     if (static_cast<std::int64_t>(bytes.size()) != f.size[name])
       f.problems.push_back(name + ": " + std::to_string(bytes.size()) + " bytes, announced " +
                            std::to_string(f.size[name]));
-    server::Sha256 h;
+    chute::Sha256 h;
     h.update(bytes);
     if (h.hex() != f.sha256[name]) f.problems.push_back(name + ": SHA-256 differs from the announced one");
   }

@@ -12,8 +12,8 @@
 #include <string>
 #include <vector>
 
-#include "server/job/job_spec_json.h"
-#include "server/job/spec_convert.h"
+#include "jobs/job_spec_json.h"
+#include "jobs/spec_convert.h"
 #include "tests/subprocess.h"
 #include "tests/temp_dir.h"
 #include "tests/tiny_spec.h"

@@ -9,7 +9,7 @@
 #include <filesystem>
 #include <fstream>
 
-#include "server/job/job_spec_json.h"
+#include "jobs/job_spec_json.h"
 #include "tests/chuted_harness.h"
 #include "tests/service_specs.h"
 #include "tests/temp_dir.h"

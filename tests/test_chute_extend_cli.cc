@@ -12,7 +12,7 @@
 
 #include "core/checkpoint.h"
 #include "core/results_file.h"
-#include "server/job/job_spec_json.h"
+#include "jobs/job_spec_json.h"
 #include "tests/subprocess.h"
 #include "tests/test_files.h"
 #include "tests/temp_dir.h"

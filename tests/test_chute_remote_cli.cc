@@ -5,8 +5,8 @@
 #include <filesystem>
 #include <fstream>
 
-#include "server/job/job_spec_json.h"
-#include "server/sha256.h"
+#include "jobs/job_spec_json.h"
+#include "common/sha256.h"
 #include "tests/chuted_harness.h"
 #include "tests/test_files.h"
 #include "tests/service_specs.h"
@@ -46,8 +46,8 @@ TEST(ChuteRemoteCli, SubmitWaitStatusLsFetch) {
   const fs::path got = dir / "results";
   for (const char* name : {"spec.json", "results.h5", "events.jsonl"}) {
     ASSERT_TRUE(fs::exists(got / name)) << name;
-    EXPECT_EQ(server::sha256_file(got / name).sha256_hex,
-              server::sha256_file(dir / "data" / "jobs" / id / name).sha256_hex)
+    EXPECT_EQ(chute::sha256_file(got / name).sha256_hex,
+              chute::sha256_file(dir / "data" / "jobs" / id / name).sha256_hex)
         << name;
   }
   EXPECT_TRUE(fs::is_empty(got) == false);

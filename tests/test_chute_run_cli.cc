@@ -18,7 +18,7 @@
 #include "core/chute_builder.h"
 #include "core/lammps_data.h"
 #include "core/results_file.h"
-#include "server/job/job_spec_json.h"
+#include "jobs/job_spec_json.h"
 #include "tests/subprocess.h"
 #include "tests/temp_dir.h"
 #include "tests/tiny_spec.h"

@@ -10,8 +10,8 @@
 
 #include "core/chute_builder.h"
 #include "core/lammps_data.h"
-#include "server/job/job_spec_json.h"
-#include "server/sha256.h"
+#include "jobs/job_spec_json.h"
+#include "common/sha256.h"
 #include "tests/chuted_harness.h"
 #include "tests/test_files.h"
 #include "tests/service_specs.h"
@@ -124,8 +124,8 @@ TEST(ChuteSweeps, AGridWithReplicasIsOneSweepThatEveryCommandTakes) {
   for (int i = 0; i < 8; ++i) {
     const fs::path got = study / names[static_cast<std::size_t>(i)];
     for (const char* f : {"spec.json", "results.h5", "events.jsonl"})
-      EXPECT_EQ(server::sha256_file(got / f).sha256_hex,
-                server::sha256_file(dir / "data" / "jobs" / listed.jobs(i).id() / f).sha256_hex)
+      EXPECT_EQ(chute::sha256_file(got / f).sha256_hex,
+                chute::sha256_file(dir / "data" / "jobs" / listed.jobs(i).id() / f).sha256_hex)
           << got / f;
   }
   // Interrupted: one results.h5 corrupted, one events.jsonl gone, the rest
@@ -152,8 +152,8 @@ TEST(ChuteSweeps, AGridWithReplicasIsOneSweepThatEveryCommandTakes) {
       EXPECT_EQ(file_id(path), id) << path << " was written again";
     }
   }
-  EXPECT_EQ(server::sha256_file(hit / "results.h5").sha256_hex,
-            server::sha256_file(dir / "data" / "jobs" / listed.jobs(1).id() / "results.h5").sha256_hex);
+  EXPECT_EQ(chute::sha256_file(hit / "results.h5").sha256_hex,
+            chute::sha256_file(dir / "data" / "jobs" / listed.jobs(1).id() / "results.h5").sha256_hex);
   EXPECT_TRUE(fs::exists(lost / "events.jsonl"));
 
   // The sweep outlives a restart of the daemon.
@@ -409,7 +409,7 @@ TEST(ChuteSweeps, ASpecFromADataFileIsUploadedBySubmitAndSweep) {
   for (std::size_t i = 1; i < ids.size(); ++i) {
     const fs::path stored = dir / "data" / "jobs" / ids[i] / "initial_state.data";
     ASSERT_TRUE(fs::exists(stored)) << ids[i];
-    EXPECT_EQ(server::sha256_file(stored).sha256_hex, server::sha256_file(dir / "piles" / "start.data").sha256_hex);
+    EXPECT_EQ(chute::sha256_file(stored).sha256_hex, chute::sha256_file(dir / "piles" / "start.data").sha256_hex);
     EXPECT_EQ(get_job(d.stub(), ids[i]).state(), v1::Job::SUCCEEDED);
   }
 }

@@ -12,7 +12,7 @@
 #include <fstream>
 #include <regex>
 
-#include "server/job/job_spec_json.h"
+#include "jobs/job_spec_json.h"
 #include "tests/chuted_harness.h"
 #include "tests/test_files.h"
 #include "tests/service_specs.h"

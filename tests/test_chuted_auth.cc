@@ -13,10 +13,10 @@
 #include "grpc/health/v1/health.grpc.pb.h"
 #include "server/authenticator.h"
 #include "server/grpc_status.h"
-#include "server/loopback_address.h"
+#include "common/loopback_address.h"
 #include "server/options.h"
 #include "server/service_errors.h"
-#include "server/sha256.h"
+#include "common/sha256.h"
 #include "server/token_file.h"
 #include "tests/chuted_harness.h"
 #include "tests/service_specs.h"
@@ -34,7 +34,7 @@ const TestUser kRoot{"root", "admin", "root-e01b6f27"};
 const TestUser kCarol{"carol", "user", "carol-9d1e44b0"};
 
 std::string sha256_of(const std::string& s) {
-  server::Sha256 h;
+  chute::Sha256 h;
   h.update(s);
   return h.hex();
 }
@@ -144,12 +144,12 @@ TEST(AuthErrors, HaveTheirStatusCodes) {
 TEST(LoopbackAddress, OnlyThisMachineCounts) {
   for (const char* a : {"127.0.0.1:50551", "127.3.4.5:1", "localhost:50551", "LOCALHOST:1", "[::1]:50551",
                         "dns:///localhost:50551", "ipv4:127.0.0.1:5", "unix:/run/chuted.sock"})
-    EXPECT_TRUE(server::is_loopback_address(a)) << a;
+    EXPECT_TRUE(chute::is_loopback_address(a)) << a;
   for (const char* a : {"0.0.0.0:50551", "[::]:50551", "10.0.0.1:50551", "128.0.0.1:1", "groupserver:50551",
                         "localhost.example.org:1", "[::2]:1", "192.0.2.1:50551"})
-    EXPECT_FALSE(server::is_loopback_address(a)) << a;
-  EXPECT_EQ(server::host_of("[::1]:50551"), "::1");
-  EXPECT_EQ(server::host_of("groupserver:50551"), "groupserver");
+    EXPECT_FALSE(chute::is_loopback_address(a)) << a;
+  EXPECT_EQ(chute::host_of("[::1]:50551"), "::1");
+  EXPECT_EQ(chute::host_of("groupserver:50551"), "groupserver");
 }
 
 TEST(Options, AuthAndTlsFlags) {

@@ -9,7 +9,7 @@
 #include <string>
 #include <thread>
 
-#include "server/job/spec_convert.h"
+#include "jobs/spec_convert.h"
 #include "tests/chuted_harness.h"
 #include "tests/service_specs.h"
 #include "tests/temp_dir.h"

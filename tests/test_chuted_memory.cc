@@ -9,8 +9,8 @@
 #include <fstream>
 #include <string>
 
-#include "server/job/job_memory.h"
-#include "server/job/spec_convert.h"
+#include "jobs/job_memory.h"
+#include "jobs/spec_convert.h"
 #include "tests/chuted_harness.h"
 #include "tests/test_files.h"
 #include "tests/service_specs.h"

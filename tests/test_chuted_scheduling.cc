@@ -11,7 +11,7 @@
 #include <thread>
 #include <vector>
 
-#include "server/job/job_spec_json.h"
+#include "jobs/job_spec_json.h"
 #include "tests/chuted_harness.h"
 #include "tests/service_specs.h"
 #include "tests/temp_dir.h"

@@ -13,7 +13,7 @@
 
 #include "core/chute_builder.h"
 #include "core/lammps_data.h"
-#include "server/sha256.h"
+#include "common/sha256.h"
 #include "tests/chuted_harness.h"
 #include "tests/test_files.h"
 #include "tests/service_specs.h"
@@ -26,7 +26,7 @@ using namespace test_support;
 namespace fs = std::filesystem;
 
 std::string sha256_hex(const std::string& bytes) {
-  server::Sha256 h;
+  chute::Sha256 h;
   h.update(bytes);
   return h.hex();
 }

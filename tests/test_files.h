@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "server/job/job_spec_json.h"
+#include "jobs/job_spec_json.h"
 #include "tests/subprocess.h"
 
 namespace chute::test_support {

@@ -1,6 +1,6 @@
 // The job spec's conversion: defaults, the restitution formula, required
 // fields, non-finite numbers, and the filled spec's round trip.
-#include "server/job/spec_convert.h"
+#include "jobs/spec_convert.h"
 
 #include <google/protobuf/util/message_differencer.h>
 #include <gtest/gtest.h>
@@ -10,8 +10,8 @@
 #include <numbers>
 
 #include "core/validation_error.h"
-#include "server/job/job_spec_json.h"
-#include "server/job/spec_error.h"
+#include "jobs/job_spec_json.h"
+#include "jobs/spec_error.h"
 #include "tests/tiny_spec.h"
 
 namespace {

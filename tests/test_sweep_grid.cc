@@ -4,7 +4,7 @@
 #include <gtest/gtest.h>
 
 #include "client/results_dir.h"
-#include "server/job/sweep_grid.h"
+#include "jobs/sweep_grid.h"
 #include "tests/service_specs.h"
 
 namespace chute {

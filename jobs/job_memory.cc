@@ -1,9 +1,9 @@
-#include "server/job/job_memory.h"
+#include "jobs/job_memory.h"
 
 #include <algorithm>
 #include <cmath>
 
-#include "server/job/job_cost.h"
+#include "jobs/job_cost.h"
 
 namespace chute::job {
 

@@ -1,11 +1,11 @@
-#include "server/loopback_address.h"
+#include "common/loopback_address.h"
 
 #include <arpa/inet.h>
 
 #include <algorithm>
 #include <cctype>
 
-namespace chute::server {
+namespace chute {
 
 namespace {
 
@@ -44,4 +44,4 @@ bool is_loopback_address(std::string_view address) {
   return false;
 }
 
-}  // namespace chute::server
+}  // namespace chute

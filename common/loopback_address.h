@@ -7,7 +7,7 @@
 #include <string>
 #include <string_view>
 
-namespace chute::server {
+namespace chute {
 
 // The host of "HOST:PORT", "[V6]:PORT", "dns:///HOST:PORT", "ipv4:HOST:PORT"
 // (without brackets); "" for a unix: address.
@@ -15,4 +15,4 @@ std::string host_of(std::string_view address);
 
 bool is_loopback_address(std::string_view address);
 
-}  // namespace chute::server
+}  // namespace chute

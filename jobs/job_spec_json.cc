@@ -1,4 +1,4 @@
-#include "server/job/job_spec_json.h"
+#include "jobs/job_spec_json.h"
 
 #include <google/protobuf/descriptor.h>
 #include <google/protobuf/util/json_util.h>
@@ -7,7 +7,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "server/job/spec_error.h"
+#include "jobs/spec_error.h"
 
 namespace chute::job {
 

@@ -1,4 +1,4 @@
-#include "server/job/spec_convert.h"
+#include "jobs/spec_convert.h"
 
 #include <array>
 #include <cstddef>
@@ -9,7 +9,7 @@
 
 #include "core/lammps_data.h"
 #include "core/validation_error.h"
-#include "server/job/spec_error.h"
+#include "jobs/spec_error.h"
 
 namespace chute::job {
 
@@ -178,9 +178,19 @@ RunConfig to_run_config(const JobSpec& spec) {
   return config;
 }
 
-JobSpec filled_spec(const JobSpec& spec) {
-  const RunConfig c = to_run_config(spec);
-  JobSpec out = spec;
+JobSpec initial_state_in(JobSpec spec, const std::filesystem::path& dir) {
+  if (auto& g = *spec.mutable_geometry();
+      g.has_initial_state_lammps_data() && std::filesystem::path(g.initial_state_lammps_data()).is_relative())
+    g.set_initial_state_lammps_data((dir / g.initial_state_lammps_data()).string());
+  return spec;
+}
+
+JobSpec filled_spec(const JobSpec& spec) { return fill_job(spec).spec; }
+
+FilledJob fill_job(const JobSpec& spec) {
+  FilledJob filled{spec, to_run_config(spec)};
+  const RunConfig& c = filled.config;
+  JobSpec& out = filled.spec;
 
   JobSpec::Geometry& g = *out.mutable_geometry();
   g.set_base_length_d(c.geometry.base_length);
@@ -234,7 +244,7 @@ JobSpec filled_spec(const JobSpec& spec) {
   d.set_restitution(c.contact.restitution());
   d.set_kt_mg_per_d(c.contact.kt());
   d.set_chute_version(CHUTE_VERSION);
-  return out;
+  return filled;
 }
 
 }  // namespace chute::job

@@ -1,4 +1,4 @@
-#include "server/job/sweep_grid.h"
+#include "jobs/sweep_grid.h"
 
 #include <google/protobuf/descriptor.h>
 #include <google/protobuf/message.h>
@@ -11,8 +11,8 @@
 #include <set>
 
 #include "core/validation_error.h"
-#include "server/job/spec_convert.h"
-#include "server/job/spec_error.h"
+#include "jobs/spec_convert.h"
+#include "jobs/spec_error.h"
 
 namespace chute::job {
 
@@ -289,13 +289,11 @@ std::vector<SweepPointSpec> expand_sweep(const SweepGrid& grid) {
   return out;
 }
 
-std::vector<FilledPoint> filled_points(const std::vector<SweepPointSpec>& points) {
-  std::vector<FilledPoint> out;
+std::vector<FilledJob> filled_points(const std::vector<SweepPointSpec>& points) {
+  std::vector<FilledJob> out;
   for (std::size_t p = 0; p < points.size(); ++p) {
     try {
-      FilledPoint filled{filled_spec(points[p].spec), {}};
-      filled.config = to_run_config(filled.spec);
-      out.push_back(std::move(filled));
+      out.push_back(fill_job(points[p].spec));
     } catch (const std::exception& e) {
       // ValidationError and MissingFieldError name the field; a spec
       // error of another kind says what is wrong.

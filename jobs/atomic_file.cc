@@ -1,4 +1,4 @@
-#include "server/job/atomic_file.h"
+#include "jobs/atomic_file.h"
 
 #include <cerrno>
 #include <cstdio>

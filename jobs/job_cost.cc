@@ -1,4 +1,4 @@
-#include "server/job/job_cost.h"
+#include "jobs/job_cost.h"
 
 #include <algorithm>
 #include <cmath>

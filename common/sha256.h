@@ -7,7 +7,7 @@
 #include <string>
 #include <string_view>
 
-namespace chute::server {
+namespace chute {
 
 struct FileDigest {
   std::int64_t size = 0;
@@ -31,4 +31,4 @@ class Sha256 {
   void* ctx_;
 };
 
-}  // namespace chute::server
+}  // namespace chute

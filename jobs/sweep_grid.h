@@ -13,6 +13,7 @@
 
 #include "chute/v1/job_spec.pb.h"
 #include "core/chute_run.h"
+#include "jobs/spec_convert.h"
 
 namespace chute::job {
 
@@ -72,17 +73,11 @@ void parse_points_csv(const std::string& text, std::vector<std::string>& fields,
 // hold).
 std::vector<SweepPointSpec> expand_sweep(const SweepGrid& grid);
 
-// A point's spec with every default written in, and the core's config it
-// converts to (so that a local sweep need not convert it again).
-struct FilledPoint {
-  chute::v1::JobSpec spec;
-  chute::RunConfig config;
-};
-
-// Each point's spec filled and checked as a job's would be (filled_spec,
-// to_run_config); the first bad point throws SweepPointError naming it and
-// the field. Returns the filled points, named, in point order.
-std::vector<FilledPoint> filled_points(const std::vector<SweepPointSpec>& points);
+// Each point's spec filled and checked as a job's would be (fill_job,
+// which gives the core's config with it, so that a local sweep need not
+// convert it again); the first bad point throws SweepPointError naming it
+// and the field. Returns the filled points in point order.
+std::vector<FilledJob> filled_points(const std::vector<SweepPointSpec>& points);
 
 // "point 3 of 4 (angle_deg=24, contact.restitution=1.5)": how errors name
 // a point (i counts from 0).

@@ -1,11 +1,11 @@
-#include "server/sha256.h"
+#include "common/sha256.h"
 
 #include <openssl/evp.h>
 
 #include <fstream>
 #include <stdexcept>
 
-namespace chute::server {
+namespace chute {
 
 Sha256::Sha256() : ctx_(EVP_MD_CTX_new()) {
   if (!ctx_ || EVP_DigestInit_ex(static_cast<EVP_MD_CTX*>(ctx_), EVP_sha256(), nullptr) != 1)
@@ -49,4 +49,4 @@ FileDigest sha256_file(const std::filesystem::path& path) {
   return d;
 }
 
-}  // namespace chute::server
+}  // namespace chute
