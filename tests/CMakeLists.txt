@@ -174,6 +174,12 @@ target_link_libraries(test_chute_sweeps PRIVATE chute_chuted_harness chute_serve
 target_compile_definitions(test_chute_sweeps PRIVATE CHUTE_BIN="$<TARGET_FILE:chute>")
 add_dependencies(test_chute_sweeps chute chuted)
 
+# Which top-level directory may include which (tests/check_includes.sh,
+# docs/architecture.md): client/ nothing of server/, core/ only core/, jobs/
+# neither server/ nor client/.
+add_test(NAME IncludeRules COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/check_includes.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(IncludeRules PROPERTIES LABELS quick)
+
 # The Python package (python/): pytest against build/python, the real chute
 # and a real chuted; about two minutes of small real runs.
 add_test(NAME python_tests
