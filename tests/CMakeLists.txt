@@ -76,6 +76,10 @@ target_include_directories(test_terminal_text PRIVATE ${PROJECT_SOURCE_DIR})
 chute_test(test_spec_convert test_spec_convert.cc)
 target_link_libraries(test_spec_convert PRIVATE chute_jobs)
 
+# jobs/run_in_dir.h: how a job directory's run starts, resumes and ends.
+chute_test(test_run_in_dir test_run_in_dir.cc)
+target_link_libraries(test_run_in_dir PRIVATE chute_jobs chute_test_support)
+
 foreach(cli_test test_bad_specs test_chute_run_cli test_chute_extend_cli)
   # Signals and kill -9 mid-run, then --resume: stress.
   chute_test(${cli_test} ${cli_test}.cc
@@ -189,7 +193,7 @@ set_tests_properties(python_tests PROPERTIES LABELS "python;daemon" TIMEOUT 900 
 
 # README.md's spec table against the JobSpec descriptor.
 chute_test(test_readme_spec_table test_readme_spec_table.cc)
-target_link_libraries(test_readme_spec_table PRIVATE chute_proto)
+target_link_libraries(test_readme_spec_table PRIVATE chute_jobs)
 target_compile_definitions(test_readme_spec_table PRIVATE CHUTE_README="${PROJECT_SOURCE_DIR}/README.md")
 
 # The .deb: cpack -G DEB, dpkg -x into a scratch root, the unpacked chute

@@ -12,11 +12,12 @@
 #include <map>
 
 #include "core/validation_error.h"
+#include "jobs/job_dir.h"
+#include "jobs/spec_error.h"
 #include "server/chute_service.h"
 #include "server/event_hub.h"
 #include "server/fair_share.h"
 #include "server/grpc_status.h"
-#include "jobs/spec_error.h"
 #include "server/job_store.h"
 #include "server/options.h"
 #include "server/scheduler.h"
@@ -196,7 +197,7 @@ TEST(EventHub, NumbersContinueAfterARestartAndEndAtTheTerminalState) {
     EXPECT_EQ(hub.append_log("j1", "info", "hello"), 2);
   }
   // A torn last line, as a crash mid-write leaves it, is dropped.
-  { std::ofstream(dir / "j1" / server::job::kEventsFile, std::ios::app) << "{\"seq\":\"3\",\"log"; }
+  { std::ofstream(dir / "j1" / job::kEventsFile, std::ios::app) << "{\"seq\":\"3\",\"log"; }
   server::EventHub hub(dir.path());
   EXPECT_EQ(hub.last_seq("j1"), 2);
   EXPECT_EQ(hub.append_state("j1", v1::Job::CANCELLED, "cancelled"), 3);

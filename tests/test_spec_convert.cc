@@ -229,4 +229,17 @@ TEST(SpecJson, SyntaxErrorIsOneLine) {
   }
 }
 
+// The one conversion a front end makes: the filled spec and its config
+// together, the config the same as the filled spec's converted again (what
+// the daemon's worker does from spec.json).
+TEST(SpecConvert, FillJobCarriesTheConfigTheFilledSpecConvertsTo) {
+  JobSpec spec = minimal_spec();
+  spec.mutable_run()->set_dt_tau(1e-4);
+  spec.mutable_output()->set_slab_thickness_d(2.0);
+  const chute::job::FilledJob job = chute::job::fill_job(spec);
+  EXPECT_EQ(job.spec.SerializeAsString(), filled_spec(spec).SerializeAsString());
+  expect_same_config(job.config, to_run_config(job.spec));
+  EXPECT_EQ(job.config.slab_thickness, 2.0);
+}
+
 }  // namespace
