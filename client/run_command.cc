@@ -19,7 +19,6 @@
 #include "client/stop_signal.h"
 #include "core/checkpoint.h"
 #include "core/chute_run.h"
-#include "core/results_file.h"
 #include "jobs/atomic_file.h"
 #include "jobs/extend_spec.h"
 #include "jobs/job_dir.h"

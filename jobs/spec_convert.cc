@@ -118,9 +118,9 @@ constexpr EnumMap<JobSpec::Contact::SpringFrame, SpringFrame, 2> kSpringFrames{
 void convert_contact(const JobSpec::Contact& c, ContactParams& out) {
   out.model = kModels.to_core(c.model());
   out.spring_frame = kSpringFrames.to_core(c.spring_frame());
+  // A kn <= 0 gives a gamma_n of no meaning, which validate() never sees:
+  // it refuses the kn first.
   out.kn = finite("contact.kn_mg_per_d", c.kn_mg_per_d());
-  // gamma_n_for_restitution needs a valid kn to mean anything.
-  require_positive("contact.kn_mg_per_d", out.kn);
   if (c.has_restitution())
     out.gamma_n = ContactParams::gamma_n_for_restitution(out.kn, c.restitution());
   else
@@ -168,7 +168,7 @@ void convert_output(const JobSpec::Output& o, RunConfig& out) {
 
 RunConfig to_run_config(const JobSpec& spec) {
   check_required(spec);
-  RunConfig config;  // its defaults are the ones job_spec.proto documents
+  RunConfig config;  // its defaults are the spec's (README.md's table)
   convert_geometry(spec.geometry(), config);
   convert_contact(spec.contact(), config.contact);
   config.angle_deg = spec.angle_deg();  // [0, 90) is checked by validate()

@@ -1,5 +1,10 @@
 // From the job spec (what a user writes) to the core's RunConfig (what the
-// engine runs), and back to a spec with everything written in.
+// engine runs), and back to a spec with everything written in. This maps
+// fields only: the defaults are RunConfig's and the ranges its validate()'s
+// (README.md's table is tested against both), so that each is stated once.
+// What is checked here is what the core cannot see: a required field left
+// out, NaN or infinity, an enum number no value has, and a LAMMPS initial
+// state that must agree with the spec.
 #pragma once
 
 #include <filesystem>
@@ -9,9 +14,8 @@
 
 namespace chute::job {
 
-// Validates the spec and converts it. Fields left out take the defaults
-// documented in job_spec.proto (which are RunConfig's defaults); the
-// `derived` message is ignored. Throws MissingFieldError for a required
+// Validates the spec and converts it. Fields left out take RunConfig's
+// defaults; the `derived` message is ignored. Throws MissingFieldError for a required
 // field left out and chute::ValidationError (naming the spec field, the
 // value and the allowed range) for a value out of range, NaN or infinity
 // included.

@@ -7,6 +7,7 @@
 
 #include <atomic>
 #include <filesystem>
+#include <optional>
 #include <string>
 
 #include "server/event_hub.h"
@@ -24,6 +25,9 @@ struct ExecutorJob {
   // Left RUNNING by an earlier daemon: it may be running still (Slurm) and
   // is taken over, not started again.
   bool adopting = false;
+  // What spec_json converts to, when this daemon converted it at submit
+  // (Scheduler::queued); else the executor converts spec_json.
+  std::optional<RunConfig> config;
 };
 
 class Executor {
@@ -46,7 +50,8 @@ class LocalExecutor : public Executor {
   int slots() const override { return options_.workers; }
   bool adopts_running() const override { return false; }
   JobOutcome run(const ExecutorJob& job, const std::atomic<bool>& stop) override {
-    return run_job(job.id, job.dir, job.spec_json, options_, stop, hub_, store_, metrics_, job.owner);
+    return run_job(job.id, job.dir, job.spec_json, options_, stop, hub_, store_, metrics_, job.owner,
+                   job.config ? &*job.config : nullptr);
   }
 
  private:

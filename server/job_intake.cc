@@ -216,9 +216,9 @@ PreparedJob JobIntake::prepare(const Caller& caller, const v1::SubmitJobRequest&
     throw ValidationError(e.field(), replaced(e.value(), here, as_sent), replaced(e.allowed(), here, as_sent));
   }
   p.spec = std::move(filled.spec);
-  p.cost = job::job_cost(filled.config);
-  check_cost(p.cost, options_);
-  check_memory(job::job_memory(filled.config), options_);
+  p.config = std::move(filled.config);
+  check_cost(job::job_cost(p.config), options_);
+  check_memory(job::job_memory(p.config), options_);
   check_free_disk();
   if (p.initial_state) p.spec.mutable_geometry()->set_initial_state_lammps_data(job::kInitialStateFile);
   p.spec_json = job::job_spec_to_json(p.spec);
@@ -260,7 +260,9 @@ void JobIntake::announce(const v1::Job& job, const PreparedJob& p) {
   // Before the QUEUED event, after which a worker may start the job.
   if (p.initial_state) place_upload(p, id);
   job::write_file_atomically(jobs_dir_ / id / job::kSpecFile, p.spec_json);
-  scheduler_.set_cost(id, p.cost);
+  RunConfig config = p.config;
+  if (p.initial_state) config.initial_state_path = (jobs_dir_ / id / job::kInitialStateFile).string();
+  scheduler_.queued(id, std::move(config));
   // The workers claim a job only once this event is logged (Scheduler).
   hub_.append_state(id, v1::Job::QUEUED, "submitted");
   if (job.sweep_id().empty())

@@ -20,7 +20,7 @@
 #include <vector>
 
 #include "chute/v1/chute_service.pb.h"
-#include "jobs/job_cost.h"
+#include "core/chute_run.h"
 #include "server/authenticator.h"
 #include "server/event_hub.h"
 #include "server/job_store.h"
@@ -49,7 +49,9 @@ struct PreparedJob {
   // state named job::kInitialStateFile (relative to the job's directory).
   v1::JobSpec spec;
   std::string spec_json;  // spec as stored (spec.json)
-  job::JobCost cost;      // from the one conversion of the spec, for the scheduler
+  // What the spec converts to, converted once here and handed to the
+  // scheduler (its cost) and the worker (the run) with the job.
+  RunConfig config;
   std::shared_ptr<const StagedUpload> initial_state;  // with an upload only
 };
 

@@ -114,21 +114,20 @@ void append_log(JobSink& sink, const std::string& level, const std::string& text
 
 JobOutcome run_job(const std::string& job_id, const fs::path& dir, const std::string& spec_json,
                    const Options& options, const std::atomic<bool>& stop, EventHub& hub, JobStore& store,
-                   Metrics* metrics, const std::string& owner) {
+                   Metrics* metrics, const std::string& owner, const RunConfig* prepared) {
   HubSink sink(job_id, hub, store);
-  return run_job(job_id, dir, spec_json, options, stop, sink, metrics, owner);
+  return run_job(job_id, dir, spec_json, options, stop, sink, metrics, owner, prepared);
 }
 
 JobOutcome run_job(const std::string& job_id, const fs::path& dir, const std::string& spec_json,
                    const Options& options, const std::atomic<bool>& stop, JobSink& sink,
-                   Metrics* metrics, const std::string& owner) {
+                   Metrics* metrics, const std::string& owner, const RunConfig* prepared) {
   JobOutcome out;
   job::JobMemory memory;  // for the message of an allocation failure
   try {
-    // A different process from the intake's after a restart: the one
-    // conversion of this run, from what the job's directory holds.
-    job::FilledJob job = job::stored_job(spec_json, dir);
-    RunConfig& config = job.config;
+    // Converted at submit, or (a job queued before this daemon started, a
+    // run on a Slurm node) once here from what the job's directory holds.
+    RunConfig config = prepared ? *prepared : job::stored_job(spec_json, dir).config;
     memory = job::job_memory(config);
     // The daemon, not the spec, decides how many cores a job gets, and it
     // checkpoints periodically even when the spec asks for none (so that a

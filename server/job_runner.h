@@ -9,6 +9,7 @@
 #include <string>
 
 #include "chute/v1/chute_service.pb.h"
+#include "core/chute_run.h"
 #include "server/event_hub.h"
 #include "jobs/job_dir.h"
 #include "server/job_store.h"
@@ -43,12 +44,14 @@ class JobSink {
 // blew up, a write error), which ends this job only. `stop` stops the run
 // after the current step (a checkpoint is written first). With `metrics`,
 // the job's stepping rate is reported there, labelled with `owner`.
+// `config`: what spec_json converts to, when the caller has it (converted
+// at submit); without it spec_json is converted here, once.
 JobOutcome run_job(const std::string& job_id, const std::filesystem::path& dir, const std::string& spec_json,
                    const Options& options, const std::atomic<bool>& stop, EventHub& hub, JobStore& store,
-                   Metrics* metrics = nullptr, const std::string& owner = "");
+                   Metrics* metrics = nullptr, const std::string& owner = "", const RunConfig* config = nullptr);
 // The same run with its events and live statistics going to `sink`.
 JobOutcome run_job(const std::string& job_id, const std::filesystem::path& dir, const std::string& spec_json,
                    const Options& options, const std::atomic<bool>& stop, JobSink& sink,
-                   Metrics* metrics = nullptr, const std::string& owner = "");
+                   Metrics* metrics = nullptr, const std::string& owner = "", const RunConfig* config = nullptr);
 
 }  // namespace chute::server

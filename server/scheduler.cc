@@ -124,7 +124,7 @@ v1::Job Scheduler::extend(const std::string& id, double more_sample_tau) {
     now = store_.get(id);
     wake_.notify_all();
   }
-  set_cost(id, job::job_cost(extended.config));
+  queued(id, extended.config);
   spdlog::info("job={} user={} {}", id, job->owner(), reason);
   if (!now) throw NotFoundError("no job " + id);
   return *now;
@@ -213,7 +213,8 @@ void Scheduler::work() {
     JobOutcome outcome;
     try {
       spec_json = store_.spec_json(id);
-      outcome = executor_->run({id, taken.owner, jobs_dir_ / id, spec_json, taken.adopting}, running->stop);
+      outcome = executor_->run({id, taken.owner, jobs_dir_ / id, spec_json, taken.adopting, take_config(id)},
+                               running->stop);
     } catch (const std::exception& e) {
       outcome.failed = true;
       outcome.reason = e.what();
@@ -276,9 +277,19 @@ void Scheduler::work() {
   }
 }
 
-void Scheduler::set_cost(const std::string& id, const job::JobCost& cost) {
+void Scheduler::queued(const std::string& id, RunConfig config) {
   std::lock_guard lock(forecast_mutex_);
-  costs_[id] = cost;
+  costs_[id] = job::job_cost(config);
+  configs_[id] = std::move(config);
+}
+
+std::optional<RunConfig> Scheduler::take_config(const std::string& id) {
+  std::lock_guard lock(forecast_mutex_);
+  const auto it = configs_.find(id);
+  if (it == configs_.end()) return std::nullopt;
+  RunConfig config = std::move(it->second);
+  configs_.erase(it);
+  return config;
 }
 
 job::JobCost Scheduler::cost_of(const std::string& id) {
@@ -345,6 +356,8 @@ std::map<std::string, QueuePlace> Scheduler::forecast() {
     queued.push_back({j.id(), j.owner(), cost.particle_steps});
   }
   costs_ = std::move(kept);  // the ended jobs' go
+  for (auto it = configs_.begin(); it != configs_.end();)  // and the cancelled queued ones'
+    it = costs_.count(it->first) ? std::next(it) : configs_.erase(it);
   return forecast_queue(queued, running, options_.workers, served, options_.max_running_per_user, rate_.load());
 }
 

@@ -62,10 +62,11 @@ class Scheduler {
   // Returns once every worker has stopped.
   void drain();
 
-  // The cost of a job just queued, as its intake found it, so that
-  // forecast() need not convert its spec again (it does for a job queued
-  // before this daemon started).
-  void set_cost(const std::string& id, const job::JobCost& cost);
+  // A job just queued (or extended) and the config its spec converts to,
+  // so that neither forecast() nor the worker converts the spec again. A
+  // job queued before this daemon started has none: its worker converts
+  // spec.json once (job::stored_job).
+  void queued(const std::string& id, RunConfig config);
 
   // Each queued job's place in the order the workers will take them and
   // the seconds until it starts (queue_forecast.h), keyed by job id.
@@ -110,8 +111,10 @@ class Scheduler {
   // from the running jobs' progress (0: not yet).
   std::mutex forecast_mutex_;
   std::map<std::string, job::JobCost> costs_;
+  std::map<std::string, RunConfig> configs_;  // queued(), until a worker takes it
   std::atomic<double> rate_{0};
   job::JobCost cost_of(const std::string& id);
+  std::optional<RunConfig> take_config(const std::string& id);
 };
 
 }  // namespace chute::server

@@ -67,7 +67,7 @@ SlurmExecutor::SlurmExecutor(const Options& options, EventHub& hub, JobStore& st
 SlurmExecutor::~SlurmExecutor() { poller_.stop(); }
 
 std::vector<std::string> SlurmExecutor::sbatch_args(const ExecutorJob& job, int time_factor) const {
-  const auto config = job::stored_job(job.spec_json, job.dir).config;
+  const RunConfig config = job.config ? *job.config : job::stored_job(job.spec_json, job.dir).config;
   const auto cost = job::job_cost(config);
   const int threads = options_.threads_per_job;
   // The same estimate the intake admits the job by (--max-job-memory-mb),

@@ -179,7 +179,7 @@ target_compile_definitions(test_chute_sweeps PRIVATE CHUTE_BIN="$<TARGET_FILE:ch
 add_dependencies(test_chute_sweeps chute chuted)
 
 # Which top-level directory may include which (tests/check_includes.sh,
-# docs/architecture.md): client/ nothing of server/, core/ only core/, jobs/
+# README.md "Layout"): client/ nothing of server/, core/ only core/, jobs/
 # neither server/ nor client/.
 add_test(NAME IncludeRules COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/check_includes.sh ${PROJECT_SOURCE_DIR})
 set_tests_properties(IncludeRules PROPERTIES LABELS quick)

@@ -1,5 +1,5 @@
 #!/bin/sh
-# The rooms' include rules (docs/architecture.md): which top-level
+# The rooms' include rules (README.md, "Layout"): which top-level
 # directories a directory's C++ files may include from. A file that breaks
 # a rule is named with its line, and the check fails.
 #   core/    nothing of the project but core/ (no gRPC, no protobuf)

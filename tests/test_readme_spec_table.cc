@@ -20,6 +20,7 @@
 #include "core/validation_error.h"
 #include "jobs/spec_convert.h"
 #include "jobs/sweep_grid.h"
+#include "tests/tiny_spec.h"
 
 namespace {
 
@@ -94,35 +95,11 @@ std::vector<Row> readme_table(const std::string& path) {
   return out;
 }
 
-// The backquoted names in the first cell of each row of the table under
-// "## The job spec" (a row may name two fields: `a`, `b`).
+// The backquoted names in the first cells of the table (a row may name two
+// fields: `a`, `b`).
 std::set<std::string> readme_rows(const std::string& path) {
-  std::ifstream in(path);
-  EXPECT_TRUE(in) << "cannot open " << path;
   std::set<std::string> out;
-  bool in_section = false, in_table = false;
-  for (std::string line; std::getline(in, line);) {
-    if (line.rfind("## ", 0) == 0) {
-      if (in_section) break;
-      in_section = line == "## The job spec";
-      continue;
-    }
-    if (!in_section) continue;
-    if (line.rfind("| field |", 0) == 0) {
-      in_table = true;
-      continue;
-    }
-    if (!in_table) continue;
-    if (line.rfind("|", 0) != 0) break;  // the table ended
-    if (line.rfind("|---", 0) == 0) continue;
-    const std::string cell = line.substr(1, line.find('|', 1) - 1);
-    for (std::size_t open = cell.find('`'); open != std::string::npos;) {
-      const std::size_t close = cell.find('`', open + 1);
-      if (close == std::string::npos) break;
-      out.insert(cell.substr(open + 1, close - open - 1));
-      open = cell.find('`', close + 1);
-    }
-  }
+  for (const Row& row : readme_table(path)) out.insert(row.fields.begin(), row.fields.end());
   return out;
 }
 
@@ -148,16 +125,8 @@ TEST(ReadmeSpecTable, ListsExactlyTheFieldsOfJobSpec) {
 
 using chute::v1::JobSpec;
 
-// The spec every range is tried on: valid, small, nothing more given.
-JobSpec minimal_spec() {
-  JobSpec spec;
-  spec.mutable_geometry()->set_flowing_particles(500);
-  spec.mutable_contact()->set_kn_mg_per_d(2e5);
-  spec.mutable_contact()->set_restitution(0.88);
-  spec.set_angle_deg(23.0);
-  spec.mutable_run()->set_sample_tau(2.0);
-  return spec;
-}
+// The spec every default and range is tried on: the required fields only.
+JobSpec minimal_spec() { return chute::test_support::required_fields_spec(); }
 
 const FieldDescriptor* leaf(const google::protobuf::Message& root, const std::string& path,
                             const google::protobuf::Message** holder) {

@@ -24,15 +24,7 @@ using chute::v1::JobSpec;
 using google::protobuf::util::MessageDifferencer;
 
 // Only the required fields.
-JobSpec minimal_spec() {
-  JobSpec spec;
-  spec.mutable_geometry()->set_flowing_particles(500);
-  spec.mutable_contact()->set_kn_mg_per_d(2e5);
-  spec.mutable_contact()->set_restitution(0.88);
-  spec.set_angle_deg(23.0);
-  spec.mutable_run()->set_sample_tau(2.0);
-  return spec;
-}
+JobSpec minimal_spec() { return chute::test_support::required_fields_spec(); }
 
 void expect_same_config(const RunConfig& a, const RunConfig& b) {
   EXPECT_EQ(a.geometry.base_length, b.geometry.base_length);

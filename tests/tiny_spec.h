@@ -6,6 +6,17 @@
 
 namespace chute::test_support {
 
+// Only the fields without a default, for the tests of the defaults.
+inline chute::v1::JobSpec required_fields_spec() {
+  chute::v1::JobSpec spec;
+  spec.mutable_geometry()->set_flowing_particles(500);
+  spec.mutable_contact()->set_kn_mg_per_d(2e5);
+  spec.mutable_contact()->set_restitution(0.88);
+  spec.set_angle_deg(23.0);
+  spec.mutable_run()->set_sample_tau(2.0);
+  return spec;
+}
+
 inline chute::v1::JobSpec tiny_spec() {
   chute::v1::JobSpec spec;
   spec.set_name("tiny");
