@@ -4,6 +4,7 @@
 #include <sstream>
 #include <system_error>
 
+#include "core/checkpoint.h"
 #include "core/results_file.h"
 #include "jobs/atomic_file.h"
 #include "jobs/job_dir.h"
@@ -26,11 +27,16 @@ bool holds(const fs::path& path, const std::string& text) {
 
 }  // namespace
 
-RunStart run_start(const fs::path& dir) {
+RunStart run_start(const fs::path& dir, const std::string& spec_json) {
   std::error_code ec;
   if (fs::exists(dir / kCheckpointFile, ec)) return RunStart::kResume;
-  if (fs::exists(dir / kFinalStateFile, ec)) return RunStart::kExtend;
-  return RunStart::kFresh;
+  if (!fs::exists(dir / kFinalStateFile, ec)) return RunStart::kFresh;
+  try {
+    if (read_checkpoint((dir / kFinalStateFile).string()).spec_json == spec_json) return RunStart::kFresh;
+  } catch (const std::exception&) {
+    // extend_chute says what is wrong with it.
+  }
+  return RunStart::kExtend;
 }
 
 FilledJob stored_job(const std::string& spec_json, const fs::path& dir) {
@@ -65,14 +71,14 @@ RunResults run_job_in_dir(const RunConfig& config, const std::string& spec_json,
   };
 
   RunResults results;
-  const RunStart how = run_start(dir);
+  const RunStart how = run_start(dir, spec_json);
   if (how == RunStart::kResume && settings.starting_over) {
     try {
       results = start(how);
     } catch (const std::exception& e) {
       fs::remove(control.checkpoint_path);
       settings.starting_over(e.what());
-      results = start(run_start(dir));
+      results = start(run_start(dir, spec_json));
     }
   } else {
     results = start(how);

@@ -24,8 +24,11 @@ enum class RunStart {
 };
 
 // What `dir` holds decides: a checkpoint resumes, else a final state
-// extends, else the run is fresh.
-RunStart run_start(const std::filesystem::path& dir);
+// reached under another spec than `spec_json` (a shorter sampling) extends,
+// else the run is fresh. The run's own final state without a checkpoint is
+// what a crash after the run finished, before its end was recorded, leaves:
+// extending it by nothing cannot be done, so the run starts afresh.
+RunStart run_start(const std::filesystem::path& dir, const std::string& spec_json);
 
 // The job `dir` holds, from `spec_json` (its spec.json: a filled spec),
 // converted once. An initial state named relative to the directory (an
@@ -51,7 +54,7 @@ struct DirRunSettings {
 };
 
 // Runs the job in `dir`, creating the directory if missing: writes
-// kSpecFile unless it holds `spec_json` already, starts as run_start(dir)
+// kSpecFile unless it holds `spec_json` already, starts as run_start()
 // says, writes kResultsFile (see write_interrupted_results) and, once the
 // run has finished, removes kCheckpointFile. `config` is the one spec_json
 // converts to (stored_job, fill_job). Throws what the core throws (a run

@@ -14,6 +14,7 @@
 #include "core/chute_builder.h"
 #include "core/lammps_data.h"
 #include "core/results_file.h"
+#include "jobs/extend_spec.h"
 #include "jobs/job_dir.h"
 #include "jobs/job_spec_json.h"
 #include "jobs/spec_convert.h"
@@ -30,11 +31,11 @@ void touch(const fs::path& p, const std::string& text = "x") { std::ofstream(p) 
 
 TEST(RunInDir, WhatTheDirectoryHoldsDecidesTheStart) {
   TempDir dir;
-  EXPECT_EQ(chute::job::run_start(dir.path()), RunStart::kFresh);
-  touch(dir / chute::job::kFinalStateFile);
-  EXPECT_EQ(chute::job::run_start(dir.path()), RunStart::kExtend);
+  EXPECT_EQ(chute::job::run_start(dir.path(), "{}"), RunStart::kFresh);
+  touch(dir / chute::job::kFinalStateFile);  // unreadable: extend_chute says so
+  EXPECT_EQ(chute::job::run_start(dir.path(), "{}"), RunStart::kExtend);
   touch(dir / chute::job::kCheckpointFile);  // an extension stopped midway
-  EXPECT_EQ(chute::job::run_start(dir.path()), RunStart::kResume);
+  EXPECT_EQ(chute::job::run_start(dir.path(), "{}"), RunStart::kResume);
 }
 
 // An upload is named relative to its job's directory; it is found there
@@ -95,6 +96,20 @@ TEST(RunInDir, AStoppedRunResumesAndAFinishedOneKeepsNoCheckpoint) {
   EXPECT_FALSE(fs::exists(dir / chute::job::kCheckpointFile));
   EXPECT_TRUE(fs::exists(dir / chute::job::kFinalStateFile));
   EXPECT_EQ(chute::read_results_spec_json((dir / chute::job::kResultsFile).string()), json);
+
+  // Killed after the run finished, before the daemon recorded it: its own
+  // final state is no start, the run goes again.
+  fs::remove(dir / chute::job::kResultsFile);
+  const Ran again = run_in(dir, json, job.config, false);
+  EXPECT_EQ(again.starts, std::vector<RunStart>{RunStart::kFresh});
+  EXPECT_TRUE(fs::exists(dir / chute::job::kResultsFile));
+
+  // Extended: the finished run samples on from its final state.
+  const chute::job::FilledJob longer = chute::job::extended_job(json, 0.05, "sample_tau", dir);
+  const std::string longer_json = chute::job::job_spec_to_json(longer.spec);
+  const Ran extended = run_in(dir, longer_json, longer.config, false);
+  EXPECT_EQ(extended.starts, std::vector<RunStart>{RunStart::kExtend});
+  EXPECT_EQ(chute::read_results_spec_json((dir / chute::job::kResultsFile).string()), longer_json);
 }
 
 TEST(RunInDir, AnUnusableCheckpointFailsTheRunUnlessItMayStartOver) {
