@@ -1,7 +1,7 @@
-// Runs one job of the daemon through the core, the code path of `chute run`:
-// resume_chute when the job's directory holds a checkpoint, run_chute
-// otherwise; progress, Omega and histogram events go to the hub, the live
-// statistics to the store, results.h5 to the job's directory.
+// Runs one job of the daemon in its directory, as `chute run` does
+// (jobs/run_in_dir.h: resumed from a checkpoint, extended from a final
+// state, or fresh); progress, Omega and histogram events go to the hub, the
+// live statistics to the store.
 #pragma once
 
 #include <atomic>
@@ -9,8 +9,9 @@
 #include <string>
 
 #include "chute/v1/chute_service.pb.h"
+#include "core/chute_run.h"
 #include "server/event_hub.h"
-#include "server/job_files.h"
+#include "jobs/job_dir.h"
 #include "server/job_store.h"
 #include "server/metrics.h"
 #include "server/options.h"
@@ -43,12 +44,14 @@ class JobSink {
 // blew up, a write error), which ends this job only. `stop` stops the run
 // after the current step (a checkpoint is written first). With `metrics`,
 // the job's stepping rate is reported there, labelled with `owner`.
+// `config`: what spec_json converts to, when the caller has it (converted
+// at submit); without it spec_json is converted here, once.
 JobOutcome run_job(const std::string& job_id, const std::filesystem::path& dir, const std::string& spec_json,
                    const Options& options, const std::atomic<bool>& stop, EventHub& hub, JobStore& store,
-                   Metrics* metrics = nullptr, const std::string& owner = "");
+                   Metrics* metrics = nullptr, const std::string& owner = "", const RunConfig* config = nullptr);
 // The same run with its events and live statistics going to `sink`.
 JobOutcome run_job(const std::string& job_id, const std::filesystem::path& dir, const std::string& spec_json,
                    const Options& options, const std::atomic<bool>& stop, JobSink& sink,
-                   Metrics* metrics = nullptr, const std::string& owner = "");
+                   Metrics* metrics = nullptr, const std::string& owner = "", const RunConfig* config = nullptr);
 
 }  // namespace chute::server

@@ -10,9 +10,10 @@
 #include "core/checkpoint.h"
 #include "core/validation_error.h"
 #include "server/fair_share.h"
-#include "server/job/extend_spec.h"
-#include "server/job/job_spec_json.h"
-#include "server/job/spec_convert.h"
+#include "jobs/extend_spec.h"
+#include "jobs/job_spec_json.h"
+#include "jobs/run_in_dir.h"
+#include "jobs/spec_convert.h"
 #include "server/job_runner.h"
 #include "server/service_errors.h"
 
@@ -27,7 +28,7 @@ Scheduler::~Scheduler() { drain(); }
 
 void Scheduler::drop_checkpoint(const std::string& id) const {
   std::error_code ignored;
-  std::filesystem::remove(jobs_dir_ / id / kJobCheckpointFile, ignored);
+  std::filesystem::remove(jobs_dir_ / id / job::kCheckpointFile, ignored);
 }
 
 void Scheduler::recover() {
@@ -99,14 +100,16 @@ v1::Job Scheduler::extend(const std::string& id, double more_sample_tau) {
   if (job->state() != v1::Job::SUCCEEDED)
     throw PreconditionError("job " + id + " is " + state_name(job->state()) +
                             ": only a SUCCEEDED job can be extended");
-  const auto final_state = jobs_dir_ / id / job::kFinalStateFileName;
+  const auto final_state = jobs_dir_ / id / job::kFinalStateFile;
   if (job->removed_time_unix_ms() > 0 || !std::filesystem::exists(final_state))
     throw PreconditionError("job " + id +
                             " has no final state to go on from (its files were removed, or a chuted "
                             "that kept none ran it)");
   // The spec the final state was reached under.
-  const std::string spec =
-      job::extended_spec_json(read_checkpoint(final_state.string()).spec_json, more_sample_tau, "sample_tau");
+  const job::FilledJob extended =
+      job::extended_job(read_checkpoint(final_state.string()).spec_json, more_sample_tau, "sample_tau",
+                        jobs_dir_ / id);
+  const std::string spec = job::job_spec_to_json(extended.spec);
   char reason[96];
   std::snprintf(reason, sizeof reason, "extended by %g tau of sampling", more_sample_tau);
   std::optional<v1::Job> now;
@@ -121,6 +124,7 @@ v1::Job Scheduler::extend(const std::string& id, double more_sample_tau) {
     now = store_.get(id);
     wake_.notify_all();
   }
+  queued(id, extended.config);
   spdlog::info("job={} user={} {}", id, job->owner(), reason);
   if (!now) throw NotFoundError("no job " + id);
   return *now;
@@ -209,7 +213,8 @@ void Scheduler::work() {
     JobOutcome outcome;
     try {
       spec_json = store_.spec_json(id);
-      outcome = executor_->run({id, taken.owner, jobs_dir_ / id, spec_json, taken.adopting}, running->stop);
+      outcome = executor_->run({id, taken.owner, jobs_dir_ / id, spec_json, taken.adopting, take_config(id)},
+                               running->stop);
     } catch (const std::exception& e) {
       outcome.failed = true;
       outcome.reason = e.what();
@@ -272,11 +277,26 @@ void Scheduler::work() {
   }
 }
 
+void Scheduler::queued(const std::string& id, RunConfig config) {
+  std::lock_guard lock(forecast_mutex_);
+  costs_[id] = job::job_cost(config);
+  configs_[id] = std::move(config);
+}
+
+std::optional<RunConfig> Scheduler::take_config(const std::string& id) {
+  std::lock_guard lock(forecast_mutex_);
+  const auto it = configs_.find(id);
+  if (it == configs_.end()) return std::nullopt;
+  RunConfig config = std::move(it->second);
+  configs_.erase(it);
+  return config;
+}
+
 job::JobCost Scheduler::cost_of(const std::string& id) {
   if (auto it = costs_.find(id); it != costs_.end()) return it->second;
   job::JobCost cost;
   try {
-    cost = job::job_cost(job::to_run_config(job::parse_job_spec_json(store_.spec_json(id))));
+    cost = job::job_cost(job::stored_job(store_.spec_json(id), jobs_dir_ / id).config);
   } catch (const std::exception& e) {
     // Validated at submit; a spec that no longer parses only loses its ETA.
     spdlog::debug("job={}: no cost for the queue forecast: {}", id, e.what());
@@ -336,6 +356,8 @@ std::map<std::string, QueuePlace> Scheduler::forecast() {
     queued.push_back({j.id(), j.owner(), cost.particle_steps});
   }
   costs_ = std::move(kept);  // the ended jobs' go
+  for (auto it = configs_.begin(); it != configs_.end();)  // and the cancelled queued ones'
+    it = costs_.count(it->first) ? std::next(it) : configs_.erase(it);
   return forecast_queue(queued, running, options_.workers, served, options_.max_running_per_user, rate_.load());
 }
 

@@ -25,7 +25,7 @@
 
 #include "server/event_hub.h"
 #include "server/executor.h"
-#include "server/job/job_cost.h"
+#include "jobs/job_cost.h"
 #include "server/job_store.h"
 #include "server/metrics.h"
 #include "server/options.h"
@@ -61,6 +61,12 @@ class Scheduler {
   v1::Job extend(const std::string& id, double more_sample_tau);
   // Returns once every worker has stopped.
   void drain();
+
+  // A job just queued (or extended) and the config its spec converts to,
+  // so that neither forecast() nor the worker converts the spec again. A
+  // job queued before this daemon started has none: its worker converts
+  // spec.json once (job::stored_job).
+  void queued(const std::string& id, RunConfig config);
 
   // Each queued job's place in the order the workers will take them and
   // the seconds until it starts (queue_forecast.h), keyed by job id.
@@ -105,8 +111,10 @@ class Scheduler {
   // from the running jobs' progress (0: not yet).
   std::mutex forecast_mutex_;
   std::map<std::string, job::JobCost> costs_;
+  std::map<std::string, RunConfig> configs_;  // queued(), until a worker takes it
   std::atomic<double> rate_{0};
   job::JobCost cost_of(const std::string& id);
+  std::optional<RunConfig> take_config(const std::string& id);
 };
 
 }  // namespace chute::server

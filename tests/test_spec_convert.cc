@@ -1,6 +1,6 @@
 // The job spec's conversion: defaults, the restitution formula, required
 // fields, non-finite numbers, and the filled spec's round trip.
-#include "server/job/spec_convert.h"
+#include "jobs/spec_convert.h"
 
 #include <google/protobuf/util/message_differencer.h>
 #include <gtest/gtest.h>
@@ -10,8 +10,8 @@
 #include <numbers>
 
 #include "core/validation_error.h"
-#include "server/job/job_spec_json.h"
-#include "server/job/spec_error.h"
+#include "jobs/job_spec_json.h"
+#include "jobs/spec_error.h"
 #include "tests/tiny_spec.h"
 
 namespace {
@@ -24,15 +24,7 @@ using chute::v1::JobSpec;
 using google::protobuf::util::MessageDifferencer;
 
 // Only the required fields.
-JobSpec minimal_spec() {
-  JobSpec spec;
-  spec.mutable_geometry()->set_flowing_particles(500);
-  spec.mutable_contact()->set_kn_mg_per_d(2e5);
-  spec.mutable_contact()->set_restitution(0.88);
-  spec.set_angle_deg(23.0);
-  spec.mutable_run()->set_sample_tau(2.0);
-  return spec;
-}
+JobSpec minimal_spec() { return chute::test_support::required_fields_spec(); }
 
 void expect_same_config(const RunConfig& a, const RunConfig& b) {
   EXPECT_EQ(a.geometry.base_length, b.geometry.base_length);
@@ -227,6 +219,19 @@ TEST(SpecJson, SyntaxErrorIsOneLine) {
   } catch (const chute::job::SpecParseError& e) {
     EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos) << e.what();
   }
+}
+
+// The one conversion a front end makes: the filled spec and its config
+// together, the config the same as the filled spec's converted again (what
+// the daemon's worker does from spec.json).
+TEST(SpecConvert, FillJobCarriesTheConfigTheFilledSpecConvertsTo) {
+  JobSpec spec = minimal_spec();
+  spec.mutable_run()->set_dt_tau(1e-4);
+  spec.mutable_output()->set_slab_thickness_d(2.0);
+  const chute::job::FilledJob job = chute::job::fill_job(spec);
+  EXPECT_EQ(job.spec.SerializeAsString(), filled_spec(spec).SerializeAsString());
+  expect_same_config(job.config, to_run_config(job.spec));
+  EXPECT_EQ(job.config.slab_thickness, 2.0);
 }
 
 }  // namespace
