@@ -22,7 +22,7 @@ add_executable(chute
   remote.cc
   status_command.cc
   submit_command.cc
-  submit_jobs.cc
+  submit_and_follow.cc
   sweep_command.cc
   sweep_view.cc
   watch_command.cc

@@ -5,8 +5,8 @@
 #include "client/exit_status.h"
 #include "client/remote.h"
 #include "client/remote_commands.h"
-#include "client/run_options.h"
 #include "client/sweep_view.h"
+#include "client/usage_error.h"
 
 namespace chute::cli {
 

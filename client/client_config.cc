@@ -9,7 +9,7 @@
 #include <filesystem>
 #include <fstream>
 
-#include "client/run_options.h"
+#include "client/usage_error.h"
 
 namespace chute::cli {
 

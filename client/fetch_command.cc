@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <sstream>
 
 #include "client/error_line.h"
@@ -16,9 +17,9 @@
 #include "client/remote.h"
 #include "client/remote_commands.h"
 #include "client/results_dir.h"
-#include "client/run_options.h"
 #include "client/sweep_view.h"
 #include "client/terminal_text.h"
+#include "client/usage_error.h"
 #include "server/sha256.h"
 
 namespace chute::cli {

@@ -3,6 +3,8 @@
 #include <chrono>
 #include <thread>
 
+#include "proto/chute/v1/job_state.h"
+
 namespace chute::cli {
 
 FollowResult follow_job(Remote& remote, const std::string& job_id,
@@ -41,11 +43,11 @@ FollowResult follow_job(Remote& remote, const std::string& job_id,
       // Not sticky: an extended job's log holds an earlier terminal state
       // change, and the job's end is its last one.
       if (msg.has_event() && msg.event().has_state())
-        result.reached_end = is_terminal_state(msg.event().state().state());
+        result.reached_end = is_terminal(msg.event().state().state());
     }
     const grpc::Status status = reader->Finish();
     if (result.reached_end) return result;
-    if (status.ok() && got_any && is_terminal_state(result.state)) {
+    if (status.ok() && got_any && is_terminal(result.state)) {
       // Already finished before after_seq: nothing more will come.
       result.reached_end = true;
       return result;

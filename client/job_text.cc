@@ -18,23 +18,21 @@ std::string fmt(const char* f, double x) {
   return b;
 }
 
-std::string rate(double x) {
-  if (x >= 1e6) return fmt("%.1fM", x / 1e6);
-  if (x >= 1e3) return fmt("%.1fk", x / 1e3);
-  return fmt("%.0f", x);
-}
-
 }  // namespace
 
-std::string progress_text(const v1::JobProgress& p, bool with_eta) {
-  const double frac = p.total_steps() > 0 ? static_cast<double>(p.step()) / static_cast<double>(p.total_steps()) : 0.0;
-  std::string s = printable(p.phase(), 40) + " " + std::to_string(p.step()) + "/" + std::to_string(p.total_steps()) +
-                  " steps (" + fmt("%.0f", 100.0 * frac) + "%)  t = " + fmt("%.3g", p.time_tau()) + " tau  " +
-                  rate(p.steps_per_second()) + " steps/s";
-  if (with_eta) s += "  ETA " + format_duration(p.eta_seconds());
-  if (p.steady()) s += "  steady";
-  return s;
+ProgressFigures figures_of(const v1::JobProgress& p) {
+  ProgressFigures f;
+  f.phase = printable(p.phase(), 40);
+  f.step = p.step();
+  f.total_steps = p.total_steps();
+  f.time_tau = p.time_tau();
+  f.steps_per_second = p.steps_per_second();
+  f.eta_seconds = p.eta_seconds();
+  f.steady = p.steady();
+  return f;
 }
+
+std::string progress_text(const v1::JobProgress& p, bool with_eta) { return progress_text(figures_of(p), with_eta); }
 
 std::string omega_text(const v1::OmegaEstimate& o) {
   if (o.h_d() <= 0.0) return "Omega(h/2): not yet";

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "chute/v1/chute_service.pb.h"
+#include "client/progress_bar.h"
 
 namespace chute::cli {
 
@@ -28,8 +29,11 @@ std::string server_status_text(const v1::ServerStatus& status);
 std::string job_name_text(const v1::Job& job);
 // "#3 in ~4:10" for a queued job with a known position; "" otherwise.
 std::string queue_text(const v1::Job& job);
-// "sample 1200/5000 steps (24%)  t = 0.12 tau  8.1k steps/s  ETA 0:04"
-// (without the ETA for a job that is not running).
+// The daemon's progress in the one renderer's terms (progress_bar.h), its
+// phase escaped.
+ProgressFigures figures_of(const v1::JobProgress& p);
+// progress_text() of those: "sample      1200/5000 steps ( 24%)  t = 0.12
+// tau  8.1k steps/s  ETA 0:04" (without the ETA for a job not running).
 std::string progress_text(const v1::JobProgress& p, bool with_eta = true);
 // "Omega(h/2) = 0.31 (kappa 1.2 +- 0.1, beta 3.4 +- 0.2, h = 12.0 d)"
 std::string omega_text(const v1::OmegaEstimate& o);

@@ -9,9 +9,9 @@
 #include "client/job_text.h"
 #include "client/remote.h"
 #include "client/remote_commands.h"
-#include "client/run_options.h"
 #include "client/sweep_view.h"
 #include "client/terminal_text.h"
+#include "client/usage_error.h"
 
 namespace chute::cli {
 

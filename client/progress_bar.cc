@@ -11,9 +11,29 @@ namespace chute::cli {
 
 namespace {
 
-double fraction_done(const Progress& p) {
-  if (p.total_steps <= 0) return 0.0;
-  return std::clamp(static_cast<double>(p.step) / static_cast<double>(p.total_steps), 0.0, 1.0);
+int terminal_columns(std::FILE* out) {
+  winsize ws{};
+  if (ioctl(fileno(out), TIOCGWINSZ, &ws) == 0 && ws.ws_col > 0) return ws.ws_col;
+  return 80;
+}
+
+}  // namespace
+
+ProgressFigures figures_of(const Progress& p) {
+  ProgressFigures f;
+  f.phase = phase_name(p.phase);
+  f.step = p.step;
+  f.total_steps = p.total_steps;
+  f.time_tau = p.time;
+  f.steps_per_second = p.steps_per_second;
+  f.eta_seconds = p.eta_seconds;
+  f.steady = p.steady;
+  return f;
+}
+
+double fraction_done(const ProgressFigures& f) {
+  if (f.total_steps <= 0) return 0.0;
+  return std::clamp(static_cast<double>(f.step) / static_cast<double>(f.total_steps), 0.0, 1.0);
 }
 
 std::string format_rate(double per_second) {
@@ -26,14 +46,6 @@ std::string format_rate(double per_second) {
     std::snprintf(buf, sizeof buf, "%.0f", per_second);
   return buf;
 }
-
-int terminal_columns(std::FILE* out) {
-  winsize ws{};
-  if (ioctl(fileno(out), TIOCGWINSZ, &ws) == 0 && ws.ws_col > 0) return ws.ws_col;
-  return 80;
-}
-
-}  // namespace
 
 std::string format_duration(double seconds) {
   if (!std::isfinite(seconds) || seconds < 0.0) return "?";
@@ -55,13 +67,22 @@ std::string bar_cells(double fraction, int width) {
   return cells;
 }
 
+std::string progress_text(const ProgressFigures& f, bool with_eta) {
+  char buf[160];
+  std::snprintf(buf, sizeof buf, " %lld/%lld steps (%3.0f%%)  t = %.3g tau  %s steps/s",
+                static_cast<long long>(f.step), static_cast<long long>(f.total_steps), 100.0 * fraction_done(f),
+                f.time_tau, format_rate(f.steps_per_second).c_str());
+  std::string line = f.phase;
+  if (line.size() < 11) line.resize(11, ' ');
+  line += buf;
+  if (with_eta) line += "  ETA " + format_duration(f.eta_seconds);
+  if (f.steady) line += "  steady";
+  return line;
+}
+
 std::string describe_progress(const Progress& p) {
   char buf[256];
-  std::snprintf(buf, sizeof buf, "%-11s %lld/%lld steps (%3.0f%%)  t = %.3g tau  %s steps/s  ETA %s",
-                phase_name(p.phase), static_cast<long long>(p.step),
-                static_cast<long long>(p.total_steps), 100.0 * fraction_done(p), p.time,
-                format_rate(p.steps_per_second).c_str(), format_duration(p.eta_seconds).c_str());
-  std::string line = buf;
+  std::string line = progress_text(figures_of(p));
   if (p.lifetimes > 0) {
     std::snprintf(buf, sizeof buf, "  n_c %.2f  <tau_c*> %.2f  tau_l* %.3g", p.n_c, p.mean_tau_star,
                   p.tau_l_star);
@@ -74,18 +95,20 @@ std::string describe_progress(const Progress& p) {
   return line;
 }
 
-std::string terminal_line(const Progress& p, int columns) {
-  char head[32], tail[160];
-  std::snprintf(head, sizeof head, "%-11s ", phase_name(p.phase));
+std::string terminal_line(const ProgressFigures& f, int columns) {
+  char tail[160];
+  std::string head = f.phase;
+  if (head.size() < 11) head.resize(11, ' ');
+  head += ' ';
   std::snprintf(tail, sizeof tail, " %3.0f%% %lld/%lld t=%.3g tau %s steps/s ETA %s",
-                100.0 * fraction_done(p), static_cast<long long>(p.step),
-                static_cast<long long>(p.total_steps), p.time,
-                format_rate(p.steps_per_second).c_str(), format_duration(p.eta_seconds).c_str());
+                100.0 * fraction_done(f), static_cast<long long>(f.step),
+                static_cast<long long>(f.total_steps), f.time_tau,
+                format_rate(f.steps_per_second).c_str(), format_duration(f.eta_seconds).c_str());
   // A line as wide as the terminal wraps, and \r then redraws only its last
   // part: the bar gets the room that is left, and goes if there is too little.
-  const int room = columns - 1 - static_cast<int>(std::strlen(head) + std::strlen(tail));
+  const int room = columns - 1 - static_cast<int>(head.size() + std::strlen(tail));
   std::string line = head;
-  if (room >= 12) line += bar_cells(fraction_done(p), std::min(40, room - 2));
+  if (room >= 12) line += bar_cells(fraction_done(f), std::min(40, room - 2));
   line += tail;
   if (static_cast<int>(line.size()) >= columns) line.resize(static_cast<std::size_t>(std::max(columns - 1, 0)));
   return line;
@@ -99,7 +122,7 @@ ProgressBar::ProgressBar(std::FILE* out, double plain_interval_seconds)
 
 void ProgressBar::update(const Progress& p) {
   if (terminal_) {
-    std::fprintf(out_, "\r%s\x1b[K", terminal_line(p, terminal_columns(out_)).c_str());
+    std::fprintf(out_, "\r%s\x1b[K", terminal_line(figures_of(p), terminal_columns(out_)).c_str());
     drawn_ = true;
   } else {
     // The summary line follows the last snapshot, so "done" would repeat it.

@@ -14,8 +14,8 @@
 #include "client/client_config.h"
 #include "client/error_line.h"
 #include "client/exit_status.h"
-#include "client/run_options.h"
 #include "client/terminal_text.h"
+#include "client/usage_error.h"
 #include "server/loopback_address.h"
 
 namespace chute::cli {
@@ -200,9 +200,5 @@ std::int64_t now_unix_ms() {
 }
 
 std::string state_text(v1::Job::State state) { return v1::Job::State_Name(state); }
-
-bool is_terminal_state(v1::Job::State s) {
-  return s == v1::Job::SUCCEEDED || s == v1::Job::FAILED || s == v1::Job::CANCELLED;
-}
 
 }  // namespace chute::cli

@@ -58,7 +58,6 @@ class Remote {
 std::string to_json(const google::protobuf::Message& message);
 // "QUEUED", "RUNNING", ...
 std::string state_text(v1::Job::State state);
-bool is_terminal_state(v1::Job::State state);
 // The wall clock as the daemon's timestamps count it.
 std::int64_t now_unix_ms();
 

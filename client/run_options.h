@@ -2,9 +2,10 @@
 #pragma once
 
 #include <optional>
-#include <stdexcept>
 #include <string>
 #include <vector>
+
+#include "client/usage_error.h"
 
 namespace chute::cli {
 
@@ -22,11 +23,6 @@ struct RunOptions {
   std::vector<std::string> sets;
   std::string points_path;
   bool help = false;
-};
-
-class UsageError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
 };
 
 // Parses the arguments after "run". Throws UsageError.

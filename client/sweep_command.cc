@@ -7,11 +7,11 @@
 #include "client/error_line.h"
 #include "client/exit_status.h"
 #include "client/remote_commands.h"
-#include "client/run_options.h"
 #include "client/spec_file.h"
-#include "client/submit_jobs.h"
+#include "client/submit_and_follow.h"
 #include "client/sweep_view.h"
 #include "client/terminal_text.h"
+#include "client/usage_error.h"
 #include "server/job/sweep_grid.h"
 
 namespace chute::cli {

@@ -10,6 +10,7 @@
 #include "client/progress_bar.h"
 #include "client/stop_signal.h"
 #include "client/terminal_text.h"
+#include "proto/chute/v1/job_state.h"
 
 namespace chute::cli {
 
@@ -30,7 +31,7 @@ double eta_of(const v1::Job& j) {
 
 bool all_terminal(const v1::Sweep& s) {
   for (const auto& j : s.jobs())
-    if (!is_terminal_state(j.state())) return false;
+    if (!is_terminal(j.state())) return false;
   return true;
 }
 
@@ -89,7 +90,7 @@ std::string sweep_job_line(const v1::Job& j) {
   else if (j.state() == v1::Job::QUEUED && j.queue_position() > 0) detail = "#" + std::to_string(j.queue_position()) + " in queue";
   else if (j.state() == v1::Job::FAILED) detail = printable(j.reason(), 60);
   const double eta = eta_of(j);
-  const std::string eta_text = (!is_terminal_state(j.state()) && eta > 0) ? "ETA " + format_duration(eta) : "";
+  const std::string eta_text = (!is_terminal(j.state()) && eta > 0) ? "ETA " + format_duration(eta) : "";
   char line[512];
   std::snprintf(line, sizeof line, "%-13s %-10s %-24s %-10s %s", printable(j.id(), 20).c_str(),
                 state_text(j.state()).c_str(), detail.c_str(), eta_text.c_str(), printable(j.name(), 120).c_str());

@@ -10,8 +10,8 @@
 #include "client/job_follow.h"
 #include "client/remote.h"
 #include "client/remote_commands.h"
-#include "client/run_options.h"
 #include "client/sweep_view.h"
+#include "client/usage_error.h"
 #include "client/watch_view.h"
 
 namespace chute::cli {

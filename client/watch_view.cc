@@ -122,11 +122,9 @@ void WatchView::on_queue_place(const v1::Job& job) {
 
 void WatchView::redraw() {
   std::string block = header() + "\n";
-  const double frac = progress_.total_steps() > 0
-                          ? static_cast<double>(progress_.step()) / static_cast<double>(progress_.total_steps())
-                          : 0.0;
   const bool running = state_ == v1::Job::RUNNING;
-  block += bar_cells(frac, 40) + " " + progress_text(progress_, running) + "\n";
+  const ProgressFigures figures = figures_of(progress_);
+  block += bar_cells(fraction_done(figures), 40) + " " + progress_text(figures, running) + "\n";
   block += omega_text(omega_) + "\n";
   block += lifetimes_text(histogram_) + "\n";
   block += histogram_plot(histogram_, 8, 40);

@@ -30,11 +30,12 @@ add_library(chute_server STATIC
   fair_share.cc
   grpc_status.cc
   job_intake.cc
+  job_lifecycle.cc
   job_dir_lock.cc
   job_runner.cc
   job_store.cc
   listen_credentials.cc
-  live_stats.cc
+  progress_proto.cc
   metrics.cc
   metrics_http.cc
   options.cc

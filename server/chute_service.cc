@@ -1,7 +1,5 @@
 #include "server/chute_service.h"
 
-#include <spdlog/spdlog.h>
-
 #include <fstream>
 
 #include "server/grpc_status.h"
@@ -111,20 +109,6 @@ v1::Job ChuteServiceImpl::find_for(const Caller& caller, const std::string& id) 
   return job;
 }
 
-void ChuteServiceImpl::ensure_terminal_event(const v1::Job& job, std::chrono::milliseconds wait) {
-  if (!is_terminal(job.state())) return;
-  const auto until = std::chrono::steady_clock::now() + wait;
-  while (!hub_.read(job.id(), hub_.last_seq(job.id()), std::chrono::milliseconds(100)).ended)
-    if (std::chrono::steady_clock::now() >= until) {
-      // Appending after the terminal event is a no-op, so a worker that
-      // was only slow loses nothing.
-      spdlog::warn("job {}: {} without its terminal event (a crash came in between); logging it", job.id(),
-                   state_name(job.state()));
-      hub_.append_state(job.id(), job.state(), job.reason());
-      return;
-    }
-}
-
 grpc::Status ChuteServiceImpl::SubmitJob(grpc::ServerContext* ctx, const v1::SubmitJobRequest* req,
                                          v1::SubmitJobResponse* resp) {
   return guarded([&] {
@@ -188,10 +172,11 @@ grpc::Status ChuteServiceImpl::WatchJob(grpc::ServerContext* ctx, const v1::Watc
     if (!writer->Write(first)) return grpc::Status::OK;
     // Its events went with its files.
     if (first.snapshot().removed_time_unix_ms() > 0) return grpc::Status::OK;
-    ensure_terminal_event(first.snapshot(), std::chrono::seconds(1));
+    // A finished job's events end, even after a crash between the two.
+    scheduler_.lifecycle().await_terminal_event(first.snapshot(), std::chrono::seconds(1));
     std::int64_t after = std::max<std::int64_t>(req->after_seq(), 0);
     for (;;) {
-      if (ctx->IsCancelled()) return grpc::Status::CANCELLED;
+      if (ctx->IsCancelled()) throw CallCancelledError("the watcher went away");
       auto batch = hub_.read(id, after, std::chrono::milliseconds(250));
       std::int64_t newest_progress = 0;
       int live_progress = 0;
@@ -210,7 +195,7 @@ grpc::Status ChuteServiceImpl::WatchJob(grpc::ServerContext* ctx, const v1::Watc
       }
       if (batch.ended) return grpc::Status::OK;
       if (draining_ && batch.events.empty())
-        return grpc::Status(grpc::StatusCode::UNAVAILABLE, "chuted is shutting down; watch again later");
+        throw DrainingError("chuted is shutting down; watch again later");
     }
   });
 }
@@ -227,7 +212,7 @@ grpc::Status ChuteServiceImpl::FetchResults(grpc::ServerContext* ctx, const v1::
                           " were removed after the retention time (--retention-hours, "
                           "--unfetched-retention-hours)");
     // So that events.jsonl is complete.
-    ensure_terminal_event(job, std::chrono::seconds(5));
+    scheduler_.lifecycle().await_terminal_event(job, std::chrono::seconds(5));
     const fs::path dir = jobs_dir_ / job.id();
     for (const auto& file : kFetchableFiles) {
       std::error_code ec;

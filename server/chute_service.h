@@ -63,11 +63,6 @@ class ChuteServiceImpl final : public v1::ChuteService::Service {
   void add_queue_place(v1::Job& job, std::optional<std::map<std::string, QueuePlace>>& forecast);
   // find(), then PermissionError unless the caller may act on the job.
   v1::Job find_for(const Caller& caller, const std::string& id);
-  // The store records a job's end first, its terminal event follows by
-  // moments; a crash in between leaves a finished job whose events never
-  // end (and its watchers waiting for ever). For a `job` finished in the
-  // store, waits up to `wait` for the event, then logs it from the store.
-  void ensure_terminal_event(const v1::Job& job, std::chrono::milliseconds wait);
 
   const Options& options_;
   Authenticator auth_;

@@ -3,9 +3,11 @@
 #include <google/protobuf/util/json_util.h>
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 
+#include "proto/chute/v1/job_state.h"
 #include "server/job_store.h"
 
 namespace chute::server {
@@ -197,6 +199,18 @@ std::int64_t EventHub::last_seq(const std::string& job_id) {
   }
   release(job_id, l);
   return seq;
+}
+
+std::optional<v1::Job::State> EventHub::last_state(const std::string& job_id) {
+  auto l = log(job_id, false);
+  std::optional<v1::Job::State> state;
+  {
+    std::lock_guard lock(l->mutex);
+    const auto it = std::find_if(l->events.rbegin(), l->events.rend(), [](const v1::JobEvent& e) { return e.has_state(); });
+    if (it != l->events.rend()) state = it->state().state();
+  }
+  release(job_id, l);
+  return state;
 }
 
 std::size_t EventHub::logs_in_memory() {

@@ -16,6 +16,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -48,6 +49,8 @@ class EventHub {
   // `wait` for one (or for wake_all).
   Batch read(const std::string& job_id, std::int64_t after_seq, std::chrono::milliseconds wait);
   std::int64_t last_seq(const std::string& job_id);
+  // The state of the job's last state event; nullopt when it has none.
+  std::optional<v1::Job::State> last_state(const std::string& job_id);
   // Wakes every waiting reader (shutdown).
   void wake_all();
   // Jobs whose events are in memory now (for tests of the eviction).

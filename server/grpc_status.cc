@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <exception>
 #include <string>
 
 #include "core/validation_error.h"
@@ -42,6 +43,11 @@ namespace {
 grpc::Status status_of(std::exception_ptr error) {
   try {
     std::rethrow_exception(error);
+  } catch (const ErrorAt& e) {
+    const auto* nested = dynamic_cast<const std::nested_exception*>(&e);
+    if (!nested || !nested->nested_ptr()) return {grpc::StatusCode::INTERNAL, e.what()};
+    const grpc::Status inner = status_of(nested->nested_ptr());
+    return {inner.error_code(), std::string(e.what()) + ": " + inner.error_message()};
   } catch (const chute::ValidationError& e) {
     // The message already names the field ("spec." marks where it lives in
     // the request).
@@ -73,6 +79,8 @@ grpc::Status status_of(std::exception_ptr error) {
     return {grpc::StatusCode::UNAUTHENTICATED, e.what()};
   } catch (const PermissionError& e) {
     return {grpc::StatusCode::PERMISSION_DENIED, e.what()};
+  } catch (const CallCancelledError& e) {
+    return {grpc::StatusCode::CANCELLED, e.what()};
   } catch (const std::exception& e) {
     spdlog::error("internal error: {}", e.what());
     return {grpc::StatusCode::INTERNAL, e.what()};

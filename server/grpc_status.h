@@ -12,7 +12,9 @@ namespace chute::server {
 // naming the field, NotFoundError -> NOT_FOUND, PreconditionError ->
 // FAILED_PRECONDITION, QueueFullError and LimitError -> RESOURCE_EXHAUSTED,
 // DrainingError -> UNAVAILABLE, UnauthenticatedError -> UNAUTHENTICATED,
-// PermissionError -> PERMISSION_DENIED, anything else -> INTERNAL.
+// PermissionError -> PERMISSION_DENIED, CallCancelledError -> CANCELLED,
+// ErrorAt -> as the error it nests, its place in front, anything else ->
+// INTERNAL.
 grpc::Status to_grpc_status(std::exception_ptr error);
 
 // Runs `body` (returning grpc::Status) and converts what it throws.

@@ -19,6 +19,7 @@
 #include "server/job/job_memory.h"
 #include "server/job/job_spec_json.h"
 #include "server/job/spec_convert.h"
+#include "server/job/sweep_grid.h"
 #include "server/job_runner.h"
 #include "server/service_errors.h"
 #include "server/sha256.h"
@@ -78,6 +79,9 @@ std::string replaced(std::string text, const std::string& from, const std::strin
 }
 
 constexpr const char* kIncomingDir = ".incoming";
+
+// A sweep's request_id and each text of its grid.
+constexpr std::size_t kMaxSweepFieldBytes = 256;
 
 }  // namespace
 
@@ -259,7 +263,7 @@ void JobIntake::announce(const v1::Job& job, const PreparedJob& p) {
   if (p.initial_state) place_upload(p, id);
   job::write_file_atomically(jobs_dir_ / id / kJobSpecFile, p.spec_json);
   // The workers claim a job only once this event is logged (Scheduler).
-  hub_.append_state(id, v1::Job::QUEUED, "submitted");
+  scheduler_.lifecycle().submitted(id);
   if (job.sweep_id().empty())
     spdlog::info("job={} user={} queued (name '{}', priority {})", id, p.owner, p.spec.name(), p.priority);
   else
@@ -325,6 +329,88 @@ v1::Sweep JobIntake::create_sweep(const Caller& caller, const std::string& reque
                inserted.sweep.jobs_size(), def.name());
   scheduler_.wake();
   return std::move(inserted.sweep);
+}
+
+std::vector<v1::SubmitJobResponse> JobIntake::submit_all(const Caller& caller, const v1::SubmitJobsRequest& req) {
+  if (req.jobs_size() == 0) throw BadRequestError("jobs: empty");
+  if (static_cast<std::size_t>(req.jobs_size()) > job::kMaxSweepPoints)
+    throw BadRequestError("jobs: " + std::to_string(req.jobs_size()) + " in one call, at most " +
+                          std::to_string(job::kMaxSweepPoints));
+  std::vector<PreparedJob> prepared;
+  for (int i = 0; i < req.jobs_size(); ++i) {
+    try {
+      prepared.push_back(prepare(caller, req.jobs(i)));
+    } catch (...) {
+      std::throw_with_nested(ErrorAt("jobs[" + std::to_string(i) + "]"));
+    }
+  }
+  return create_all(caller, prepared);
+}
+
+v1::Sweep JobIntake::submit_sweep(const Caller& caller, const v1::CreateSweepRequest& req) {
+  if (req.request_id().empty()) throw BadRequestError("request_id is required");
+  if (req.request_id().size() > kMaxSweepFieldBytes)
+    throw BadRequestError("request_id: longer than " + std::to_string(kMaxSweepFieldBytes) + " bytes");
+  if (!req.has_base_spec()) throw BadRequestError("base_spec is required");
+  // The grid as sent, bounded before it is expanded.
+  job::SweepGrid grid;
+  grid.base = req.base_spec();
+  std::size_t values = 0;
+  const auto check_text = [](const char* what, const std::string& text) {
+    if (text.size() > kMaxSweepFieldBytes)
+      throw BadRequestError(std::string(what) + ": " + std::to_string(text.size()) + " bytes, at most " +
+                            std::to_string(kMaxSweepFieldBytes));
+  };
+  for (const auto& a : req.axes()) {
+    check_text("axes.field", a.field());
+    grid.axes.push_back({a.field(), {}});
+    for (const auto& v : a.values()) {
+      check_text("axes.values", v);
+      grid.axes.back().values.push_back(v);
+      if (++values > job::kMaxSweepPoints)
+        throw BadRequestError("axes: more than " + std::to_string(job::kMaxSweepPoints) + " values");
+    }
+  }
+  for (const auto& f : req.point_fields()) {
+    check_text("point_fields", f);
+    grid.point_fields.push_back(f);
+  }
+  if (static_cast<std::size_t>(req.points_size()) > job::kMaxSweepPoints)
+    throw BadRequestError("points: more than " + std::to_string(job::kMaxSweepPoints));
+  for (const auto& p : req.points()) {
+    grid.points.emplace_back();
+    for (const auto& v : p.values()) {
+      check_text("points.values", v);
+      grid.points.back().push_back(v);
+    }
+  }
+  const auto points = job::expand_sweep(grid);  // SweepGridError, SweepPointError
+  // Every point passes what a SubmitJob of it would, before any is made.
+  std::vector<PreparedJob> prepared;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    v1::SubmitJobRequest one;
+    one.set_request_id(req.request_id());  // the jobs get the sweep's own ids
+    *one.mutable_spec() = points[i].spec;
+    one.set_owner(req.owner());
+    one.set_priority(req.priority());
+    // The upload is checked and staged once, for the first point; the
+    // others share it (each job's directory gets a link to it).
+    const auto shared = prepared.empty() ? nullptr : prepared.front().initial_state;
+    if (req.has_initial_state() && !shared) *one.mutable_initial_state() = req.initial_state();
+    try {
+      prepared.push_back(prepare(caller, one, shared));
+    } catch (...) {
+      std::throw_with_nested(ErrorAt(job::sweep_point_label(i, points.size(), points[i])));
+    }
+  }
+  v1::Sweep def;
+  def.set_owner(prepared.front().owner);
+  def.set_name(req.base_spec().name());
+  *def.mutable_base_spec() = req.base_spec();
+  *def.mutable_axes() = req.axes();
+  *def.mutable_point_fields() = req.point_fields();
+  *def.mutable_points() = req.points();
+  return create_sweep(caller, req.request_id(), def, prepared);
 }
 
 }  // namespace chute::server

@@ -86,17 +86,20 @@ class JobIntake {
   // user's request_id too, without saying whose).
   v1::SubmitJobResponse create(const Caller& caller, const PreparedJob& job);
 
-  // Several prepared jobs, all or none, in one transaction: each as
-  // create() would. Throws as create(), naming the job ("jobs[3]: ...");
-  // then none was created.
-  std::vector<v1::SubmitJobResponse> create_all(const Caller& caller, const std::vector<PreparedJob>& jobs);
+  // SubmitJobs: every request prepared, then all created or none, in one
+  // transaction. Throws as prepare() and create() do, nested in ErrorAt
+  // naming the job ("jobs[3]"), or BadRequestError for an empty batch or
+  // one over job::kMaxSweepPoints.
+  std::vector<v1::SubmitJobResponse> submit_all(const Caller& caller, const v1::SubmitJobsRequest& request);
 
-  // A sweep (`def`: owner, name, base_spec, axes or points) and its
-  // prepared jobs, one per point in point order, in one transaction; a
-  // request_id already used returns that sweep if it is the caller's and
-  // the same size. Throws as create().
-  v1::Sweep create_sweep(const Caller& caller, const std::string& request_id, const v1::Sweep& def,
-                         const std::vector<PreparedJob>& jobs);
+  // CreateSweep: the grid (bounded before it is expanded) expanded into
+  // its points, each prepared as a SubmitJob of it would be, then the
+  // sweep and its jobs created in one transaction; a request_id already
+  // used returns that sweep if it is the caller's and the same size.
+  // Throws BadRequestError for a missing or over-long field, the grid's
+  // errors (SweepGridError, SweepPointError), a point's as prepare() in
+  // ErrorAt naming the point, and as create().
+  v1::Sweep submit_sweep(const Caller& caller, const v1::CreateSweepRequest& request);
 
   // prepare, then create: SubmitJob.
   v1::SubmitJobResponse submit(const Caller& caller, const v1::SubmitJobRequest& request) {
@@ -105,6 +108,14 @@ class JobIntake {
 
  private:
   void check_free_disk() const;
+  // Several prepared jobs, all or none, in one transaction: each as
+  // create() would. Throws as create(), naming the job ("jobs[3]: ...");
+  // then none was created.
+  std::vector<v1::SubmitJobResponse> create_all(const Caller& caller, const std::vector<PreparedJob>& jobs);
+  // A sweep (`def`: owner, name, base_spec, axes or points) and its
+  // prepared jobs, one per point in point order, in one transaction.
+  v1::Sweep create_sweep(const Caller& caller, const std::string& request_id, const v1::Sweep& def,
+                         const std::vector<PreparedJob>& jobs);
   // A retried request_id must be the caller's and the same job (spec,
   // owner, upload); a QUEUED one whose upload a crash kept from its
   // directory gets it now. Throws ConflictError with `where` in front of

@@ -15,7 +15,7 @@
 #include "server/job/job_memory.h"
 #include "server/job/job_spec_json.h"
 #include "server/job/spec_convert.h"
-#include "server/live_stats.h"
+#include "server/progress_proto.h"
 
 namespace chute::server {
 

@@ -17,10 +17,6 @@ std::int64_t now_unix_ms() {
   return duration_cast<milliseconds>(system_clock::now().time_since_epoch()).count();
 }
 
-bool is_terminal(v1::Job::State s) {
-  return s == v1::Job::SUCCEEDED || s == v1::Job::FAILED || s == v1::Job::CANCELLED;
-}
-
 std::string state_name(v1::Job::State s) { return v1::Job::State_Name(s); }
 
 namespace {

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "chute/v1/chute_service.pb.h"
+#include "proto/chute/v1/job_state.h"  // is_terminal
 
 struct sqlite3;
 
@@ -87,7 +88,8 @@ class JobStore {
             const std::string& page_token, int page_size, const std::string& sweep_id = "");
 
   // Sets the state if it is one of `from`; false otherwise. RUNNING sets the
-  // start time, a terminal state the end time.
+  // start time, a terminal state the end time. Only JobLifecycle calls it
+  // (job_lifecycle.h: with the event, and only as its table allows).
   bool transition(const std::string& id, std::initializer_list<v1::Job::State> from,
                   v1::Job::State to, const std::string& reason);
 
@@ -133,7 +135,6 @@ class JobStore {
   sqlite3* db_ = nullptr;
 };
 
-bool is_terminal(v1::Job::State state);
 // "QUEUED", "RUNNING", ...
 std::string state_name(v1::Job::State state);
 

@@ -109,6 +109,17 @@ void Metrics::job_stopped(const std::string& job_id) {
   rates_.erase(job_id);
 }
 
+void Metrics::count_transition(v1::Job::State from, v1::Job::State to) {
+  std::lock_guard lock(mutex_);
+  ++transitions_[{from, to}];
+}
+
+std::uint64_t Metrics::transitions(v1::Job::State from, v1::Job::State to) const {
+  std::lock_guard lock(mutex_);
+  const auto it = transitions_.find({from, to});
+  return it == transitions_.end() ? 0 : it->second;
+}
+
 std::string Metrics::render(const StoreFigures& store) const {
   std::ostringstream o;
   header(o, "chuted_jobs", "gauge", "Jobs in the store by state.");
@@ -152,6 +163,11 @@ std::string Metrics::render(const StoreFigures& store) const {
       << number(r.steps_per_second) << "\n";
   header(o, "chuted_steps_total", "counter", "Simulation steps run by all jobs since the daemon started.");
   o << "chuted_steps_total " << steps_total_ << "\n";
+  header(o, "chuted_job_transitions_total", "counter",
+         "Job state changes since the daemon started, by state before and after (from NONE: submitted).");
+  for (const auto& [key, n] : transitions_)
+    o << "chuted_job_transitions_total{from=\"" << (key.first == v1::Job::STATE_UNSPECIFIED ? "NONE" : state_name(key.first))
+      << "\",to=\"" << state_name(key.second) << "\"} " << n << "\n";
   header(o, "chuted_rpcs_total", "counter", "RPCs handled, by method and status code.");
   for (const auto& [key, n] : rpcs_) {
     // "/chute.v1.ChuteService/SubmitJob" -> service, method

@@ -32,6 +32,10 @@ class Metrics {
   void job_progress(const std::string& job_id, const std::string& owner, double steps_per_second,
                     std::int64_t steps_done);
   void job_stopped(const std::string& job_id);
+  // A job went `from` -> `to` (JobLifecycle; STATE_UNSPECIFIED: submitted).
+  void count_transition(v1::Job::State from, v1::Job::State to);
+  // chuted_job_transitions_total{from, to} so far.
+  std::uint64_t transitions(v1::Job::State from, v1::Job::State to) const;
 
   // What the store says at the time of the scrape.
   struct StoreFigures {
@@ -62,6 +66,7 @@ class Metrics {
   std::map<v1::Job::State, Histogram> run_;
   std::map<std::string, Rate> rates_;  // running jobs
   std::uint64_t steps_total_ = 0;
+  std::map<std::pair<v1::Job::State, v1::Job::State>, std::uint64_t> transitions_;
 };
 
 // The name Prometheus clients expect for a gRPC status code ("OK",

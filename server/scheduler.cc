@@ -21,6 +21,7 @@ namespace chute::server {
 Scheduler::Scheduler(const Options& options, std::filesystem::path jobs_dir, JobStore& store, EventHub& hub,
                      Metrics* metrics, std::unique_ptr<Executor> executor)
     : options_(options), jobs_dir_(std::move(jobs_dir)), store_(store), hub_(hub), metrics_(metrics),
+      lifecycle_(store, hub, metrics),
       executor_(executor ? std::move(executor) : std::make_unique<LocalExecutor>(options, hub, store, metrics)) {}
 
 Scheduler::~Scheduler() { drain(); }
@@ -31,10 +32,6 @@ void Scheduler::drop_checkpoint(const std::string& id) const {
 }
 
 void Scheduler::recover() {
-  // A crash between SubmitJob storing a job and logging its QUEUED event
-  // left the job without it (and unclaimable, see work()); log it now.
-  for (const auto& id : store_.ids_in_state(v1::Job::QUEUED))
-    if (hub_.last_seq(id) == 0) hub_.append_state(id, v1::Job::QUEUED, "submitted");
   for (const auto& id : store_.ids_in_state(v1::Job::RUNNING)) {
     if (executor_->adopts_running()) {
       // It ran on in Slurm; a cancel accepted before the crash is the
@@ -49,13 +46,17 @@ void Scheduler::recover() {
     const auto to = cancelled ? v1::Job::CANCELLED : v1::Job::QUEUED;
     const std::string reason = cancelled ? "cancelled (the daemon restarted before the job stopped)"
                                          : "requeued after the daemon stopped while it ran";
-    if (store_.transition(id, {v1::Job::RUNNING}, to, reason)) {
+    if (lifecycle_.transition(id, v1::Job::RUNNING, to, reason)) {
       const auto job = store_.get(id, false);
       spdlog::info("job={} user={} {}", id, job ? job->owner() : "", reason);
       if (cancelled) drop_checkpoint(id);
-      hub_.append_state(id, to, reason);
     }
   }
+  // A crash between a state change in the store and its event (a submit
+  // stored but not announced, say, which no worker would ever claim).
+  for (const auto state : {v1::Job::QUEUED, v1::Job::RUNNING})
+    for (const auto& id : store_.ids_in_state(state))
+      if (const auto job = store_.get(id, false)) lifecycle_.reconcile(*job);
 }
 
 void Scheduler::start() {
@@ -81,13 +82,24 @@ v1::Job Scheduler::cancel(const std::string& id) {
     } else if (store_.request_cancel(id)) {
       // RUNNING but in no worker's hands: re-adopted, waiting for one; it
       // carries out the cancel when it takes the job.
-    } else if (store_.transition(id, {v1::Job::QUEUED}, v1::Job::CANCELLED, "cancelled while queued")) {
-      hub_.append_state(id, v1::Job::CANCELLED, "cancelled while queued");
+    } else {
+      (void)lifecycle_.transition(id, v1::Job::QUEUED, v1::Job::CANCELLED, "cancelled while queued");
     }
   }
   auto job = store_.get(id);
   if (!job) throw NotFoundError("no job " + id);
   return *job;
+}
+
+int Scheduler::cancel_unfinished(const std::vector<v1::Job>& jobs) {
+  int cancelled = 0;
+  for (const bool running : {false, true})
+    for (const auto& j : jobs)
+      if (!is_terminal(j.state()) && (j.state() == v1::Job::RUNNING) == running) {
+        (void)cancel(j.id());
+        ++cancelled;
+      }
+  return cancelled;
 }
 
 v1::Job Scheduler::extend(const std::string& id, double more_sample_tau) {
@@ -115,9 +127,8 @@ v1::Job Scheduler::extend(const std::string& id, double more_sample_tau) {
     // store's QUEUED and its QUEUED event, and the answer is the job as
     // this call left it (QUEUED), not as a worker may have taken it since.
     std::lock_guard lock(mutex_);
-    if (!store_.extend(id, spec, reason))
+    if (!lifecycle_.extend(id, spec, reason))
       throw PreconditionError("job " + id + " changed state meanwhile; look again");
-    hub_.reopen(id, v1::Job::QUEUED, reason);
     now = store_.get(id);
     wake_.notify_all();
   }
@@ -175,7 +186,7 @@ std::optional<Scheduler::Taken> Scheduler::take_next() {
   // logs the event a moment later (then wakes the workers).
   if (!id || hub_.last_seq(*id) == 0) return std::nullopt;
   const auto job = store_.get(*id, false);
-  if (!job || !store_.transition(*id, {v1::Job::QUEUED}, v1::Job::RUNNING, "running")) return std::nullopt;
+  if (!job || !lifecycle_.transition(*id, v1::Job::QUEUED, v1::Job::RUNNING, "running")) return std::nullopt;
   last_served_ = *owner;
   return Taken{*id, *owner, job->create_time_unix_ms(), job->start_time_unix_ms() == 0};
 }
@@ -201,10 +212,7 @@ void Scheduler::work() {
     const std::string& id = taken.id;
     const auto started = std::chrono::steady_clock::now();
     if (metrics_ && taken.first_start) metrics_->observe_wait(static_cast<double>(now_unix_ms() - taken.create_ms) / 1e3);
-    if (!taken.adopting) {
-      hub_.append_state(id, v1::Job::RUNNING, "running");
-      spdlog::info("job={} user={} running", id, taken.owner);
-    }
+    if (!taken.adopting) spdlog::info("job={} user={} running", id, taken.owner);
     std::string spec_json;
     JobOutcome outcome;
     try {
@@ -254,10 +262,8 @@ void Scheduler::work() {
         reason = outcome.reason;
       }
       // Under the lock, so that a cancel sees either the running job or
-      // the state it ends in. The store first: a watcher that has seen the
-      // terminal event finds the job finished in GetJob and FetchResults.
-      store_.transition(id, {v1::Job::RUNNING}, to, reason);
-      hub_.append_state(id, to, reason);
+      // the state it ends in.
+      (void)lifecycle_.transition(id, v1::Job::RUNNING, to, reason);
       // Another worker may be waiting for this owner's running count to drop.
       wake_.notify_all();
     }

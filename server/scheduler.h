@@ -1,8 +1,9 @@
 // The worker threads: each takes the next QUEUED job (owners take turns,
 // fair_share.h; within an owner's queue the highest priority, then the
-// oldest), sets it RUNNING in the store (compare-and-set), hands it to the
-// executor (executor.h: run_job on this thread, or a Slurm job) and records
-// the outcome. An owner running --max-running-per-user
+// oldest), sets it RUNNING (compare-and-set), hands it to the executor
+// (executor.h: run_job on this thread, or a Slurm job) and records the
+// outcome. Every state change goes through the scheduler's JobLifecycle
+// (job_lifecycle.h), which the intake and the service use too. An owner running --max-running-per-user
 // jobs waits for one of them to end; every queued job waits while the disk
 // has less than --min-free-disk-mb free.
 // Cancelling a queued job ends it at once; cancelling a running one records
@@ -26,6 +27,7 @@
 #include "server/event_hub.h"
 #include "server/executor.h"
 #include "server/job/job_cost.h"
+#include "server/job_lifecycle.h"
 #include "server/job_store.h"
 #include "server/metrics.h"
 #include "server/options.h"
@@ -41,8 +43,10 @@ class Scheduler {
   ~Scheduler();  // drains
 
   // Puts jobs left RUNNING by a crash back in the queue (or ends them
-  // CANCELLED when a cancel had been accepted for them), and logs the
-  // QUEUED event of a job whose submit the crash cut short. With an
+  // CANCELLED when a cancel had been accepted for them), and gives every
+  // other unfinished job the state event a crash kept from its events
+  // (JobLifecycle::reconcile: the QUEUED of a job whose submit the crash
+  // cut short, say). With an
   // executor that runs jobs elsewhere (Slurm) a RUNNING job stays RUNNING
   // and is re-adopted by the first free worker. Call before start.
   void recover();
@@ -52,6 +56,10 @@ class Scheduler {
   // running job is still RUNNING until its worker has stopped it, but the
   // cancel is in the store by then).
   v1::Job cancel(const std::string& id);
+  // Cancels each of `jobs` (as last read) that had not finished, the
+  // queued first, so that a worker a cancelled one frees does not start
+  // one of them meanwhile; returns how many.
+  int cancel_unfinished(const std::vector<v1::Job>& jobs);
   // ExtendJob: a SUCCEEDED job samples `more_sample_tau` more from its exact
   // final state. Its spec (in the store, spec.json, the results) records the
   // longer sampling; it goes back to QUEUED, its events numbered on, and a
@@ -61,6 +69,9 @@ class Scheduler {
   v1::Job extend(const std::string& id, double more_sample_tau);
   // Returns once every worker has stopped.
   void drain();
+
+  // The one owner of job state changes.
+  JobLifecycle& lifecycle() { return lifecycle_; }
 
   // Each queued job's place in the order the workers will take them and
   // the seconds until it starts (queue_forecast.h), keyed by job id.
@@ -91,6 +102,7 @@ class Scheduler {
   JobStore& store_;
   EventHub& hub_;
   Metrics* metrics_;
+  JobLifecycle lifecycle_;
   std::unique_ptr<Executor> executor_;
   std::mutex mutex_;
   std::deque<std::string> adopt_;  // RUNNING jobs of an earlier daemon, to take over

@@ -44,5 +44,15 @@ class UnauthenticatedError : public std::runtime_error {
 class PermissionError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
+// The client cancelled the call (a watcher went away).          -> CANCELLED
+class CallCancelledError : public std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+// Where, in a request of many parts, the error it nests happened ("jobs[3]",
+// a sweep's point): thrown with std::throw_with_nested, mapped as the
+// nested error with `where: ` in front of its message.
+class ErrorAt : public std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
 
 }  // namespace chute::server

@@ -156,6 +156,10 @@ target_compile_definitions(test_chuted_crash PRIVATE CHUTED_BIN="$<TARGET_FILE:c
 chute_test(test_service_adapter test_service_adapter.cc)
 target_link_libraries(test_service_adapter PRIVATE chute_server chute_test_support)
 
+# The job state machine's table, on a real store and events directory.
+chute_test(test_job_lifecycle test_job_lifecycle.cc)
+target_link_libraries(test_job_lifecycle PRIVATE chute_server chute_test_support)
+
 # Identity: the token file, the Authenticator, and a real chuted with tokens.
 chute_test(test_chuted_auth test_chuted_auth.cc PROCESSORS 2 LABELS daemon quick
   SLOW daemon ChutedAuth.SighupRevokesRemovedTokensAndAMalformedFileKeepsTheOldOnes)

@@ -89,7 +89,8 @@ TEST(ChutedMetrics, ScrapeCountsJobsByStateQueueDepthAndRpcsByCode) {
   const std::string body = response.substr(response.find("\r\n\r\n") + 4);
   for (const char* family : {"chuted_jobs gauge", "chuted_queue_depth gauge", "chuted_job_run_seconds histogram",
                              "chuted_job_wait_seconds histogram", "chuted_rpcs_total counter",
-                             "chuted_job_steps_per_second gauge", "chuted_steps_total counter"})
+                             "chuted_job_steps_per_second gauge", "chuted_steps_total counter",
+                             "chuted_job_transitions_total counter"})
     EXPECT_NE(body.find(std::string("# TYPE ") + family), std::string::npos) << family;
   const auto s = samples(body);
 
@@ -119,6 +120,14 @@ TEST(ChutedMetrics, ScrapeCountsJobsByStateQueueDepthAndRpcsByCode) {
   EXPECT_GT(value(s, "chuted_job_run_seconds_sum{state=\"SUCCEEDED\"}"), 0);
   EXPECT_GT(value(s, "chuted_job_steps_per_second{job=\"" + slow.id() + "\",user=\"alice\"}"), 0);
   EXPECT_GT(value(s, "chuted_steps_total"), 0);
+  // Each state change once, as the lifecycle's table names it.
+  const std::string moved = "chuted_job_transitions_total{from=";
+  EXPECT_EQ(value(s, moved + "\"NONE\",to=\"QUEUED\"}"), 6);
+  EXPECT_EQ(value(s, moved + "\"QUEUED\",to=\"RUNNING\"}"), 4);
+  EXPECT_EQ(value(s, moved + "\"RUNNING\",to=\"SUCCEEDED\"}"), 2);
+  EXPECT_EQ(value(s, moved + "\"RUNNING\",to=\"FAILED\"}"), 1);
+  EXPECT_EQ(value(s, moved + "\"QUEUED\",to=\"CANCELLED\"}"), 1);
+  EXPECT_EQ(s.count(moved + "\"RUNNING\",to=\"CANCELLED\"}"), 0u);
 
   EXPECT_EQ(http_get(address, "/other").rfind("HTTP/1.0 404", 0), 0u);
 }

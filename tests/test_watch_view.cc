@@ -5,6 +5,9 @@
 
 #include <gtest/gtest.h>
 
+#include "client/job_text.h"
+#include "client/progress_bar.h"
+
 #include <cstdio>
 #include <cstdlib>
 #include <string>
@@ -101,6 +104,37 @@ TEST(WatchView, OnATerminalTheHeaderFollowsTheStateAndAReconnectPrintsNothingTwi
   EXPECT_EQ(count_of(screen, "[2] RUNNING: running"), 1u) << out.text();
   EXPECT_EQ(count_of(screen, "job j0123456789 (tiny\\x1b[2J): SUCCEEDED (finished)"), 1u) << out.text();
   for (const auto& l : screen) EXPECT_EQ(l.find('\x1b'), std::string::npos) << l;
+}
+
+// One renderer: `chute run` (the core's Progress) and `chute watch` (the
+// daemon's JobProgress) say the same of the same progress.
+TEST(ProgressText, RunAndWatchSayTheSameOfTheSameProgress) {
+  Progress core;
+  core.phase = Phase::kSample;
+  core.step = 1200;
+  core.total_steps = 5000;
+  core.time = 0.12;
+  core.steps_per_second = 8100;
+  core.eta_seconds = 4;
+  core.steady = true;
+  v1::JobProgress wire;
+  wire.set_phase("sample");
+  wire.set_step(1200);
+  wire.set_total_steps(5000);
+  wire.set_time_tau(0.12);
+  wire.set_steps_per_second(8100);
+  wire.set_eta_seconds(4);
+  wire.set_steady(true);
+  const std::string line = "sample      1200/5000 steps ( 24%)  t = 0.12 tau  8.1k steps/s  ETA 0:04  steady";
+  EXPECT_EQ(progress_text(wire), line);
+  EXPECT_EQ(describe_progress(core), line);  // no contacts yet: nothing more
+  EXPECT_EQ(progress_text(wire, false), "sample      1200/5000 steps ( 24%)  t = 0.12 tau  8.1k steps/s  steady");
+  EXPECT_EQ(terminal_line(figures_of(core), 200), terminal_line(figures_of(wire), 200));
+  EXPECT_EQ(format_rate(812), "812");
+  EXPECT_EQ(format_rate(1.26e6), "1.3M");
+  // A daemon's phase is escaped before it reaches the terminal.
+  wire.set_phase("\x1b[2Jsample");
+  EXPECT_EQ(progress_text(wire).find('\x1b'), std::string::npos) << progress_text(wire);
 }
 
 }  // namespace

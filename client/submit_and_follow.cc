@@ -1,4 +1,4 @@
-#include "client/submit_jobs.h"
+#include "client/submit_and_follow.h"
 
 #include <unistd.h>
 
@@ -8,8 +8,8 @@
 #include "client/error_line.h"
 #include "client/exit_status.h"
 #include "client/job_follow.h"
-#include "client/run_options.h"
 #include "client/terminal_text.h"
+#include "client/usage_error.h"
 #include "client/watch_view.h"
 
 namespace chute::cli {

@@ -1,4 +1,4 @@
-#include "server/live_stats.h"
+#include "server/progress_proto.h"
 
 #include <algorithm>
 #include <cmath>
