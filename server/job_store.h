@@ -95,7 +95,8 @@ class JobStore {
 
   // A SUCCEEDED job whose files are still there goes back to QUEUED under
   // `spec_json` (its spec with a longer sampling), unfetched again; false
-  // if it is not such a job (compare-and-set, as transition).
+  // if it is not such a job (compare-and-set, as transition). Only
+  // JobLifecycle calls it, as it calls transition().
   bool extend(const std::string& id, const std::string& spec_json, const std::string& reason);
 
   // Records, durably, that a cancel was accepted for the job, if it is
