@@ -1,6 +1,6 @@
 // What a chute run computes: the pile, the numerics, the schedule of the
 // two phases, what is measured and what is written. Filled from a job spec
-// by the front ends (server/job/spec_convert.cc); validate() states every
+// by the front ends (jobs/spec_convert.cc); validate() states every
 // range once, naming the job-spec field. How a run is driven (stop flag,
 // checkpoint and output paths) is RunControl's, in core/chute_run.h.
 #pragma once

@@ -10,7 +10,7 @@
 #include "jobs/job_dir.h"
 #include "jobs/job_memory.h"
 #include "jobs/run_in_dir.h"
-#include "server/live_stats.h"
+#include "server/progress_proto.h"
 
 namespace chute::server {
 

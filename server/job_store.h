@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "chute/v1/chute_service.pb.h"
+#include "proto/chute/v1/job_state.h"  // is_terminal
 
 struct sqlite3;
 
@@ -87,13 +88,15 @@ class JobStore {
             const std::string& page_token, int page_size, const std::string& sweep_id = "");
 
   // Sets the state if it is one of `from`; false otherwise. RUNNING sets the
-  // start time, a terminal state the end time.
+  // start time, a terminal state the end time. Only JobLifecycle calls it
+  // (job_lifecycle.h: with the event, and only as its table allows).
   bool transition(const std::string& id, std::initializer_list<v1::Job::State> from,
                   v1::Job::State to, const std::string& reason);
 
   // A SUCCEEDED job whose files are still there goes back to QUEUED under
   // `spec_json` (its spec with a longer sampling), unfetched again; false
-  // if it is not such a job (compare-and-set, as transition).
+  // if it is not such a job (compare-and-set, as transition). Only
+  // JobLifecycle calls it, as it calls transition().
   bool extend(const std::string& id, const std::string& spec_json, const std::string& reason);
 
   // Records, durably, that a cancel was accepted for the job, if it is
@@ -133,7 +136,6 @@ class JobStore {
   sqlite3* db_ = nullptr;
 };
 
-bool is_terminal(v1::Job::State state);
 // "QUEUED", "RUNNING", ...
 std::string state_name(v1::Job::State state);
 

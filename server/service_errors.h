@@ -1,6 +1,6 @@
 // Errors of the daemon's own making (as opposed to a bad spec, which the
 // spec code reports with chute::ValidationError and the errors of
-// server/job/spec_error.h). to_grpc_status (grpc_status.h) maps each to its
+// jobs/spec_error.h). to_grpc_status (grpc_status.h) maps each to its
 // gRPC code in one place.
 #pragma once
 
@@ -42,6 +42,16 @@ class UnauthenticatedError : public std::runtime_error {
 };
 // The caller may not act on this job (someone else's).        -> PERMISSION_DENIED
 class PermissionError : public std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+// The client cancelled the call (a watcher went away).          -> CANCELLED
+class CallCancelledError : public std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+// Where, in a request of many parts, the error it nests happened ("jobs[3]",
+// a sweep's point): thrown with std::throw_with_nested, mapped as the
+// nested error with `where: ` in front of its message.
+class ErrorAt : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 

@@ -4,7 +4,7 @@
 # a rule is named with its line, and the check fails.
 #   core/    nothing of the project but core/ (no gRPC, no protobuf)
 #   common/  nothing of the project but common/
-#   jobs/    core/, common/, jobs/ and the generated protobuf types (chute/v1/)
+#   jobs/    core/, common/, jobs/, the generated protobuf types (chute/v1/) and proto/ (job_state.h)
 #   client/  anything but server/
 #   server/  anything but client/
 #   bench/   core/ and bench/ only
@@ -23,9 +23,9 @@ grep -rnE --include='*.h' --include='*.cc' '^[[:space:]]*#[[:space:]]*include[[:
     BEGIN {
       allowed["core"] = " core "
       allowed["common"] = " common "
-      allowed["jobs"] = " core common jobs chute "
-      allowed["client"] = " client core common jobs chute "
-      allowed["server"] = " server core common jobs chute "
+      allowed["jobs"] = " core common jobs chute proto "
+      allowed["client"] = " client core common jobs chute proto "
+      allowed["server"] = " server core common jobs chute proto "
       allowed["bench"] = " bench core "
       bad = 0
     }

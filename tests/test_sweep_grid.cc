@@ -1,4 +1,4 @@
-// The one grid expansion (server/job/sweep_grid.h) that chuted, `chute
+// The one grid expansion (jobs/sweep_grid.h) that chuted, `chute
 // sweep` and `chute run --set` share, and the one rule for results
 // directory names (client/results_dir.h).
 #include <gtest/gtest.h>
