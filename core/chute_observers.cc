@@ -85,25 +85,66 @@ void ChuteObservers::restore(const State& s, Simulation& sim) {
   sim.set_record_contact_events(true);
 }
 
-void ChuteObservers::after_step(const Simulation& sim) {
-  lifetimes_.record(sim.ended_contacts());
+void ChuteObservers::after_step(const Simulation& sim, ThreadTeam* team) {
+  lifetimes_.record(sim.ended_contacts(), team);
   if ((sim.step_count() - start_step_) % profile_every_ != 0) return;
-  // Contacts streamed, not stored: a copy of every contact force would
-  // cost more memory than the contact histories.
-  const Particles& p = sim.particles();
-  ProfileAccumulator& block = block_profiles_[block_of(sim.step_count())];
-  profiles_.sample_particles(p);
-  block.sample_particles(p);
-  sim.for_each_contact_force([&](const PairForces::ContactForce& c) {
-    profiles_.add_contact(p, c);
-    block.add_contact(p, c);
-  });
-  profiles_.end_sample();
-  block.end_sample();
+  sample_profiles(sim, team, block_profiles_[block_of(sim.step_count())]);
   const PairStats& c = sim.contacts();
   n_c_sum_ += static_cast<double>(2 * c.flowing_contacts + c.base_contacts) /
               static_cast<double>(config_.geometry.flowing_particles);
   ++n_c_samples_;
+}
+
+int ChuteObservers::sample_parts(std::size_t n) {
+  // Parts of about 1000 spheres, at most 64: enough for the threads to
+  // share them out, few enough that merging them stays cheap.
+  constexpr std::size_t kSpheres = 1024, kMaxParts = 64;
+  return static_cast<int>(std::clamp<std::size_t>((n + kSpheres - 1) / kSpheres, 1, kMaxParts));
+}
+
+void ChuteObservers::sample_profiles(const Simulation& sim, ThreadTeam* team, ProfileAccumulator& block) {
+  const Particles& p = sim.particles();
+  const std::size_t n = p.size();
+  const int parts = sample_parts(n);
+  if (parts_.size() != static_cast<std::size_t>(parts))
+    parts_.assign(static_cast<std::size_t>(parts), ProfileAccumulator(box_, config_.slab_thickness, profiles_.z_origin()));
+  // Contacts streamed, not stored: a copy of every contact force would
+  // cost more memory than the contact histories.
+  auto fill = [&](int c) {
+    const std::size_t b = n * static_cast<std::size_t>(c) / static_cast<std::size_t>(parts);
+    const std::size_t e = n * static_cast<std::size_t>(c + 1) / static_cast<std::size_t>(parts);
+    ProfileAccumulator& part = parts_[static_cast<std::size_t>(c)];
+    part.clear_sums();
+    part.sample_particles(p, b, e);
+    sim.for_each_contact_force(b, e, [&](const PairForces::ContactForce& f) { part.add_contact(p, f); });
+  };
+  std::size_t slabs = 0;
+  if (team) {
+    team->run_chunks(parts, fill);
+  } else {
+    for (int c = 0; c < parts; ++c) fill(c);
+  }
+  for (const ProfileAccumulator& part : parts_) slabs = std::max(slabs, part.slab_end());
+  profiles_.reserve_slabs(slabs);
+  block.reserve_slabs(slabs);
+  // Slab by slab, the parts in order.
+  auto merge = [&](std::size_t k_begin, std::size_t k_end) {
+    for (const ProfileAccumulator& part : parts_) {
+      profiles_.add_slabs(part, k_begin, k_end);
+      block.add_slabs(part, k_begin, k_end);
+    }
+  };
+  if (team && slabs > 1) {
+    const int ranges = static_cast<int>(std::min<std::size_t>(slabs, 2 * static_cast<std::size_t>(team->size())));
+    team->run_chunks(ranges, [&](int r) {
+      merge(slabs * static_cast<std::size_t>(r) / static_cast<std::size_t>(ranges),
+            slabs * static_cast<std::size_t>(r + 1) / static_cast<std::size_t>(ranges));
+    });
+  } else {
+    merge(0, slabs);
+  }
+  profiles_.end_sample();
+  block.end_sample();
 }
 
 ChuteObservers::Derived ChuteObservers::derive() const {

@@ -21,8 +21,12 @@ class ChuteObservers {
 
   // Sampling begins after the simulation's current step.
   void start(Simulation& sim);
-  // Call after every step of the sampling phase.
-  void after_step(const Simulation& sim);
+  // Call after every step of the sampling phase. The work runs on the
+  // simulation's thread team (or on `team` when given), in parts that do
+  // not depend on the thread count: 1, 2 or 3 threads give the same
+  // statistics to the bit.
+  void after_step(const Simulation& sim) { after_step(sim, sim.thread_team()); }
+  void after_step(const Simulation& sim, ThreadTeam* team);
 
   // Live statistics of what has been sampled so far.
   void fill_live(Progress& progress) const;
@@ -66,6 +70,10 @@ class ChuteObservers {
   std::size_t block_of(std::int64_t step) const;
   // Omega(h/2) per stretch and its standard error, into rh.
   void fit_blocks(RheologyResults& rh, double z_lo, double z_hi) const;
+  // One profile sample into profiles_ and `block`, in parts (see after_step).
+  void sample_profiles(const Simulation& sim, ThreadTeam* team, ProfileAccumulator& block);
+  // How many parts a sample of n spheres is cut into: fixed by n alone.
+  static int sample_parts(std::size_t n);
 
   RunConfig config_;
   double t_col_, dt_;
@@ -79,6 +87,7 @@ class ChuteObservers {
   double n_c_sum_ = 0.0;
   std::int64_t n_c_samples_ = 0;
   Box box_;  // for fresh stretches
+  std::vector<ProfileAccumulator> parts_;  // a sample's partial sums, reused
 };
 
 }  // namespace chute

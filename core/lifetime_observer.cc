@@ -4,6 +4,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "core/thread_team.h"
+
 namespace chute {
 
 LifetimeObserver::LifetimeObserver(double t_col, double dt, double slab_thickness, double z_origin,
@@ -32,27 +34,57 @@ LifetimeObserver::LifetimeObserver(double t_col, double dt, double slab_thicknes
 // Copies of one blank slab, so that all slabs share their bin edges.
 LifetimeObserver::Slab LifetimeObserver::empty_slab() const { return blank_; }
 
+std::size_t LifetimeObserver::slab_index(double z) const {
+  return static_cast<std::size_t>(std::max(0.0, std::floor((z - z0_) / dz_)));
+}
+
 LifetimeObserver::Slab& LifetimeObserver::slab_at(double z) {
-  const auto k = static_cast<std::size_t>(std::max(0.0, std::floor((z - z0_) / dz_)));
+  const std::size_t k = slab_index(z);
   while (slabs_.size() <= k) slabs_.push_back(empty_slab());
   return slabs_[k];
 }
 
-void LifetimeObserver::record(const std::vector<ContactEvent>& ended) {
+void LifetimeObserver::record_slabs(const std::vector<ContactEvent>& ended, std::size_t k_begin,
+                                    std::size_t k_end, bool base) {
   for (const ContactEvent& e : ended) {
     if (e.birth_step < start_step_) continue;
-    const double tau_star = static_cast<double>(e.death_step - e.birth_step) * dt_ / t_col_;
     if (e.with_base) {
+      if (!base) continue;
       ++base_count_;
-      base_sum_ += tau_star;
+      base_sum_ += static_cast<double>(e.death_step - e.birth_step) * dt_ / t_col_;
       continue;
     }
-    Slab& s = slab_at(e.birth_z);
+    const std::size_t k = slab_index(e.birth_z);
+    if (k < k_begin || k >= k_end) continue;
+    const double tau_star = static_cast<double>(e.death_step - e.birth_step) * dt_ / t_col_;
+    Slab& s = slabs_[k];
     s.linear.add(tau_star);
     s.log.add(tau_star);
     s.sum_tau_star += tau_star;
     s.max_tau_star = std::max(s.max_tau_star, tau_star);
   }
+}
+
+void LifetimeObserver::record(const std::vector<ContactEvent>& ended, ThreadTeam* team) {
+  // The slabs first (one pass over the heights), so that the threads only
+  // add to slabs of their own.
+  std::size_t slabs = 0;
+  for (const ContactEvent& e : ended)
+    if (!e.with_base && e.birth_step >= start_step_) slabs = std::max(slabs, slab_index(e.birth_z) + 1);
+  while (slabs_.size() < slabs) slabs_.push_back(empty_slab());
+  // A thread's pass reads every event: worth it only for many of them.
+  constexpr std::size_t kMinEventsPerThread = 64;
+  const int threads = team ? team->size() : 1;
+  if (threads == 1 || ended.size() < kMinEventsPerThread * static_cast<std::size_t>(threads)) {
+    record_slabs(ended, 0, slabs_.size(), true);
+    return;
+  }
+  const int parts = std::min(2 * threads, static_cast<int>(std::max<std::size_t>(1, slabs)));
+  team->run_chunks(parts, [&](int c) {
+    const std::size_t b = slabs * static_cast<std::size_t>(c) / static_cast<std::size_t>(parts);
+    const std::size_t e = slabs * static_cast<std::size_t>(c + 1) / static_cast<std::size_t>(parts);
+    record_slabs(ended, b, e, c == 0);
+  });
 }
 
 void LifetimeObserver::finish(const NeighborList& list, const Particles& p) {

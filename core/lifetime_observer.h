@@ -15,6 +15,8 @@
 
 namespace chute {
 
+class ThreadTeam;
+
 struct LifetimeSummary {
   std::int64_t count = 0;     // completed flowing-flowing contacts
   double mean_tau_star = 0.0;
@@ -34,7 +36,9 @@ class LifetimeObserver {
 
   // Sampling starts at this step: contacts born before it are ignored.
   void start(std::int64_t step) { start_step_ = step; }
-  void record(const std::vector<ContactEvent>& ended);
+  // With a team, its threads take slab ranges, each binning the events of
+  // its slabs in the order given: the same sums as on one thread, to the bit.
+  void record(const std::vector<ContactEvent>& ended, ThreadTeam* team = nullptr);
   // Counts the contacts still open (born inside the window) as censored.
   void finish(const NeighborList& list, const Particles& p);
 
@@ -68,6 +72,10 @@ class LifetimeObserver {
 
  private:
   Slab& slab_at(double z);
+  std::size_t slab_index(double z) const;
+  // The events of slabs [k_begin, k_end) and, with `base`, those with the base.
+  void record_slabs(const std::vector<ContactEvent>& ended, std::size_t k_begin, std::size_t k_end,
+                    bool base);
   Slab empty_slab() const;
   Slab blank_;
 

@@ -3,6 +3,7 @@
 // contact history (spring, birth step) current.
 #pragma once
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstdint>
@@ -80,13 +81,16 @@ class PairForces {
   };
   void contact_forces(double dt, const Box& box, const Particles& p, const NeighborList& list,
                       std::vector<ContactForce>& out) const;
+  // Rows [row_begin, row_end) only, when given (the observers' chunks).
   template <class F>
   void for_each_contact_force(double dt, const Box& box, const Particles& p,
-                              const NeighborList& list, F&& f) const {
+                              const NeighborList& list, F&& f, std::size_t row_begin = 0,
+                              std::size_t row_end = static_cast<std::size_t>(-1)) const {
+    row_end = std::min<std::size_t>(row_end, list.rows());
     if (params_.model == ContactModel::kHertz) {
-      visit_contacts<HertzLaw>(dt, box, p, list, f);
+      visit_contacts<HertzLaw>(dt, box, p, list, f, row_begin, row_end);
     } else {
-      visit_contacts<HookeLaw>(dt, box, p, list, f);
+      visit_contacts<HookeLaw>(dt, box, p, list, f, row_begin, row_end);
     }
   }
 
@@ -97,9 +101,9 @@ class PairForces {
  private:
   template <class Law, class F>
   void visit_contacts(double dt, const Box& box, const Particles& p, const NeighborList& list,
-                      F& f) const {
+                      F& f, std::size_t row_begin, std::size_t row_end) const {
     constexpr double d2 = units::kDiameter * units::kDiameter;
-    for (std::uint32_t i = 0; i < list.rows(); ++i) {
+    for (auto i = static_cast<std::uint32_t>(row_begin); i < row_end; ++i) {
       for (std::uint32_t k = list.row_begin(i); k < list.row_end(i); ++k) {
         const std::uint32_t j = list.neighbor(k);
         const Vec3 rij = wrapped_delta(p.x[i], p.x[j], box.lx, box.ly);

@@ -24,7 +24,21 @@ std::size_t ProfileAccumulator::slab_of(double z) const {
   return static_cast<std::size_t>(std::max(0.0, std::floor((z - z0_) / dz_)));
 }
 
-void ProfileAccumulator::grow(std::size_t slabs) {
+void ProfileAccumulator::grow(std::size_t lo, std::size_t hi) {
+  const std::size_t size = sums_.volume.size();
+  if (size == 0 && partial_) first_ = lo;
+  if (lo < first_) {
+    // Downward: only a partial accumulator (first_ > 0) does this.
+    const std::size_t more = first_ - lo;
+    sums_.volume.insert(sums_.volume.begin(), more, 0.0);
+    sums_.count.insert(sums_.count.begin(), more, 0.0);
+    sums_.contacts.insert(sums_.contacts.begin(), more, 0.0);
+    sums_.v.insert(sums_.v.begin(), more, {0.0, 0.0, 0.0});
+    sums_.vv.insert(sums_.vv.begin(), more, {0.0, 0.0, 0.0});
+    sums_.virial.insert(sums_.virial.begin(), more, {});
+    first_ = lo;
+  }
+  const std::size_t slabs = hi - first_;
   if (slabs <= sums_.volume.size()) return;
   sums_.volume.resize(slabs, 0.0);
   sums_.count.resize(slabs, 0.0);
@@ -47,19 +61,19 @@ void ProfileAccumulator::add_contact_virial(double z_i, double z_j, const Vec3& 
   if (hi - lo < 1e-12) {
     if (lo < z0_) return;
     const std::size_t k = slab_of(lo);
-    grow(k + 1);
-    for (std::size_t c = 0; c < 9; ++c) sums_.virial[k][c] += rf[c];
+    grow(k, k + 1);
+    for (std::size_t c = 0; c < 9; ++c) sums_.virial[k - first_][c] += rf[c];
     return;
   }
   const double lo_clip = std::max(lo, z0_);
   if (hi <= lo_clip) return;
   const std::size_t first = slab_of(lo_clip), last = slab_of(hi);
-  grow(last + 1);
+  grow(first, last + 1);
   for (std::size_t k = first; k <= last; ++k) {
     const double s_lo = z0_ + static_cast<double>(k) * dz_;
     const double share = (std::min(hi, s_lo + dz_) - std::max(lo_clip, s_lo)) / (hi - lo);
     if (share <= 0.0) continue;
-    for (std::size_t c = 0; c < 9; ++c) sums_.virial[k][c] += share * rf[c];
+    for (std::size_t c = 0; c < 9; ++c) sums_.virial[k - first_][c] += share * rf[c];
   }
 }
 
@@ -70,20 +84,51 @@ void ProfileAccumulator::sample(const Particles& p,
   end_sample();
 }
 
-void ProfileAccumulator::sample_particles(const Particles& p) {
+void ProfileAccumulator::clear_sums() {
+  // Emptied, capacity kept: the next grow() sets the first slab.
+  sums_.volume.clear();
+  sums_.count.clear();
+  sums_.contacts.clear();
+  sums_.v.clear();
+  sums_.vv.clear();
+  sums_.virial.clear();
+  first_ = 0;
+  partial_ = true;
+}
+
+void ProfileAccumulator::add_slabs(const ProfileAccumulator& part, std::size_t k_begin,
+                                   std::size_t k_end) {
+  const Sums& o = part.sums_;
+  const std::size_t o0 = part.first_;
+  k_begin = std::max(k_begin, o0);
+  k_end = std::min({k_end, o0 + o.volume.size(), first_ + sums_.volume.size()});
+  for (std::size_t k = k_begin; k < k_end; ++k) {
+    const std::size_t a = k - first_, b = k - o0;
+    sums_.volume[a] += o.volume[b];
+    sums_.count[a] += o.count[b];
+    sums_.contacts[a] += o.contacts[b];
+    for (std::size_t c = 0; c < 3; ++c) {
+      sums_.v[a][c] += o.v[b][c];
+      sums_.vv[a][c] += o.vv[b][c];
+    }
+    for (std::size_t c = 0; c < 9; ++c) sums_.virial[a][c] += o.virial[b][c];
+  }
+}
+
+void ProfileAccumulator::sample_particles(const Particles& p, std::size_t begin, std::size_t end) {
   constexpr double r = units::kRadius;
-  for (std::size_t i = 0; i < p.size(); ++i) {
+  for (std::size_t i = begin; i < end; ++i) {
     if (p.frozen[i]) continue;
     const double z = p.x[i].z;
     if (z + r <= z0_) continue;
     const std::size_t first = slab_of(z - r), last = slab_of(z + r);
-    grow(last + 1);
+    grow(first, last + 1);
     for (std::size_t k = first; k <= last; ++k) {
       const double lo = z0_ + static_cast<double>(k) * dz_;
-      sums_.volume[k] += sphere_slab_volume(z, r, lo, lo + dz_);
+      sums_.volume[k - first_] += sphere_slab_volume(z, r, lo, lo + dz_);
     }
     if (z < z0_) continue;
-    const std::size_t k = slab_of(z);
+    const std::size_t k = slab_of(z) - first_;
     const Vec3& v = p.v[i];
     sums_.count[k] += 1.0;
     sums_.v[k][0] += v.x;
@@ -102,8 +147,8 @@ void ProfileAccumulator::add_contact(const Particles& p, const PairForces::Conta
   for (const std::uint32_t s : {c.i, c.j}) {
     if (p.frozen[s] || p.x[s].z < z0_) continue;
     const std::size_t k = slab_of(p.x[s].z);
-    grow(k + 1);
-    sums_.contacts[k] += 1.0;
+    grow(k, k + 1);
+    sums_.contacts[k - first_] += 1.0;
   }
   // Split along the segment from x_j to x_i = x_j + r_ij.
   add_contact_virial(p.x[c.j].z + c.r_ij.z, p.x[c.j].z, c.r_ij, c.force_i);

@@ -116,6 +116,15 @@ class Simulation {
   void for_each_contact_force(F&& f) const {
     pair_.for_each_contact_force(opt_.dt, box_, p_, list_, f);
   }
+  // Those of the list's rows [begin, end) (pairs (i, j) with begin <= i < end).
+  template <class F>
+  void for_each_contact_force(std::size_t begin, std::size_t end, F&& f) const {
+    pair_.for_each_contact_force(opt_.dt, box_, p_, list_, f, begin, end);
+  }
+  // The stepping loop's team (null on one thread, or before the first
+  // force evaluation), for work between steps such as the observers'.
+  // Not while a step runs: the team is not reentrant.
+  ThreadTeam* thread_team() const { return team_.get(); }
 
   // Energies of the flowing spheres (mg d): kinetic (translation+rotation),
   // gravitational potential relative to the origin, and elastic energy
