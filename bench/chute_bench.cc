@@ -38,6 +38,7 @@ namespace {
 const char* const kUsage =
     "usage: chute_bench [--data PATH] [--steps N] [--warmup N] [--threads LIST] [--chunk C]\n"
     "                   [--replicate KxL | --crop SIDE] [--scaling] [--angle DEG] [--no-copies]\n"
+    "                   [--law hooke|hertz]\n"
     "\n"
     "Times N steps (default 1000, after --warmup 50) of the chute state in PATH\n"
     "(a LAMMPS atom_style sphere data file, .gz or plain; default\n"
@@ -46,12 +47,15 @@ const char* const kUsage =
     "counts take turns, C steps at a time (default 100; 0: one after another).\n"
     "  --replicate KxL  tile the state K times in x and L times in y\n"
     "  --crop SIDE      keep the spheres with x, y < SIDE (a square sub-base)\n"
-    "  --scaling        1 thread, sizes from ~4,000 to ~320,000 flowing spheres\n"
+    "  --scaling        1 thread, sizes from ~4,000 to ~1,080,000 flowing spheres\n"
     "                   (crops and replicas), cost per particle-step against N\n"
+    "  --max-replicas M with --scaling: replicas up to M copies (default 30: 5x6)\n"
     "  --angle DEG      chute inclination, default 23\n"
     "  --no-copies      skip the same-work ceiling: as many independent 1-thread\n"
     "                   copies of the run as the largest thread count, stepped\n"
-    "                   at the same time, one per thread, taking turns with the rest\n";
+    "                   at the same time, one per thread, taking turns with the rest\n"
+    "  --law L          contact law: hooke (default; LAMMPS gran/hooke/history) or\n"
+    "                   hertz (gran/hertz/history with kn and gamma_n twice chute's)\n";
 
 struct Options {
   std::string data = CHUTE_BENCH_DEFAULT_DATA;
@@ -63,6 +67,8 @@ struct Options {
   bool scaling = false;
   bool copies = true;
   double angle = 23.0;
+  ContactModel law = ContactModel::kHooke;
+  int max_replicas = 30;
 };
 
 struct UsageError : std::runtime_error {
@@ -124,6 +130,18 @@ Options parse_options(int argc, char** argv) {
       o.copies = false;
     } else if (flag == "--angle") {
       o.angle = parse_number<double>(flag, value());
+    } else if (flag == "--law") {
+      const std::string law = value();
+      if (law == "hooke") {
+        o.law = ContactModel::kHooke;
+      } else if (law == "hertz") {
+        o.law = ContactModel::kHertz;
+      } else {
+        throw UsageError("--law: '" + law + "' is not hooke or hertz");
+      }
+    } else if (flag == "--max-replicas") {
+      o.max_replicas = parse_number<int>(flag, value());
+      if (o.max_replicas < 1 || o.max_replicas > 100) throw UsageError("--max-replicas must be in [1, 100]");
     } else {
       throw UsageError("unknown option '" + flag + "' (see --help)");
     }
@@ -138,10 +156,11 @@ Options parse_options(int argc, char** argv) {
 }
 
 // The model of bench/in.lammps_chute_bench (pair gran/hooke/history with
-// dampflag 0: no tangential damping).
-ContactParams bench_contact() {
+// dampflag 0: no tangential damping; or gran/hertz/history, whose kn and
+// gamma_n are twice these: docs/model.md).
+ContactParams bench_contact(ContactModel law) {
   ContactParams c;
-  c.model = ContactModel::kHooke;
+  c.model = law;
   c.kn = 2e5;
   c.gamma_n = 50.0;
   c.kt_over_kn = 2.0 / 7.0;
@@ -153,9 +172,9 @@ ContactParams bench_contact() {
 // The run configuration whose observers the benchmark runs: the
 // production defaults (profiles every 0.05 tau, 1 d slabs, lifetimes of
 // every contact) with the benchmark's model and angle.
-RunConfig bench_run_config(double angle_deg, std::size_t flowing, double dt) {
+RunConfig bench_run_config(ContactModel law, double angle_deg, std::size_t flowing, double dt) {
   RunConfig cfg;
-  cfg.contact = bench_contact();
+  cfg.contact = bench_contact(law);
   cfg.angle_deg = angle_deg;
   cfg.dt = dt;
   cfg.geometry.flowing_particles = static_cast<std::int64_t>(flowing);
@@ -270,7 +289,7 @@ class BenchRun {
     so.skin = 0.1;  // LAMMPS: neighbor 0.1 bin
     so.threads = threads;
     so.gravity = chute_gravity(o.angle);
-    const RunConfig cfg = bench_run_config(o.angle, m_.flowing, so.dt);
+    const RunConfig cfg = bench_run_config(o.law, o.angle, m_.flowing, so.dt);
     observers_ = std::make_unique<ChuteObservers>(cfg, state.box, cfg.contact.collision_time(), so.dt);
     sim_ = std::make_unique<Simulation>(std::move(state.particles), state.box, cfg.contact, so);
     const double flowing = static_cast<double>(m_.flowing);
@@ -363,14 +382,16 @@ void print_header(const Options& o, const std::string& what) {
   std::printf(
       "# chute_bench (chute %s): %s\n"
       "# state: %s: %zu spheres, %zu flowing, base %g x %g d (%s)\n"
-      "# model: Hookean with tangential history, kn 2e5 mg/d, kt = 2kn/7, gamma_n 50/tau, "
-      "gamma_t 0, mu 0.5;\n#   theta %g deg, dt 1e-4 tau, skin 0.1 d (as bench/in.lammps_chute_bench)\n"
+      "# model: %s with tangential history, kn 2e5 mg/d, kt = 2kn/7, gamma_n 50/tau, "
+      "gamma_t 0, mu 0.5;\n#   theta %g deg, dt 1e-4 tau, skin 0.1 d (as bench/in.lammps_chute_bench%s)\n"
       "# observables: chute::ChuteObservers after every timed step (contact lifetimes of every\n"
       "#   ended contact, depth profiles and stress every 0.05 tau), as in a run's sampling phase\n"
       "# CPU: %s, %u hardware threads; warm-up %lld steps before each timed run\n",
       CHUTE_VERSION, what.c_str(), o.data.c_str(), d.particles.size(),
       d.particles.flowing_count(), d.box.lx, d.box.ly, variant.c_str(),
-      o.angle, cpu_model().c_str(), std::thread::hardware_concurrency(),
+      o.law == ContactModel::kHertz ? "Hertzian" : "Hookean", o.angle,
+      o.law == ContactModel::kHertz ? " -var law hertz: LAMMPS kn 4e5, gamma_n 100" : "",
+      cpu_model().c_str(), std::thread::hardware_concurrency(),
       static_cast<long long>(o.warmup));
 }
 
@@ -506,9 +527,11 @@ int run_scaling(const Options& o) {
     double crop;
     int kx, ky;
   };
-  const Size sizes[] = {{7, 1, 1},  {10, 1, 1}, {14, 1, 1}, {0, 1, 1},
-                        {0, 2, 1},  {0, 2, 2},  {0, 3, 2},  {0, 3, 3}};
+  const Size sizes[] = {{7, 1, 1}, {10, 1, 1}, {14, 1, 1}, {0, 1, 1}, {0, 2, 1}, {0, 2, 2},
+                        {0, 3, 3}, {0, 4, 4}, {0, 5, 6}};
+  std::vector<double> replica_ns;
   for (const Size& s : sizes) {
+    if (s.kx * s.ky > o.max_replicas) continue;
     // Roughly constant work per size: fewer steps for bigger systems.
     const double n_est = 35900.0 * (s.crop > 0 ? s.crop * s.crop / 400.0 : s.kx * s.ky);
     const auto steps = static_cast<std::int64_t>(std::clamp(
@@ -527,6 +550,13 @@ int run_scaling(const Options& o) {
                 100 * m.observe / m.wall, m.contacts_per_sphere, m.pairs_per_sphere, m.peak_bytes_per_sphere,
                 m.live_bytes_per_sphere, static_cast<long long>(m.removed), m.cpu / m.wall);
     std::fflush(stdout);
+    if (s.crop == 0) replica_ns.push_back(m.ns_per_particle_step());
+  }
+  if (replica_ns.size() >= 2) {
+    const auto [lo, hi] = std::minmax_element(replica_ns.begin(), replica_ns.end());
+    std::printf("# replicas (dense, the same state tiled): ns/pstep %.1f to %.1f, largest/smallest %.2f, "
+                "largest/1x1 %.2f\n",
+                *lo, *hi, *hi / *lo, replica_ns.back() / replica_ns.front());
   }
   return 0;
 }
