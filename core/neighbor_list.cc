@@ -36,7 +36,6 @@ void NeighborList::clear() {
   compact_ = false;
   row_start_.clear();
   neighbor_.clear();
-  pair_i_.clear();
   spring_.clear();
   birth_.clear();
   open_.clear();
@@ -147,9 +146,13 @@ void NeighborList::permute(const std::vector<std::uint32_t>& new_index) {
   }
   const std::size_t n = new_index.size(), contacts = neighbor_.size();
   // Each contact under its new indices (a, b), a < b; seen from the other
-  // sphere the spring points the other way.
-  std::vector<std::uint32_t>& dest = pair_i_;  // reused as scratch
-  grow(dest, contacts);
+  // sphere the spring points the other way. The scratch is the first
+  // chunk's row buffer when it is large enough (one thread: it holds a
+  // whole list), idle between builds, so that sorting allocates no more.
+  std::vector<std::uint32_t> own;
+  if (chunk_rows_.empty()) chunk_rows_.resize(1);
+  std::vector<std::uint32_t>& dest = chunk_rows_.front().capacity() >= contacts ? chunk_rows_.front() : own;
+  dest.resize(contacts);
   new_start_.assign(n + 1, 0);
   for (std::size_t i = 0; i < n; ++i)
     for (std::uint32_t q = row_start_[i]; q < row_start_[i + 1]; ++q) {
@@ -285,30 +288,28 @@ void NeighborList::build_rows(const Particles& p, const Box& box, std::size_t be
   out.resize(pos);
 }
 
-void NeighborList::fill_pair_rows(const Particles& p, std::size_t begin, std::size_t end) {
-  for (std::size_t i = begin; i < end; ++i)
-    for (std::uint32_t k = row_start_[i]; k < row_start_[i + 1]; ++k)
-      pair_i_[k] = static_cast<std::uint32_t>(i) | ((p.frozen[i] | p.frozen[neighbor_[k]]) ? kBasePair : 0u);
-}
-
 // The compact contacts [0, contacts) (rows in row_start_, sorted) into the
-// new rows (new_start_, chunk_rows_). A first pass finds each contact's
-// place in the new list, dropping any that is no longer listed and moving
-// the survivors forward; a second pass, from the back, moves them to their
-// places (never before their compact position, so nothing unread is
-// overwritten) and clears the pairs between them.
+// new rows (new_start_, chunk_rows_). A first pass checks that every
+// contact is still listed (by chunk, on the team's threads); the rare ones
+// that are not (a sphere moved by hand) are dropped, closing the gaps. A
+// second pass, from the back, merges each row's contacts into its new row
+// (both sorted by partner), moving each to its place (never before its
+// compact position, so nothing unread is overwritten) and clearing the
+// pairs between them: no index per contact is stored.
 void NeighborList::carry_history(std::uint32_t contacts, ThreadTeam* team) {
   const std::size_t n = new_start_.size() - 1;
   const std::uint32_t pairs = new_start_[n];
   const int parts = static_cast<int>(chunk_rows_.size());
-  std::vector<std::uint32_t>& dest = pair_i_;  // scratch until fill_pair_rows()
-  grow(dest, std::max(pairs, contacts));
-  constexpr std::uint32_t kGone = ~std::uint32_t{0};
-  // Each contact's place in the new rows (by chunk, on the team's threads).
+  auto new_rows = [&](int c) {
+    return chunk_rows_[static_cast<std::size_t>(c)].data() - new_start_[block_start(n, parts, c)];
+  };
+  auto listed = [&](const std::uint32_t* rows_c, std::size_t i, std::uint32_t q) {
+    return std::binary_search(rows_c + new_start_[i], rows_c + new_start_[i + 1], neighbor_[q]);
+  };
   std::vector<std::uint32_t> gone(static_cast<std::size_t>(parts), 0);
-  auto place = [&](int c) {
+  auto check = [&](int c) {
     const std::size_t b = block_start(n, parts, c), e = block_start(n, parts, c + 1);
-    const std::uint32_t* rows_c = chunk_rows_[static_cast<std::size_t>(c)].data() - new_start_[b];
+    const std::uint32_t* rows_c = new_rows(c);
     std::uint32_t dropped = 0;
     for (std::size_t i = b; i < e; ++i) {
       std::uint32_t k = new_start_[i];
@@ -316,31 +317,37 @@ void NeighborList::carry_history(std::uint32_t contacts, ThreadTeam* team) {
       for (std::uint32_t q = row_start_[i]; q < row_start_[i + 1]; ++q) {
         const std::uint32_t j = neighbor_[q];
         while (k < k_end && rows_c[k] < j) ++k;
-        const bool found = k < k_end && rows_c[k] == j;
-        dest[q] = found ? k : kGone;
-        dropped += !found;
+        dropped += !(k < k_end && rows_c[k] == j);
       }
     }
     gone[static_cast<std::size_t>(c)] = dropped;
   };
   if (contacts > 0) {
     if (team) {
-      team->run_chunks(parts, place);
+      team->run_chunks(parts, check);
     } else {
-      for (int c = 0; c < parts; ++c) place(c);
+      for (int c = 0; c < parts; ++c) check(c);
     }
   }
   std::uint32_t kept = contacts;
   if (std::any_of(gone.begin(), gone.end(), [](std::uint32_t g) { return g > 0; })) {
-    // Rare (a sphere moved by hand): close the gaps of the contacts that
-    // are no longer listed.
     kept = 0;
-    for (std::uint32_t q = 0; q < contacts; ++q) {
-      if (dest[q] == kGone) continue;
-      spring_[kept] = spring_[q];
-      birth_[kept] = birth_[q];
-      dest[kept++] = dest[q];
+    for (int c = 0; c < parts; ++c) {
+      const std::size_t b = block_start(n, parts, c), e = block_start(n, parts, c + 1);
+      const std::uint32_t* rows_c = new_rows(c);
+      for (std::size_t i = b; i < e; ++i) {
+        const std::uint32_t q_begin = row_start_[i], q_end = row_start_[i + 1];
+        row_start_[i] = kept;
+        for (std::uint32_t q = q_begin; q < q_end; ++q) {
+          if (!listed(rows_c, i, q)) continue;
+          neighbor_[kept] = neighbor_[q];
+          spring_[kept] = spring_[q];
+          birth_[kept] = birth_[q];
+          ++kept;
+        }
+      }
     }
+    row_start_[n] = kept;
   }
   // Shrunk first, so that growing copies only the kept contacts.
   spring_.resize(kept);
@@ -350,16 +357,24 @@ void NeighborList::carry_history(std::uint32_t contacts, ThreadTeam* team) {
   grow(open_, pairs);
   // From the back, without a branch on whether a pair holds a contact.
   std::int64_t q = static_cast<std::int64_t>(kept) - 1;
-  for (std::int64_t k = static_cast<std::int64_t>(pairs) - 1; k >= 0; --k) {
-    const auto kk = static_cast<std::size_t>(k);
-    const auto src = static_cast<std::size_t>(std::max<std::int64_t>(q, 0));
-    const bool here = q >= 0 && dest[src] == kk;
-    const Vec3 spring = spring_[src];
-    const ContactBirth birth = birth_[src];
-    spring_[kk] = here ? spring : Vec3{};
-    birth_[kk] = here ? birth : ContactBirth{};
-    open_[kk] = here;
-    q -= here;
+  for (int c = parts - 1; c >= 0; --c) {
+    const std::size_t b = block_start(n, parts, c), e = block_start(n, parts, c + 1);
+    const std::uint32_t* rows_c = new_rows(c);
+    for (std::size_t i = e; i-- > b;) {
+      const auto q_begin = static_cast<std::int64_t>(row_start_[i]);
+      for (auto k = static_cast<std::int64_t>(new_start_[i + 1]) - 1;
+           k >= static_cast<std::int64_t>(new_start_[i]); --k) {
+        const auto kk = static_cast<std::size_t>(k);
+        const auto src = static_cast<std::size_t>(std::max<std::int64_t>(q, 0));
+        const bool here = q >= q_begin && neighbor_[src] == rows_c[kk];
+        const Vec3 spring = spring_[src];
+        const ContactBirth birth = birth_[src];
+        spring_[kk] = here ? spring : Vec3{};
+        birth_[kk] = here ? birth : ContactBirth{};
+        open_[kk] = here;
+        q -= here;
+      }
+    }
   }
 }
 
@@ -409,7 +424,6 @@ void NeighborList::build(const Particles& p, const Box& box, ThreadTeam* team) {
     copy_chunk(0);
   }
   row_start_.swap(new_start_);
-  grow(pair_i_, pairs);
   x_at_build_.resize(n);
   // Floats relative to the lowest sphere: a rounding of at most 2^-24 of
   // the box or pile size per component, taken off the allowed displacement.
@@ -420,7 +434,6 @@ void NeighborList::build(const Particles& p, const Box& box, ThreadTeam* team) {
   rebuild_limit2_ = limit > 0.0 ? limit * limit : -1.0;
   auto finish_chunk = [&](int c) {
     const std::size_t b = block_start(n, chunks, c), e = block_start(n, chunks, c + 1);
-    fill_pair_rows(p, b, e);
     for (std::size_t i = b; i < e; ++i)
       x_at_build_[i] = {static_cast<float>(p.x[i].x), static_cast<float>(p.x[i].y),
                         static_cast<float>(p.x[i].z - build_z0_)};

@@ -91,10 +91,6 @@ class NeighborList {
   // The arrays themselves, for the pair loop and the integrator.
   const std::uint32_t* row_starts() const { return row_start_.data(); }
   const std::uint32_t* neighbors() const { return neighbor_.data(); }
-  // The row i of every pair, with kBasePair set when one of the two spheres
-  // is frozen, so that the pair loop walks the pairs in one flat loop.
-  static constexpr std::uint32_t kBasePair = 1u << 31;
-  const std::uint32_t* pair_rows() const { return pair_i_.data(); }
   Vec3* springs() { return spring_.data(); }
   const Vec3* springs() const { return spring_.data(); }
   // 1 where the pair's contact is open (birth step >= 0), else 0.
@@ -119,7 +115,6 @@ class NeighborList {
                   std::vector<std::uint32_t>& out);
   // Carries the compact contacts [0, contacts) into the new rows.
   void carry_history(std::uint32_t contacts, ThreadTeam* team);
-  void fill_pair_rows(const Particles& p, std::size_t begin, std::size_t end);
   template <class T>
   static void grow(std::vector<T>& v, std::size_t size);
 
@@ -133,7 +128,6 @@ class NeighborList {
   // kept between builds), and the contacts spread out to their new places.
   std::vector<std::uint32_t> row_start_;
   std::vector<std::uint32_t> neighbor_;
-  std::vector<std::uint32_t> pair_i_;
   std::vector<Vec3> spring_;
   std::vector<ContactBirth> birth_;
   std::vector<std::uint8_t> open_;

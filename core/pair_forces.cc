@@ -51,16 +51,17 @@ CHUTE_CLONES void batch_hertz_fixed(const ContactParams& p, double kt, double dt
   evaluate_contacts<HertzLaw, false>(p, kt, dt, b, m);
 }
 
-// Squared separations of list entries [k0, k0 + count), minimum image,
-// into r2: a loop of gathers and selects, vectorised in the clones.
-CHUTE_CLONES void pair_distances(const std::uint32_t* __restrict pair_rows,
+// Squared separations of list entries [k0, k0 + count), whose rows are
+// rows[0, count), minimum image, into r2: a loop of gathers and selects,
+// vectorised in the clones.
+CHUTE_CLONES void pair_distances(const std::uint32_t* __restrict rows,
                                  const std::uint32_t* __restrict neighbors,
                                  const Vec3* __restrict x, double lx, double ly, std::uint32_t k0,
                                  int count, double* __restrict r2) {
   const double hx = 0.5 * lx, hy = 0.5 * ly;
   const double* xs = &x[0].x;
   for (int q = 0; q < count; ++q) {
-    const std::uint32_t i = pair_rows[k0 + q] & ~NeighborList::kBasePair, j = neighbors[k0 + q];
+    const std::uint32_t i = rows[q], j = neighbors[k0 + q];
     double dx = xs[3 * i] - xs[3 * j], dy = xs[3 * i + 1] - xs[3 * j + 1];
     const double dz = xs[3 * i + 2] - xs[3 * j + 2];
     const double xm = dx - lx, xp = dx + lx, ym = dy - ly, yp = dy + ly;
@@ -85,7 +86,6 @@ struct RowsContext {
   double kt, dt, lx, ly;
   std::int64_t step;
   const std::uint32_t* neighbors;
-  const std::uint32_t* pair_rows;
   Vec3* springs;
   std::uint8_t* open;
   ContactBirth* births;
@@ -97,7 +97,7 @@ struct RowsContext {
   std::int64_t with_base = 0, total = 0;
 };
 
-// Contacts [0, m) of the batch (list entries k, rows i): their separations
+// Contacts [0, m) of the batch (list entries k, rows i, set by the caller): their separations
 // again (the same operations as in the first pass, so the same bits),
 // velocities and springs gathered; the law evaluated over the batch; forces,
 // torques and springs scattered in list order.
@@ -107,10 +107,9 @@ template <class Law, bool kAdvance>
   const Vec3* v = cx.v;
   const Vec3* w = cx.w;
   std::int64_t with_base_count = 0;
+  const std::uint8_t* frozen = cx.frozen;
   for (int c = 0; c < m; ++c) {
-    const std::uint32_t k = b.k[c], j = cx.neighbors[k], pi = cx.pair_rows[k];
-    const std::uint32_t i = pi & ~NeighborList::kBasePair;
-    b.i[c] = i;
+    const std::uint32_t k = b.k[c], j = cx.neighbors[k], i = b.i[c];
     b.j[c] = j;
     // The same operations as pair_distances(), so the same bits.
     const Vec3 rij = wrapped_delta(x[i], x[j], cx.lx, cx.ly);
@@ -126,7 +125,7 @@ template <class Law, bool kAdvance>
     b.wy[c] = wi.y + wj.y;
     b.wz[c] = wi.z + wj.z;
     // A frozen partner has infinite mass: m_eff is the flowing sphere's.
-    const bool with_base = (pi & NeighborList::kBasePair) != 0;
+    const bool with_base = (frozen[i] | frozen[j]) != 0;
     b.m_eff[c] = with_base ? units::kMass : 0.5 * units::kMass;
     with_base_count += with_base;
     const Vec3 s = cx.springs[k];
@@ -161,13 +160,13 @@ template <class Law, bool kAdvance>
   cx.total += m;
 }
 
-// A contact of list entry k (rows i) that no longer touches: it has ended
+// A contact of list entry k (row i) that no longer touches: it has ended
 // and its spring goes. Rare, so kept out of the distance loop.
-[[gnu::noinline]] void end_contact(RowsContext& cx, std::uint32_t k,
+[[gnu::noinline]] void end_contact(RowsContext& cx, std::uint32_t k, std::uint32_t i,
                                    std::vector<ContactEvent>* events) {
   ContactBirth& birth = cx.births[k];
   if (events)
-    events->push_back({birth.step, cx.step, birth.z, (cx.pair_rows[k] & NeighborList::kBasePair) != 0});
+    events->push_back({birth.step, cx.step, birth.z, (cx.frozen[i] | cx.frozen[cx.neighbors[k]]) != 0});
   cx.springs[k] = Vec3{};
   cx.open[k] = 0;
   birth = ContactBirth{};
@@ -186,30 +185,53 @@ PairStats pair_rows(const ContactParams& params, double kt, double dt, std::int6
                     std::vector<ContactEvent>* events) {
   constexpr double d2 = units::kDiameter * units::kDiameter;
   constexpr int kCap = ContactBatch::kCapacity;
-  RowsContext cx{&params, kt, dt, box.lx, box.ly, step, list.neighbors(), list.pair_rows(), list.springs(),
+  RowsContext cx{&params, kt, dt, box.lx, box.ly, step, list.neighbors(), list.springs(),
                  list.open_flags(), list.births(), p.x.data(), p.v.data(), p.omega.data(),
                  p.frozen.data(), sink};
   const std::uint32_t* __restrict row = list.row_starts();
   const std::uint8_t* __restrict open = cx.open;
   std::uint32_t* __restrict bk = b.k;
+  std::uint32_t* __restrict bi = b.i;
   int m = 0;
-  // The pairs of these rows in chunks: distances (vectorised), then the
-  // touching ones kept without a branch on touching.
+  // The pairs of these rows in chunks: their rows (expanded from the row
+  // starts: the list keeps no row per pair), distances (vectorised), then
+  // the touching ones kept without a branch on touching.
   constexpr int kChunk = 256;
   double r2[kChunk];
+  std::uint32_t rows[kChunk];
+  std::uint32_t starts[kChunk];
   const std::uint32_t k_end = row[end];
+  // The row of pair k0: the last row starting at or before it.
+  std::size_t i = begin;
+  auto row_of_next = [&](std::uint32_t k) {
+    while (i + 1 < end && row[i + 1] <= k) ++i;
+  };
   for (std::uint32_t k0 = row[begin]; k0 < k_end; k0 += kChunk) {
     const int count = static_cast<int>(std::min<std::uint32_t>(kChunk, k_end - k0));
-    pair_distances(cx.pair_rows, cx.neighbors, cx.x, box.lx, box.ly, k0, count, r2);
+    row_of_next(k0);
+    // Rows starting inside the chunk, counted where they start (empty
+    // rows too, so that the running sum skips them), then summed: no
+    // branch per row.
+    std::fill(starts, starts + count, 0u);
+    for (std::size_t r = i + 1; r < end && row[r] < k0 + static_cast<std::uint32_t>(count); ++r)
+      ++starts[row[r] - k0];
+    auto cur = static_cast<std::uint32_t>(i);
+    for (int q = 0; q < count; ++q) {
+      cur += starts[q];
+      rows[q] = cur;
+    }
+    i = cur;
+    pair_distances(rows, cx.neighbors, cx.x, box.lx, box.ly, k0, count, r2);
     for (int q = 0; q < count; ++q) {
       const std::uint32_t k = k0 + static_cast<std::uint32_t>(q);
       bk[m] = k;
+      bi[m] = rows[q];
       const int touching = r2[q] < d2;
       if constexpr (kAdvance) {
         // One rare branch (a contact that has ended), not one on whether
         // the pair touches, which is a coin toss.
         const int ended = (touching ^ 1) & open[k];
-        if (__builtin_expect(ended, 0)) end_contact(cx, k, events);
+        if (__builtin_expect(ended, 0)) end_contact(cx, k, rows[q], events);
       }
       m += touching;
       if (m == kCap) {

@@ -136,6 +136,59 @@ TEST(NeighborList, ContactHistorySurvivesRebuilds) {
   EXPECT_EQ(a.x, b.x);
 }
 
+// A sphere moved far by hand between builds: its contacts are no longer
+// listed and go, every other contact keeps its history in its new place
+// (the rebuild drops the gone ones before it spreads the rest out).
+TEST(NeighborList, ContactsOfASphereMovedAwayGoTheOthersStay) {
+  Rng rng(9);
+  const Box box{8.0, 8.0};
+  Particles p = random_particles(rng, box, 600, 6.0);
+  NeighborList list(0.1);
+  list.build(p, box);
+  // Every listed pair gets a history that names it.
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs;
+  for (std::uint32_t i = 0; i < list.rows(); ++i)
+    for (std::uint32_t k = list.row_begin(i); k < list.row_end(i); ++k) {
+      const std::uint32_t j = list.neighbor(k);
+      ASSERT_TRUE(list.set_history(i, j, {{1.0 * i, 1.0 * j, 0.5}, 1000 + i, 0.25 * j}));
+      pairs.push_back({i, j});
+    }
+  ASSERT_GT(pairs.size(), 300u);
+  // Move a sphere with partners early in the list far up, out of reach.
+  const std::uint32_t moved = pairs[pairs.size() / 10].first;
+  p.x[moved].z += 50.0;
+  list.invalidate();
+  list.build(p, box);
+  std::size_t kept = 0;
+  for (const auto& [i, j] : pairs) {
+    bool found = false;
+    for (std::uint32_t k = list.row_begin(i); k < list.row_end(i); ++k) {
+      if (list.neighbor(k) != j) continue;
+      found = true;
+      const ContactHistory h = list.history(k);
+      EXPECT_EQ(h.birth_step, 1000 + i);
+      EXPECT_EQ(h.birth_z, 0.25 * j);
+      EXPECT_EQ(h.spring.x, 1.0 * i);
+      EXPECT_EQ(h.spring.y, 1.0 * j);
+      EXPECT_TRUE(list.open(k));
+    }
+    if (i == moved || j == moved) {
+      EXPECT_FALSE(found) << i << "-" << j;
+    } else {
+      EXPECT_TRUE(found) << i << "-" << j;
+      kept += found;
+    }
+  }
+  EXPECT_GT(kept, 300u);
+  // The pairs new to the list (the moved sphere's only, here) carry nothing.
+  for (std::uint32_t i = 0; i < list.rows(); ++i)
+    for (std::uint32_t k = list.row_begin(i); k < list.row_end(i); ++k)
+      if (i == moved || list.neighbor(k) == moved) {
+        EXPECT_FALSE(list.open(k));
+        EXPECT_EQ(list.history(k).birth_step, -1);
+      }
+}
+
 // The same with the spheres sorted by cell every 97 steps (both runs sort
 // at the same steps; the lazy list is rebuilt at each sort), on one and two
 // threads: the contact histories follow the reordering.
