@@ -81,16 +81,13 @@ class PairForces {
   };
   void contact_forces(double dt, const Box& box, const Particles& p, const NeighborList& list,
                       std::vector<ContactForce>& out) const;
-  // Rows [row_begin, row_end) only, when given (the observers' chunks).
   template <class F>
   void for_each_contact_force(double dt, const Box& box, const Particles& p,
-                              const NeighborList& list, F&& f, std::size_t row_begin = 0,
-                              std::size_t row_end = static_cast<std::size_t>(-1)) const {
-    row_end = std::min<std::size_t>(row_end, list.rows());
+                              const NeighborList& list, F&& f) const {
     if (params_.model == ContactModel::kHertz) {
-      visit_contacts<HertzLaw>(dt, box, p, list, f, row_begin, row_end);
+      visit_contacts<HertzLaw>(dt, box, p, list, f);
     } else {
-      visit_contacts<HookeLaw>(dt, box, p, list, f, row_begin, row_end);
+      visit_contacts<HookeLaw>(dt, box, p, list, f);
     }
   }
 
@@ -98,11 +95,26 @@ class PairForces {
   void set_record_events(bool on) { record_events_ = on; }
   const std::vector<ContactEvent>& ended_contacts() const { return events_; }
 
+  // for_each_contact_force() over rows [row_begin, row_end) only: pairs
+  // (i, j) with row_begin <= i < row_end (the observers' parts).
+  template <class F>
+  void for_each_contact_force_of_rows(double dt, const Box& box, const Particles& p,
+                                      const NeighborList& list, std::size_t row_begin,
+                                      std::size_t row_end, F&& f) const {
+    if (params_.model == ContactModel::kHertz) {
+      visit_contacts<HertzLaw>(dt, box, p, list, f, row_begin, row_end);
+    } else {
+      visit_contacts<HookeLaw>(dt, box, p, list, f, row_begin, row_end);
+    }
+  }
+
  private:
   template <class Law, class F>
   void visit_contacts(double dt, const Box& box, const Particles& p, const NeighborList& list,
-                      F& f, std::size_t row_begin, std::size_t row_end) const {
+                      F& f, std::size_t row_begin = 0,
+                      std::size_t row_end = static_cast<std::size_t>(-1)) const {
     constexpr double d2 = units::kDiameter * units::kDiameter;
+    row_end = std::min<std::size_t>(row_end, list.rows());
     for (auto i = static_cast<std::uint32_t>(row_begin); i < row_end; ++i) {
       for (std::uint32_t k = list.row_begin(i); k < list.row_end(i); ++k) {
         const std::uint32_t j = list.neighbor(k);

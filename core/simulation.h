@@ -119,7 +119,7 @@ class Simulation {
   // Those of the list's rows [begin, end) (pairs (i, j) with begin <= i < end).
   template <class F>
   void for_each_contact_force(std::size_t begin, std::size_t end, F&& f) const {
-    pair_.for_each_contact_force(opt_.dt, box_, p_, list_, f, begin, end);
+    pair_.for_each_contact_force_of_rows(opt_.dt, box_, p_, list_, begin, end, f);
   }
   // The stepping loop's team (null on one thread, or before the first
   // force evaluation), for work between steps such as the observers'.
