@@ -3,6 +3,7 @@
 // contact history (spring, birth step) current.
 #pragma once
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstdint>
@@ -83,19 +84,31 @@ class PairForces {
   template <class F>
   void for_each_contact_force(double dt, const Box& box, const Particles& p,
                               const NeighborList& list, F&& f) const {
-    with_law(params_.model, [&](auto law) { visit_contacts<decltype(law)>(dt, box, p, list, f); });
+    for_each_contact_force_of_rows(dt, box, p, list, 0, list.rows(), f);
   }
 
   // When on, compute() collects the contacts that ended in that call.
   void set_record_events(bool on) { record_events_ = on; }
   const std::vector<ContactEvent>& ended_contacts() const { return events_; }
 
+  // for_each_contact_force() over rows [row_begin, row_end) only: pairs
+  // (i, j) with row_begin <= i < row_end (the observers' parts).
+  template <class F>
+  void for_each_contact_force_of_rows(double dt, const Box& box, const Particles& p,
+                                      const NeighborList& list, std::size_t row_begin,
+                                      std::size_t row_end, F&& f) const {
+    with_law(params_.model, [&](auto law) {
+      visit_contacts<decltype(law)>(dt, box, p, list, f, row_begin, row_end);
+    });
+  }
+
  private:
   template <class Law, class F>
   void visit_contacts(double dt, const Box& box, const Particles& p, const NeighborList& list,
-                      F& f) const {
+                      F& f, std::size_t row_begin, std::size_t row_end) const {
     constexpr double d2 = units::kDiameter * units::kDiameter;
-    for (std::uint32_t i = 0; i < list.rows(); ++i) {
+    row_end = std::min<std::size_t>(row_end, list.rows());
+    for (auto i = static_cast<std::uint32_t>(row_begin); i < row_end; ++i) {
       for (std::uint32_t k = list.row_begin(i); k < list.row_end(i); ++k) {
         const std::uint32_t j = list.neighbor(k);
         const Vec3 rij = wrapped_delta(p.x[i], p.x[j], box.lx, box.ly);
