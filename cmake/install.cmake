@@ -61,8 +61,8 @@ set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
 set(CPACK_DEBIAN_PACKAGE_SECTION science)
 set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
 # The service user comes from the postinst (adduser); results.h5 is read
-# with h5py or the HDF5 tools.
-set(CPACK_DEBIAN_PACKAGE_DEPENDS "adduser")
+# with h5py or the HDF5 tools; the web view serves Debian's Chart.js.
+set(CPACK_DEBIAN_PACKAGE_DEPENDS "adduser, libjs-chart.js")
 set(CPACK_DEBIAN_PACKAGE_RECOMMENDS "python3-h5py, hdf5-tools")
 set(CPACK_DEBIAN_PACKAGE_CONTROL_EXTRA ${PROJECT_SOURCE_DIR}/deploy/debian/postinst)
 set(CPACK_DEBIAN_PACKAGE_CONTROL_STRICT_PERMISSION ON)

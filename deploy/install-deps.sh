@@ -11,6 +11,8 @@ packages=(
   hdf5-tools python3-h5py python3-numpy
   python3-matplotlib python3-grpcio python3-protobuf python3-pytest
   openssl
+  # The web view (chuted --http-listen) and its tests in headless Chromium.
+  libcpp-httplib-dev libjs-chart.js chromium chromium-driver python3-selenium
   # The Slurm tests (ctest -L slurm) start a private single-node cluster.
   slurmctld slurmd slurm-client munge
 )

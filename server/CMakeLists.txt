@@ -19,6 +19,9 @@ add_library(chute_loopback STATIC loopback_address.cc)
 target_include_directories(chute_loopback PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_options(chute_loopback PRIVATE ${CHUTE_WARNINGS})
 
+# The web view (--http-listen).
+add_subdirectory(http)
+
 # The daemon's parts, a library so that tests can reach them.
 add_library(chute_server STATIC
   authenticator.cc
@@ -49,7 +52,7 @@ add_library(chute_server STATIC
   token_file.cc
 )
 target_include_directories(chute_server PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(chute_server PUBLIC chute_job chute_grpc chute_digest chute_loopback gRPC::grpc++_reflection
+target_link_libraries(chute_server PUBLIC chute_job chute_grpc chute_digest chute_loopback chute_http gRPC::grpc++_reflection
   PkgConfig::SQLITE3 spdlog::spdlog Threads::Threads)
 target_compile_options(chute_server PRIVATE ${CHUTE_WARNINGS})
 # GetServerStatus and chuted --version say it.

@@ -50,6 +50,7 @@ std::unique_ptr<ChutedServer> ChutedServer::BuildAndStart(const Options& options
   std::unique_ptr<ChutedServer> s(new ChutedServer(options));
   // Before anything is opened: a refused address or bad TLS files leave no trace.
   const auto credentials = listen_credentials(options);
+  if (!options.http_listen.empty()) require_tls_beyond_loopback(options, "--http-listen", options.http_listen);
   const fs::path data = options.data_dir;
   const fs::path jobs = data / "jobs";
   fs::create_directories(jobs);
@@ -96,15 +97,23 @@ std::unique_ptr<ChutedServer> ChutedServer::BuildAndStart(const Options& options
                              " is in use (another chuted?) or the address is not this machine's");
   const auto colon = options.listen.rfind(':');
   s->address_ = options.listen.substr(0, colon) + ":" + std::to_string(port);
+  if (!options.http_listen.empty()) {
+    // Through the service itself, interceptors included: the web view is
+    // one more client, with the browser's token.
+    s->web_ = std::make_unique<http::WebServer>(s->options_, s->server_->InProcessChannel(grpc::ChannelArguments{}),
+                                                jobs);
+    write_address_file(data, kHttpAddressFileName, s->web_->address());
+  }
   s->server_->GetHealthCheckService()->SetServingStatus(true);
   s->scheduler_->start();
   s->retention_->start();
   write_address_file(data, kAddressFileName, s->address_);
-  spdlog::info("chuted listening on {} ({}, {}; data {}, {} worker(s), {} thread(s) per job{}{})", s->address_,
+  spdlog::info("chuted listening on {} ({}, {}; data {}, {} worker(s), {} thread(s) per job{}{}{}{})", s->address_,
                options.tls_cert.empty() ? "plain TCP" : "TLS",
                options.insecure_no_auth ? "NO AUTHENTICATION" : "tokens from " + options.token_file, options.data_dir,
                options.workers, options.threads_per_job, s->metrics_http_ ? ", metrics on " : "",
-               s->metrics_http_ ? s->metrics_http_->address() : "");
+               s->metrics_http_ ? s->metrics_http_->address() : "", s->web_ ? ", web view on " : "",
+               s->web_ ? s->web_->address() : "");
   return s;
 }
 
@@ -124,6 +133,8 @@ void ChutedServer::drain() {
   if (scheduler_) scheduler_->drain();
   if (retention_) retention_->stop();
   if (hub_) hub_->wake_all();
+  // Its streams are calls of the service: they end first.
+  if (web_) web_->stop();
   if (server_) server_->Shutdown(std::chrono::system_clock::now() + std::chrono::seconds(2));
   if (metrics_http_) metrics_http_->stop();
   // Only a daemon that got the lock wrote these (one refused by it must not
@@ -132,6 +143,7 @@ void ChutedServer::drain() {
     std::error_code ignored;
     fs::remove(fs::path(options_.data_dir) / kAddressFileName, ignored);
     fs::remove(fs::path(options_.data_dir) / kMetricsAddressFileName, ignored);
+    fs::remove(fs::path(options_.data_dir) / kHttpAddressFileName, ignored);
   }
   spdlog::info("stopped");
 }

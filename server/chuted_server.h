@@ -12,6 +12,7 @@
 #include "server/chute_service.h"
 #include "server/data_dir_lock.h"
 #include "server/event_hub.h"
+#include "server/http/web_server.h"
 #include "server/job_store.h"
 #include "server/metrics.h"
 #include "server/metrics_http.h"
@@ -53,6 +54,8 @@ class ChutedServer {
   std::unique_ptr<MetricsHttpServer> metrics_http_;
   std::unique_ptr<ChuteServiceImpl> service_;
   std::unique_ptr<grpc::Server> server_;
+  // With --http-listen; calls service_ through server_'s in-process channel.
+  std::unique_ptr<http::WebServer> web_;
   std::string address_;
   bool drained_ = false;
 };
@@ -60,5 +63,7 @@ class ChutedServer {
 inline constexpr const char* kAddressFileName = "chuted.addr";
 // With --metrics-listen: the address of GET /metrics, as chuted.addr.
 inline constexpr const char* kMetricsAddressFileName = "metrics.addr";
+// With --http-listen: the web view's address, as chuted.addr.
+inline constexpr const char* kHttpAddressFileName = "http.addr";
 
 }  // namespace chute::server

@@ -56,16 +56,18 @@ std::shared_ptr<grpc::ServerCredentials> listen_credentials(const Options& o) {
     ssl.pem_key_cert_pairs.push_back(std::move(pair));
     return grpc::SslServerCredentials(ssl);
   }
-  if (!is_loopback_address(o.listen)) {
-    if (!o.insecure_no_auth)
-      throw std::runtime_error("--listen " + o.listen +
-                               " is not a loopback address, and tokens must not cross the network in clear: give "
-                               "--tls-cert and --tls-key, or listen on 127.0.0.1 (behind an SSH tunnel)");
-    spdlog::warn("*** --insecure-no-auth on {} without TLS: anyone who can reach this address can run, cancel and "
-                 "fetch every job ***",
-                 o.listen);
-  }
+  require_tls_beyond_loopback(o, "--listen", o.listen);
   return grpc::InsecureServerCredentials();
+}
+
+void require_tls_beyond_loopback(const Options& o, const std::string& flag, const std::string& address) {
+  if (!o.tls_cert.empty() || is_loopback_address(address)) return;
+  if (!o.insecure_no_auth)
+    throw std::runtime_error(flag + " " + address +
+                             " is not a loopback address, and tokens must not cross the network in clear: give "
+                             "--tls-cert and --tls-key, or listen on 127.0.0.1 (behind an SSH tunnel)");
+  spdlog::warn("*** --insecure-no-auth on {} without TLS: anyone who can reach this address can {} every job ***",
+               address, flag == "--listen" ? "run, cancel and fetch" : "see");
 }
 
 }  // namespace chute::server

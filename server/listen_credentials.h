@@ -3,6 +3,7 @@
 #pragma once
 
 #include <memory>
+#include <string>
 
 #include <grpcpp/security/server_credentials.h>
 
@@ -14,5 +15,11 @@ namespace chute::server {
 // key, a key that does not belong to the certificate, or authentication
 // on a non-loopback --listen without TLS.
 std::shared_ptr<grpc::ServerCredentials> listen_credentials(const Options& options);
+
+// The rule alone, for another listening address of the daemon (`flag` its
+// name, e.g. --http-listen): throws std::runtime_error when tokens would
+// travel in clear beyond loopback (no TLS, authentication on, `address` not
+// loopback); warns for --insecure-no-auth there.
+void require_tls_beyond_loopback(const Options& options, const std::string& flag, const std::string& address);
 
 }  // namespace chute::server

@@ -18,6 +18,7 @@ const char* const kChutedUsage =
     "              [--max-upload-mb N] [--max-job-memory-mb N]\n"
     "              [--retention-hours H] [--unfetched-retention-hours H]\n"
     "              [--min-free-disk-mb N] [--metrics-listen HOST:PORT]\n"
+    "              [--http-listen HOST:PORT]\n"
     "              [--histogram-interval SECONDS] [--progress-interval SECONDS]\n"
     "              [--checkpoint-interval-tau TAU] [--checkpoint-wall-minutes M]\n"
     "              [--log-level LEVEL]\n"
@@ -49,6 +50,9 @@ const char* const kChutedUsage =
     "--log-level info.\n"
     "--metrics-listen serves Prometheus text on GET /metrics (port 0 picks a\n"
     "free one, written to DATA_DIR/metrics.addr).\n"
+    "--http-listen serves the read-only web view and its JSON endpoints\n"
+    "(README \"Watching in the browser\"; port 0 picks a free one, written to\n"
+    "DATA_DIR/http.addr), with the same tokens, TLS files and loopback rule.\n"
     "--config FILE reads flags from FILE, one per line (# comments).\n"
     "SIGTERM or SIGINT: stop taking jobs, checkpoint running ones, exit; they\n"
     "continue at the next start.\n"
@@ -69,7 +73,8 @@ const char* const kChutedUsage =
     "\n"
     "TLS: --tls-cert FILE --tls-key FILE (PEM) serve TLS; clients pass the CA\n"
     "with chute --tls-ca. Without TLS, chuted refuses to start with tokens\n"
-    "on an address other than loopback (127.0.0.0/8, ::1, localhost).\n"
+    "on an address other than loopback (127.0.0.0/8, ::1, localhost);\n"
+    "--http-listen likewise.\n"
     "\n"
     "Slurm: --executor slurm runs each job as one Slurm batch job (sbatch;\n"
     "SLURM_CONF is honoured) instead of on --workers threads, at most\n"
@@ -194,7 +199,7 @@ void apply(Options& o, const std::vector<std::string>& args, int depth) {
                                          "--max-queued-per-user", "--max-running-per-user",
                                          "--max-spec-bytes", "--max-job-particle-steps", "--retention-hours",
                                          "--unfetched-retention-hours", "--min-free-disk-mb",
-                                         "--metrics-listen", "--max-upload-mb", "--max-job-memory-mb",
+                                         "--metrics-listen", "--http-listen", "--max-upload-mb", "--max-job-memory-mb",
                                          "--executor", "--slurm-partition",
                                          "--slurm-account", "--slurm-qos", "--slurm-extra", "--slurm-max-jobs",
                                          "--slurm-poll-interval", "--slurm-rate", "--slurm-unreachable-minutes",
@@ -224,6 +229,7 @@ void apply(Options& o, const std::vector<std::string>& args, int depth) {
     else if (flag == "--unfetched-retention-hours") o.unfetched_retention_hours = to_nonnegative(flag, value);
     else if (flag == "--min-free-disk-mb") o.min_free_disk_mb = to_count(flag, value, 0);
     else if (flag == "--metrics-listen") o.metrics_listen = value;
+    else if (flag == "--http-listen") o.http_listen = value;
     else if (flag == "--histogram-interval") o.histogram_interval_seconds = to_positive(flag, value);
     else if (flag == "--progress-interval") o.progress_interval_seconds = to_positive(flag, value);
     else if (flag == "--checkpoint-interval-tau") o.checkpoint_interval_tau = to_positive(flag, value);

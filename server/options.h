@@ -41,6 +41,8 @@ struct Options {
   // Submits are refused while DATA_DIR's file system has less free space.
   std::int64_t min_free_disk_mb = 1024;
   std::string metrics_listen;  // host:port of GET /metrics; empty: none
+  // host:port of the read-only web view (server/http/); empty: none.
+  std::string http_listen;
   double histogram_interval_seconds = 5.0;  // wall time between histogram and Omega events
   double progress_interval_seconds = 0.5;   // wall time between progress events
   // Simulated time between checkpoints for jobs whose spec asks for none

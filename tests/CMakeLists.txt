@@ -181,6 +181,9 @@ add_test(NAME python_tests
 set_tests_properties(python_tests PROPERTIES LABELS "python;daemon" TIMEOUT 900 PROCESSORS 1
   ENVIRONMENT "PYTHONPATH=${CHUTE_PYTHON_DIR};CHUTE_BIN=$<TARGET_FILE:chute>;CHUTED_BIN=$<TARGET_FILE:chuted>;PYTHONDONTWRITEBYTECODE=1")
 
+# The web view (label browser).
+add_subdirectory(browser)
+
 # README.md's spec table against the JobSpec descriptor.
 chute_test(test_readme_spec_table test_readme_spec_table.cc)
 target_link_libraries(test_readme_spec_table PRIVATE chute_proto)

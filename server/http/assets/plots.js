@@ -1,0 +1,89 @@
+// Line and point plots on Chart.js (Debian's libjs-chart.js, served by
+// chuted at /static/chart.js). Each plot keeps its series and redraws at
+// most a few times a second however fast events come. Its canvas carries
+// data-points (points drawn over all series) for tests and scripts.
+"use strict";
+
+const Plots = (() => {
+  const colours = ["#06c", "#c60", "#080", "#a0a", "#555", "#c00"];
+
+  // spec: {title, x, y, xLog, yLog, series: [{label, dashed, line, colour}]}
+  function create(parent, spec) {
+    const figure = document.createElement("figure");
+    const canvas = document.createElement("canvas");
+    canvas.dataset.points = "0";
+    const caption = document.createElement("figcaption");
+    caption.textContent = spec.title;
+    figure.append(caption, canvas);
+    parent.append(figure);
+    const data = spec.series.map(() => []);
+    let chart = null;
+    if (typeof Chart === "undefined") {
+      const note = document.createElement("p");
+      note.className = "error";
+      note.textContent = "No plots: Chart.js is not installed on the server (Debian package libjs-chart.js).";
+      figure.append(note);
+    } else {
+      chart = new Chart(canvas, {
+        type: "scatter",
+        data: {
+          datasets: spec.series.map((s, i) => ({
+            label: s.label,
+            data: [],
+            showLine: s.line !== false,
+            borderColor: s.colour || colours[i % colours.length],
+            backgroundColor: s.colour || colours[i % colours.length],
+            borderDash: s.dashed ? [4, 4] : [],
+            borderWidth: s.dashed ? 1 : 1.5,
+            pointRadius: s.line === false ? 3 : 0,
+          })),
+        },
+        options: {
+          animation: false,
+          maintainAspectRatio: false,
+          parsing: false,
+          normalized: true,
+          plugins: { legend: { display: spec.series.length > 1 }, tooltip: { enabled: true } },
+          scales: {
+            x: { type: spec.xLog ? "logarithmic" : "linear", title: { display: true, text: spec.x } },
+            y: { type: spec.yLog ? "logarithmic" : "linear", title: { display: true, text: spec.y } },
+          },
+        },
+      });
+    }
+    let pending = false;
+    function redraw() {
+      canvas.dataset.points = String(data.reduce((n, d) => n + d.length, 0));
+      if (!chart || pending) return;
+      pending = true;
+      setTimeout(() => {
+        pending = false;
+        chart.data.datasets.forEach((d, i) => (d.data = data[i].slice()));
+        chart.update("none");
+      }, 250);
+    }
+    const ok = (v) => typeof v === "number" && Number.isFinite(v);
+    return {
+      canvas,
+      // Replaces series i's points ([{x, y}]; non-finite ones, and on a log
+      // axis non-positive ones, are left out).
+      set(i, points) {
+        const keep = points.filter((p) => ok(p.x) && ok(p.y) && (!spec.xLog || p.x > 0) && (!spec.yLog || p.y > 0));
+        data[i].length = 0;
+        data[i].push(...keep);
+        redraw();
+      },
+      add(i, x, y) {
+        if (!ok(x) || !ok(y) || (spec.xLog && x <= 0) || (spec.yLog && y <= 0)) return;
+        data[i].push({ x, y });
+        redraw();
+      },
+      clear() {
+        data.forEach((d) => (d.length = 0));
+        redraw();
+      },
+    };
+  }
+
+  return { create };
+})();
