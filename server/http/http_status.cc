@@ -1,7 +1,7 @@
 #include "server/http/http_status.h"
 
-#include <google/protobuf/util/json_util.h>
 #include <google/protobuf/struct.pb.h>
+#include <google/protobuf/util/json_util.h>
 
 namespace chute::server::http {
 
@@ -43,14 +43,13 @@ int http_status_for(grpc::StatusCode code) {
 
 std::string error_json(const grpc::Status& status) {
   const Row* r = row_for(status.error_code());
-  google::protobuf::Struct body;
-  auto& fields = *body.mutable_fields();
-  fields["code"].set_string_value(r ? r->name : "INTERNAL");
-  fields["error"].set_string_value(status.error_code() == grpc::StatusCode::UNAUTHENTICATED ? "unauthenticated"
-                                                                                             : status.error_message());
-  std::string out;
-  (void)google::protobuf::util::MessageToJsonString(body, &out);
-  return out;
+  // The message as a JSON string, escaped by protobuf's JSON printer.
+  google::protobuf::Value message;
+  message.set_string_value(status.error_code() == grpc::StatusCode::UNAUTHENTICATED ? "unauthenticated"
+                                                                                     : status.error_message());
+  std::string text;
+  if (!google::protobuf::util::MessageToJsonString(message, &text).ok()) text = "\"\"";
+  return std::string("{\"code\":\"") + (r ? r->name : "INTERNAL") + "\",\"error\":" + text + "}";
 }
 
 }  // namespace chute::server::http

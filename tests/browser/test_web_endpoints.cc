@@ -51,7 +51,7 @@ httplib::Headers bearer(const TestUser& u) { return {{"Authorization", "Bearer "
 
 // Two users' daemon with the web view; a client for it.
 struct View {
-  explicit View(const fs::path& dir, std::vector<std::string> flags = {})
+  explicit View(const TempDir& dir, std::vector<std::string> flags = {})
       : data(dir / "data"), daemon(data, with_http(std::move(flags)), with_tokens({kAlice, kBob, kRoot})),
         client(http_address(data).first, http_address(data).second) {
     client.set_read_timeout(30, 0);
@@ -79,13 +79,28 @@ std::string raw_exchange(int port, const std::string& bytes) {
   }
   timeval tv{10, 0};
   ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
+  // Not shut for writing: httplib drops a half-closed connection unanswered.
   (void)::send(fd, bytes.data(), bytes.size(), MSG_NOSIGNAL);
-  ::shutdown(fd, SHUT_WR);
   std::string out;
   char buf[4096];
-  for (ssize_t n; (n = ::recv(fd, buf, sizeof buf, 0)) > 0;) out.append(buf, static_cast<std::size_t>(n));
+  // The status line is all a test reads (the connection may stay open).
+  for (ssize_t n; out.find("\r\n") == std::string::npos && (n = ::recv(fd, buf, sizeof buf, 0)) > 0;)
+    out.append(buf, static_cast<std::size_t>(n));
   ::close(fd);
   return out;
+}
+
+// The status of a /watch answer, without reading the stream.
+int stream_status(httplib::Client& client, const std::string& path, const httplib::Headers& headers) {
+  int status = 0;
+  (void)client.Get(
+      path, headers,
+      [&](const httplib::Response& r) {
+        status = r.status;
+        return false;
+      },
+      [](const char*, std::size_t) { return false; });
+  return status;
 }
 
 TEST(WebEndpoints, TokensOwnershipAndEveryStatusCode) {
@@ -102,7 +117,7 @@ TEST(WebEndpoints, TokensOwnershipAndEveryStatusCode) {
   const std::string refused = R"({"code":"UNAUTHENTICATED","error":"unauthenticated"})";
   for (const httplib::Headers& h : {httplib::Headers{}, httplib::Headers{{"Authorization", "Bearer nope"}},
                                     httplib::Headers{{"Authorization", kAlice.token}}}) {
-    for (const std::string path : {"/api/jobs", "/api/status", "/api/sweeps", "/api/jobs/" + alices.id()}) {
+    for (const std::string& path : std::vector<std::string>{"/api/jobs", "/api/status", "/api/sweeps", "/api/jobs/" + alices.id()}) {
       auto r = v.client.Get(path, h);
       ASSERT_TRUE(r) << path;
       EXPECT_EQ(r->status, 401) << path;
@@ -136,7 +151,7 @@ TEST(WebEndpoints, TokensOwnershipAndEveryStatusCode) {
   EXPECT_EQ(missing->status, 404);
   EXPECT_EQ(std::regex_replace(hidden->body, std::regex(bobs.id()), "ID"),
             std::regex_replace(missing->body, std::regex("0123456789abcdef"), "ID"));
-  for (const std::string sub : {"/events", "/watch", "/profiles"}) {
+  for (const std::string sub : std::vector<std::string>{"/events", "/watch", "/profiles"}) {
     r = v.client.Get("/api/jobs/" + bobs.id() + sub, bearer(kAlice));
     ASSERT_TRUE(r) << sub;
     EXPECT_EQ(r->status, 404) << sub << r->body;
@@ -172,7 +187,7 @@ TEST(WebEndpoints, TokensOwnershipAndEveryStatusCode) {
   EXPECT_NE(r->body.find("FAILED_PRECONDITION"), std::string::npos);
 
   // Unknown paths, ids that are no ids, and paths that climb.
-  for (const std::string path : {"/nope", "/api", "/api/jobs/a/b", "/api/jobs/%3Cscript%3E", "/jobs/..%2F..%2Fetc",
+  for (const std::string path : std::vector<std::string>{"/nope", "/api", "/api/jobs/a/b", "/api/jobs/%3Cscript%3E", "/jobs/..%2F..%2Fetc",
                                  "/static/../chuted.addr", "/static/chute.js", "/index.html/"}) {
     r = v.client.Get(path, bearer(kAlice));
     ASSERT_TRUE(r) << path;
@@ -205,7 +220,7 @@ TEST(WebEndpoints, TokensOwnershipAndEveryStatusCode) {
   ASSERT_TRUE(r);
   EXPECT_EQ(r->status, 200);
   EXPECT_NE(r->body.find("\"version\":"), std::string::npos);
-  r = v.client.Get("/", {});
+  r = v.client.Get("/");
   ASSERT_TRUE(r);
   EXPECT_EQ(r->status, 200) << "the page itself needs no token (it holds no data)";
   EXPECT_NE(r->get_header_value("Content-Type").find("text/html"), std::string::npos);
@@ -213,7 +228,7 @@ TEST(WebEndpoints, TokensOwnershipAndEveryStatusCode) {
   EXPECT_EQ(r->get_header_value("X-Content-Type-Options"), "nosniff");
   EXPECT_EQ(r->body.find("http://"), std::string::npos) << "nothing loaded from elsewhere";
   EXPECT_EQ(r->body.find("https://"), std::string::npos);
-  for (const std::string path : {"/jobs/" + alices.id(), "/sweeps/sw-12ab"}) {
+  for (const std::string& path : std::vector<std::string>{"/jobs/" + alices.id(), "/sweeps/sw-12ab"}) {
     r = v.client.Get(path);
     ASSERT_TRUE(r);
     EXPECT_EQ(r->status, 200) << path;
@@ -329,13 +344,9 @@ TEST(WebEndpoints, EventsOfARunningJobAnswerAtOnceAndStreamsAreCapped) {
     ASSERT_EQ(::send(fd, request.data(), request.size(), MSG_NOSIGNAL), static_cast<ssize_t>(request.size()));
     held.push_back(fd);
   }
-  bool capped = eventually(
-      [&] {
-        auto x = v.client.Get("/api/jobs/" + job.id() + "/watch", bearer(kAlice),
-                              [](const char*, std::size_t) { return false; });
-        return x && x->status == 429;
-      },
-      20);
+  bool capped =
+      eventually([&] { return stream_status(v.client, "/api/jobs/" + job.id() + "/watch", bearer(kAlice)) == 429; },
+                 20);
   EXPECT_TRUE(capped) << "the 65th stream is refused with 429";
   // Ordinary requests still get through beside the streams.
   r = v.client.Get("/api/jobs/" + job.id(), bearer(kAlice));
@@ -344,12 +355,7 @@ TEST(WebEndpoints, EventsOfARunningJobAnswerAtOnceAndStreamsAreCapped) {
   for (int fd : held) ::close(fd);
   // Closed pages free their streams (a write to them fails).
   EXPECT_TRUE(eventually(
-      [&] {
-        auto x = v.client.Get("/api/jobs/" + job.id() + "/watch", bearer(kAlice),
-                              [](const char*, std::size_t) { return false; });
-        return x && x->status == 200;
-      },
-      30));
+      [&] { return stream_status(v.client, "/api/jobs/" + job.id() + "/watch", bearer(kAlice)) == 200; }, 30));
   EXPECT_EQ(v.daemon.terminate().exit_status, 0) << "open streams do not hold up the drain";
 }
 

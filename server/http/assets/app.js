@@ -14,7 +14,6 @@ function el(tag, props = {}, ...children) {
   for (const [k, v] of Object.entries(props)) {
     if (k === "text") e.textContent = v;
     else if (k === "class") e.className = v;
-    else if (k.startsWith("data-")) e.dataset[k.slice(5)] = v;
     else e.setAttribute(k, v);
   }
   for (const c of children) if (c !== null && c !== undefined) e.append(c);
@@ -71,24 +70,29 @@ function askForToken(refused) {
   document.getElementById("server").textContent = "";
   document.getElementById("forget").hidden = true;
   document.getElementById("login").hidden = false;
-  document.getElementById("login-error").textContent = refused ? "That token was refused." : "";
+  if (refused) document.getElementById("login-error").textContent = "That token was refused.";
   document.getElementById("token").focus();
 }
 
 document.getElementById("login").addEventListener("submit", (e) => {
   e.preventDefault();
+  document.getElementById("login-error").textContent = "";
   sessionStorage.setItem(TOKEN_KEY, document.getElementById("token").value.trim());
   document.getElementById("token").value = "";
   document.getElementById("login").hidden = true;
   route();
 });
 
-document.getElementById("forget").addEventListener("click", () => askForToken(false));
+document.getElementById("forget").addEventListener("click", () => {
+  document.getElementById("login-error").textContent = "";
+  askForToken(false);
+});
 
 async function api(path) {
+  const sent = token();
   const r = await fetch(path, { headers: authHeaders(), cache: "no-store" });
   if (r.status === 401) {
-    askForToken(token() !== "");
+    askForToken(sent !== "");
     throw new Unauthenticated();
   }
   const body = await r.json().catch(() => ({ error: `HTTP ${r.status}` }));
@@ -211,14 +215,18 @@ async function watchJob(id, on) {
   for (;;) {
     let ended = null;
     try {
+      const sent = token();
       const headers = authHeaders();
       if (last > 0) headers["Last-Event-ID"] = String(last);
       const r = await fetch(`/api/jobs/${encodeURIComponent(id)}/watch`, { headers, cache: "no-store" });
-      if (r.status === 401) return askForToken(token() !== "");
+      if (r.status === 401) return askForToken(sent !== "");
       if (!r.ok) {
         const body = await r.json().catch(() => ({}));
-        on.error(body.error || `HTTP ${r.status}`);
-        if (r.status === 404) return;
+        const why = body.error || `HTTP ${r.status}`;
+        // No such job (or another user's) is final; a daemon shutting down
+        // (503) or too busy (429) is not.
+        if (r.status === 404 || r.status === 403 || r.status === 400) return on.error(why);
+        on.reconnecting(why);
       } else {
         on.connected();
         const reader = r.body.pipeThrough(new TextDecoderStream()).getReader();
@@ -250,7 +258,7 @@ async function watchJob(id, on) {
       // The daemon went away mid-stream: come back for the rest.
     }
     if (ended && ended.code === "OK") return on.end();
-    on.reconnecting();
+    on.reconnecting(ended ? ended.error : "");
     await sleep(2000);
   }
 }
@@ -369,8 +377,8 @@ function jobPage(id) {
     connected() {
       status.textContent = "live";
     },
-    reconnecting() {
-      status.textContent = "connection lost; reconnecting…";
+    reconnecting(why) {
+      status.textContent = `connection lost${why ? " (" + why + ")" : ""}; reconnecting…`;
     },
     error(message) {
       status.textContent = "";
@@ -459,8 +467,9 @@ async function sweepPage(id) {
   document.title = `chuted: sweep ${id}`;
   const title = el("h1", { text: `sweep ${id}` });
   const area = el("div");
+  const controls = el("p");
   const plots = el("div", { class: "plots" });
-  main.replaceChildren(title, area, plots);
+  main.replaceChildren(title, area, controls, plots);
   let chart = null;
   let xField = null;
   for (;;) {
@@ -510,7 +519,8 @@ async function sweepPage(id) {
           xField = select.value;
           chart = null; // drawn again on the next refresh
         });
-        plots.replaceChildren(el("label", {}, "Ω(h/2) against ", select));
+        controls.replaceChildren(el("label", {}, "Ω(h/2) against ", select));
+        plots.replaceChildren();
         chart = Plots.create(plots, {
           title: "Ω(h/2) so far (with its error)",
           x: xField,

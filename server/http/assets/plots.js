@@ -7,6 +7,20 @@
 const Plots = (() => {
   const colours = ["#06c", "#c60", "#080", "#a0a", "#555", "#c00"];
 
+  // A log axis labels its powers of ten only.
+  function decade(v) {
+    const l = Math.log10(v);
+    if (Math.abs(l - Math.round(l)) > 1e-6) return "";
+    const k = Math.round(l);
+    return k >= -2 && k <= 3 ? String(10 ** k) : `1e${k}`;
+  }
+
+  function axis(log, title) {
+    const a = { type: log ? "logarithmic" : "linear", title: { display: true, text: title } };
+    if (log) a.ticks = { callback: decade, autoSkip: false };
+    return a;
+  }
+
   // spec: {title, x, y, xLog, yLog, series: [{label, dashed, line, colour}]}
   function create(parent, spec) {
     const figure = document.createElement("figure");
@@ -14,7 +28,11 @@ const Plots = (() => {
     canvas.dataset.points = "0";
     const caption = document.createElement("figcaption");
     caption.textContent = spec.title;
-    figure.append(caption, canvas);
+    // Chart.js sizes a canvas to its container: one of fixed height.
+    const box = document.createElement("div");
+    box.className = "plot-box";
+    box.append(canvas);
+    figure.append(caption, box);
     parent.append(figure);
     const data = spec.series.map(() => []);
     let chart = null;
@@ -45,8 +63,8 @@ const Plots = (() => {
           normalized: true,
           plugins: { legend: { display: spec.series.length > 1 }, tooltip: { enabled: true } },
           scales: {
-            x: { type: spec.xLog ? "logarithmic" : "linear", title: { display: true, text: spec.x } },
-            y: { type: spec.yLog ? "logarithmic" : "linear", title: { display: true, text: spec.y } },
+            x: axis(spec.xLog, spec.x),
+            y: axis(spec.yLog, spec.y),
           },
         },
       });
