@@ -27,24 +27,35 @@ Answer answer(const grpc::Status& status, const Message& message) {
   return {200, to_json(message)};
 }
 
-// JSON numbers for a profile; NaN and infinities (an empty slab's ratio)
-// have no JSON form and are null.
+// A JSON number; NaN and infinities (an empty slab's ratio, an error
+// without two stretches) have no JSON form and are null.
+void append_number(std::string& out, double v) {
+  if (!std::isfinite(v)) {
+    out += "null";
+    return;
+  }
+  // The shortest text that reads back as the same double.
+  char buf[32];
+  const auto [end, ec] = std::to_chars(buf, buf + sizeof buf, v);
+  out.append(buf, ec == std::errc{} ? end : buf);
+}
+
 void append_array(std::string& out, const char* name, const std::vector<double>& values) {
   out += '"';
   out += name;
   out += "\":[";
-  char buf[32];
   for (std::size_t i = 0; i < values.size(); ++i) {
     if (i) out += ',';
-    if (!std::isfinite(values[i])) {
-      out += "null";
-      continue;
-    }
-    // The shortest text that reads back as the same double.
-    const auto [end, ec] = std::to_chars(buf, buf + sizeof buf, values[i]);
-    out.append(buf, ec == std::errc{} ? end : buf);
+    append_number(out, values[i]);
   }
-  out += ']';
+  out += "],";
+}
+
+void append_field(std::string& out, const char* name, double value) {
+  out += '"';
+  out += name;
+  out += "\":";
+  append_number(out, value);
 }
 
 }  // namespace
@@ -184,21 +195,27 @@ Answer JsonApi::profiles(const std::string& authorization, const std::string& id
   const auto& p = results.profiles;
   std::string out = "{\"job_id\":\"" + job.id() + "\",";  // ids are [A-Za-z0-9-] (the route's pattern)
   append_array(out, "z", p.z);
-  out += ',';
   append_array(out, "phi", p.phi);
-  out += ',';
   append_array(out, "vx", p.vx);
-  out += ',';
   append_array(out, "shear_rate", p.shear_rate);
-  out += ',';
   append_array(out, "granular_temperature", p.granular_temperature);
-  out += ',';
   append_array(out, "n_c", p.n_c);
-  out += ',';
   append_array(out, "tau_c_mean_star", p.tau_c_mean_star);
-  out += ',';
   append_array(out, "omega", p.omega);
-  out += '}';
+  // The rheology at mid-height (results.h5 /rheology), for a sweep's
+  // Omega against gdot tau_l.
+  const auto& r = results.rheology;
+  out += "\"rheology\":{";
+  append_field(out, "h_d", r.h);
+  out += ',';
+  append_field(out, "omega_mid", r.omega_mid);
+  out += ',';
+  append_field(out, "omega_mid_block_err", r.omega_mid_block_err);
+  out += ',';
+  append_field(out, "shear_rate_mid", r.shear_rate_mid);
+  out += ',';
+  append_field(out, "gdot_tau_l_mid", r.gdot_tau_l_mid);
+  out += "}}";
   return {200, out};
 }
 

@@ -206,13 +206,14 @@ void WebServer::add_routes() {
     res.set_content(what, "application/json");
     return httplib::Server::HandlerResponse::Handled;
   }));
-  s.set_exception_handler([](const httplib::Request& req, httplib::Response& res, std::exception_ptr e) {
+  // (The request's path is the client's text: it stays out of the log.)
+  s.set_exception_handler([](const httplib::Request&, httplib::Response& res, std::exception_ptr e) {
     try {
       std::rethrow_exception(e);
     } catch (const std::exception& x) {
-      spdlog::error("web view {}: {}", req.path, x.what());
+      spdlog::error("web view: a request failed: {}", x.what());
     } catch (...) {
-      spdlog::error("web view {}: unknown exception", req.path);
+      spdlog::error("web view: a request failed");
     }
     res.status = 500;
     res.set_content(R"({"code":"INTERNAL","error":"internal error"})", "application/json");

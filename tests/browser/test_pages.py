@@ -23,6 +23,7 @@ from pathlib import Path
 from selenium import webdriver
 from selenium.webdriver.chrome.service import Service
 from selenium.webdriver.common.by import By
+from selenium.webdriver.support.ui import Select
 
 import chute
 from chute.v1 import chute_service_pb2 as pb
@@ -260,6 +261,14 @@ def main() -> int:
         pts = eventually(lambda: canvas_attr(driver, "plot-sweep-omega", "points") >= 2, 20)
         check(bool(pts), f"Omega(h/2) against kn has the finished points "
                          f"({canvas_attr(driver, 'plot-sweep-omega', 'points')})")
+        Select(driver.find_element(By.ID, "sweep-x")).select_by_visible_text("γ̇τl at h/2")
+        pts = eventually(lambda: driver.find_element(By.ID, "plot-sweep-omega").get_attribute("data-points") != "0" and
+                         driver.execute_script("return Chart.getChart(document.getElementById('plot-sweep-omega'))"
+                                               ".options.scales.x.title.text") == "γ̇τl at h/2", 20)
+        check(bool(pts), "Omega(h/2) against gdot tau_l (from the finished jobs' results)")
+        Select(driver.find_element(By.ID, "sweep-x")).select_by_index(0)
+        eventually(lambda: driver.execute_script("return Chart.getChart(document.getElementById('plot-sweep-omega'))"
+                                                 ".options.scales.x.title.text") == "contact.kn_mg_per_d", 20)
         shot(driver, "sweep.png")
 
         # A finished job: its depth profiles.

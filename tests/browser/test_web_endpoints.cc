@@ -311,6 +311,8 @@ TEST(WebEndpoints, EventsAndTheStreamResumeFromLastEventId) {
   EXPECT_GT(slabs, 3);
   ASSERT_TRUE(std::regex_search(r->body, m, std::regex("\"vx\":\\[([^\\]]*)\\]")));
   EXPECT_EQ(std::count(m[1].first, m[1].second, ',') + 1, slabs);
+  EXPECT_TRUE(std::regex_search(r->body, std::regex("\"rheology\":\\{\"h_d\":[0-9.e+-]+,")) ) << r->body;
+  EXPECT_NE(r->body.find("\"gdot_tau_l_mid\":"), std::string::npos);
 }
 
 // A running job's events endpoint answers at once with what exists (it does

@@ -472,9 +472,14 @@ async function sweepPage(id) {
   main.replaceChildren(title, area, controls, plots);
   let chart = null;
   let xField = null;
+  const GDOT = "γ̇τl at h/2";
+  const rheology = new Map(); // job id -> its results' /rheology, once SUCCEEDED
   for (;;) {
     try {
       const [s] = await Promise.all([api(`/api/sweeps/${encodeURIComponent(id)}`), serverLine()]);
+      for (const j of s.jobs || [])
+        if (j.state === "SUCCEEDED" && !rheology.has(j.id))
+          rheology.set(j.id, (await api(`/api/jobs/${encodeURIComponent(j.id)}/profiles`)).rheology || {});
       title.textContent = `sweep ${s.name || s.id} (${s.owner})`;
       const values = pointValues(s);
       const fields = [...new Set(values.flatMap((v) => Object.keys(v)))].filter((f) =>
@@ -509,8 +514,9 @@ async function sweepPage(id) {
       });
       table.append(body);
       area.replaceChildren(table);
-      // Ω against a numeric axis of the sweep (or τl*), as the points finish.
-      const choices = [...fields, "τl*"];
+      // Ω against a numeric axis of the sweep, γ̇τl at h/2 (from a finished
+      // job's results) or τl*, as the points finish.
+      const choices = [...fields, GDOT, "τl*"];
       if (!xField || !choices.includes(xField)) xField = choices[0];
       if (!chart) {
         const select = el("select", { id: "sweep-x" }, ...choices.map((f) => el("option", { value: f, text: f })));
@@ -526,6 +532,7 @@ async function sweepPage(id) {
           x: xField,
           y: "Ω(h/2)",
           xLog: xField !== "τl*",
+          xOffset: true,
           series: [{ label: "Ω(h/2)", line: false }, { label: "+ error", line: false }, { label: "− error", line: false }],
         });
         chart.canvas.id = "plot-sweep-omega";
@@ -534,7 +541,12 @@ async function sweepPage(id) {
       (s.jobs || []).forEach((j, i) => {
         const w = (j.live && j.live.omega) || {};
         if (!w.fit_ok) return;
-        const x = xField === "τl*" ? num(j.live.histogram && j.live.histogram.tau_l_star) : Number(values[i][xField]);
+        const x =
+          xField === "τl*"
+            ? num(j.live.histogram && j.live.histogram.tau_l_star)
+            : xField === GDOT
+              ? num((rheology.get(j.id) || {}).gdot_tau_l_mid)
+              : Number(values[i][xField]);
         const y = num(w.omega_mid);
         const e = num(w.omega_mid_block_err);
         pts[0].push({ x, y });

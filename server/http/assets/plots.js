@@ -15,13 +15,14 @@ const Plots = (() => {
     return k >= -2 && k <= 3 ? String(10 ** k) : `1e${k}`;
   }
 
-  function axis(log, title) {
-    const a = { type: log ? "logarithmic" : "linear", title: { display: true, text: title } };
+  // offset: room at both ends, so that points at the extremes show whole.
+  function axis(log, title, offset) {
+    const a = { type: log ? "logarithmic" : "linear", title: { display: true, text: title }, offset: !!offset };
     if (log) a.ticks = { callback: decade, autoSkip: false };
     return a;
   }
 
-  // spec: {title, x, y, xLog, yLog, series: [{label, dashed, line, colour}]}
+  // spec: {title, x, y, xLog, yLog, xOffset, series: [{label, dashed, line, colour}]}
   function create(parent, spec) {
     const figure = document.createElement("figure");
     const canvas = document.createElement("canvas");
@@ -63,7 +64,7 @@ const Plots = (() => {
           normalized: true,
           plugins: { legend: { display: spec.series.length > 1 }, tooltip: { enabled: true } },
           scales: {
-            x: axis(spec.xLog, spec.x),
+            x: axis(spec.xLog, spec.x, spec.xOffset),
             y: axis(spec.yLog, spec.y),
           },
         },
