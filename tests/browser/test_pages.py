@@ -10,6 +10,7 @@ depth profiles draw; saves a screenshot of each page in CHUTE_SCREENSHOTS
 from __future__ import annotations
 
 import hashlib
+import json
 import os
 import shutil
 import signal
@@ -18,6 +19,7 @@ import subprocess
 import sys
 import tempfile
 import time
+import urllib.request
 from pathlib import Path
 
 from selenium import webdriver
@@ -261,11 +263,24 @@ def main() -> int:
         pts = eventually(lambda: canvas_attr(driver, "plot-sweep-omega", "points") >= 2, 20)
         check(bool(pts), f"Omega(h/2) against kn has the finished points "
                          f"({canvas_attr(driver, 'plot-sweep-omega', 'points')})")
+        # Against gdot tau_l at h/2: a point for each finished job whose
+        # results have one (these short runs' fits may give none: 0).
+        with_gdot = 0
+        for j in sweep_jobs:
+            req = urllib.request.Request(f"{base}/api/jobs/{j}/profiles",
+                                         headers={"Authorization": f"Bearer {USERS['alice']}"})
+            with urllib.request.urlopen(req, timeout=10) as r:
+                g = json.load(r)["rheology"]["gdot_tau_l_mid"]
+            with_gdot += bool(g and g > 0)
         Select(driver.find_element(By.ID, "sweep-x")).select_by_visible_text("γ̇τl at h/2")
-        pts = eventually(lambda: driver.find_element(By.ID, "plot-sweep-omega").get_attribute("data-points") != "0" and
-                         driver.execute_script("return Chart.getChart(document.getElementById('plot-sweep-omega'))"
-                                               ".options.scales.x.title.text") == "γ̇τl at h/2", 20)
-        check(bool(pts), "Omega(h/2) against gdot tau_l (from the finished jobs' results)")
+        switched = eventually(lambda: driver.execute_script(
+            "return Chart.getChart(document.getElementById('plot-sweep-omega')).options.scales.x.title.text")
+            == "γ̇τl at h/2", 20)
+        time.sleep(0.5)
+        drawn = driver.execute_script(
+            "return Chart.getChart(document.getElementById('plot-sweep-omega')).data.datasets[0].data.length")
+        check(bool(switched) and drawn == with_gdot,
+              f"Omega(h/2) against gdot tau_l: {drawn} point(s), as the results give ({with_gdot})")
         Select(driver.find_element(By.ID, "sweep-x")).select_by_index(0)
         eventually(lambda: driver.execute_script("return Chart.getChart(document.getElementById('plot-sweep-omega'))"
                                                  ".options.scales.x.title.text") == "contact.kn_mg_per_d", 20)

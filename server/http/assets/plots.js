@@ -15,14 +15,14 @@ const Plots = (() => {
     return k >= -2 && k <= 3 ? String(10 ** k) : `1e${k}`;
   }
 
-  // offset: room at both ends, so that points at the extremes show whole.
-  function axis(log, title, offset) {
-    const a = { type: log ? "logarithmic" : "linear", title: { display: true, text: title }, offset: !!offset };
+  function axis(log, title) {
+    const a = { type: log ? "logarithmic" : "linear", title: { display: true, text: title } };
     if (log) a.ticks = { callback: decade, autoSkip: false };
     return a;
   }
 
-  // spec: {title, x, y, xLog, yLog, xOffset, series: [{label, dashed, line, colour}]}
+  // spec: {title, x, y, xLog, yLog, xOffset (room beyond the first and
+  // last point), series: [{label, dashed, line, colour}]}
   function create(parent, spec) {
     const figure = document.createElement("figure");
     const canvas = document.createElement("canvas");
@@ -64,7 +64,7 @@ const Plots = (() => {
           normalized: true,
           plugins: { legend: { display: spec.series.length > 1 }, tooltip: { enabled: true } },
           scales: {
-            x: axis(spec.xLog, spec.x, spec.xOffset),
+            x: axis(spec.xLog, spec.x),
             y: axis(spec.yLog, spec.y),
           },
         },
@@ -78,8 +78,24 @@ const Plots = (() => {
       setTimeout(() => {
         pending = false;
         chart.data.datasets.forEach((d, i) => (d.data = data[i].slice()));
+        if (spec.xOffset) pad(chart.options.scales.x);
         chart.update("none");
       }, 250);
+    }
+    // Room beyond the first and last x, so that points there show whole.
+    function pad(x) {
+      const xs = data.flat().map((p) => p.x);
+      if (!xs.length) return;
+      const lo = Math.min(...xs);
+      const hi = Math.max(...xs);
+      if (spec.xLog) {
+        x.min = lo / 1.6;
+        x.max = hi * 1.6;
+      } else {
+        const d = hi > lo ? 0.08 * (hi - lo) : Math.abs(lo) * 0.1 || 1;
+        x.min = lo - d;
+        x.max = hi + d;
+      }
     }
     const ok = (v) => typeof v === "number" && Number.isFinite(v);
     return {
