@@ -61,7 +61,6 @@ const Plots = (() => {
           animation: false,
           maintainAspectRatio: false,
           parsing: false,
-          normalized: true,
           plugins: { legend: { display: spec.series.length > 1 }, tooltip: { enabled: true } },
           scales: {
             x: axis(spec.xLog, spec.x),
