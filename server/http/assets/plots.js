@@ -60,7 +60,6 @@ const Plots = (() => {
         options: {
           animation: false,
           maintainAspectRatio: false,
-          parsing: false,
           plugins: { legend: { display: spec.series.length > 1 }, tooltip: { enabled: true } },
           scales: {
             x: axis(spec.xLog, spec.x),
