@@ -16,6 +16,8 @@
 
 namespace chute {
 
+class ThreadTeam;
+
 class LifetimeObserver {
  public:
   // Bins: linear up to linear_max, of linear_width rounded to a whole
@@ -28,7 +30,9 @@ class LifetimeObserver {
 
   // Sampling starts at this step: contacts born before it are ignored.
   void start(std::int64_t step) { start_step_ = step; }
-  void record(const std::vector<ContactEvent>& ended);
+  // With a team, its threads take slab ranges, each binning the events of
+  // its slabs in the order given: the same sums as on one thread, to the bit.
+  void record(const std::vector<ContactEvent>& ended, ThreadTeam* team = nullptr);
   // Counts the contacts still open (born inside the window) as censored.
   void finish(const NeighborList& list, const Particles& p);
 
@@ -62,6 +66,10 @@ class LifetimeObserver {
 
  private:
   Slab& slab_at(double z);
+  std::size_t slab_index(double z) const;
+  // The events of slabs [k_begin, k_end) and, with `base`, those with the base.
+  void record_slabs(const std::vector<ContactEvent>& ended, std::size_t k_begin, std::size_t k_end,
+                    bool base);
   Slab empty_slab() const;
   Slab blank_;
 

@@ -4,6 +4,9 @@ find_package(PkgConfig REQUIRED)
 find_package(spdlog REQUIRED)
 pkg_check_modules(SQLITE3 REQUIRED IMPORTED_TARGET sqlite3)
 
+# The web view (--http-listen).
+add_subdirectory(http)
+
 # The daemon's parts, a library so that tests can reach them.
 add_library(chute_server STATIC
   authenticator.cc
@@ -35,7 +38,7 @@ add_library(chute_server STATIC
   token_file.cc
 )
 target_include_directories(chute_server PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(chute_server PUBLIC chute_jobs chute_common chute_grpc gRPC::grpc++_reflection
+target_link_libraries(chute_server PUBLIC chute_jobs chute_common chute_grpc chute_http gRPC::grpc++_reflection
   PkgConfig::SQLITE3 spdlog::spdlog Threads::Threads)
 target_compile_options(chute_server PRIVATE ${CHUTE_WARNINGS})
 # GetServerStatus and chuted --version say it.
