@@ -135,7 +135,10 @@ void WebServer::add_routes() {
     res.set_content(chart_js_, "text/javascript");
   });
   s.Get(R"(/static/([a-z]+\.(js|css)))", [](const httplib::Request& req, httplib::Response& res) {
-    const Asset* a = find_asset("/" + req.matches[1].str());
+    // Appended, not "/" + str: GCC 12 warns falsely (-Wrestrict) on the latter.
+    std::string name = "/";
+    name += req.matches[1].str();
+    const Asset* a = find_asset(name);
     if (!a) return refuse(res, grpc::StatusCode::NOT_FOUND, "no such file");
     res.set_content(a->body.data(), a->body.size(), a->content_type);
   });
