@@ -42,6 +42,19 @@ for law in $laws; do
   [[ "$law" == hooke || "$law" == hertz ]] || { echo "compare_lammps: LAWS: '$law' is not hooke or hertz" >&2; exit 2; }
 done
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
+# The median and range ("lo-hi") of a[1..m], for the summaries' awk programs.
+awk_stats='
+function median(a, m,    i, j, x, b) {
+  for (i = 1; i <= m; i++) b[i] = a[i]
+  for (i = 2; i <= m; i++) for (j = i; j > 1 && b[j - 1] > b[j]; j--) { x = b[j]; b[j] = b[j - 1]; b[j - 1] = x }
+  return m % 2 ? b[(m + 1) / 2] : 0.5 * (b[m / 2] + b[m / 2 + 1])
+}
+function range(a, m,    i, lo, hi) {
+  lo = hi = a[1]
+  for (i = 2; i <= m; i++) { if (a[i] < lo) lo = a[i]; if (a[i] > hi) hi = a[i] }
+  return sprintf("%.2f-%.2f", lo, hi)
+}
+'
 root=$(dirname "$here")
 build=${BUILD_DIR:-$root/build}
 bench=${CHUTE_BENCH:-$build/bench/chute_bench}
@@ -131,21 +144,11 @@ for ((r = 1; r <= rounds; r++)); do
   awk '/memory allocation \(min\/avg\/max\)/ {m = $10} END {print (m == "" ? "-" : m)}' "$work/lmp1_${law}_$r.log"
 done > "$work/rounds_$law.txt"
 
-awk -v n="$atoms" -v s="$steps" -v law="$law" '
+awk -v n="$atoms" -v s="$steps" -v law="$law" "$awk_stats"'
 function rate(t) { return n * s / t }
 function row(name, t, p, o, c) {
   if (t == "-") { printf "%-22s %10s %10s %14s %8s %8s %8s\n", name, "-", "-", "-", "-", "-", "-"; return }
   printf "%-22s %10.3f %10.1f %14.4g %8s %8s %8s\n", name, t, s / t, rate(t), p, o, c
-}
-function median(a, m,    i, j, x, b) {  # a[1..m]
-  for (i = 1; i <= m; i++) b[i] = a[i]
-  for (i = 2; i <= m; i++) for (j = i; j > 1 && b[j - 1] > b[j]; j--) { x = b[j]; b[j] = b[j - 1]; b[j - 1] = x }
-  return m % 2 ? b[(m + 1) / 2] : 0.5 * (b[m / 2] + b[m / 2 + 1])
-}
-function range(a, m,    i, lo, hi) {
-  lo = hi = a[1]
-  for (i = 2; i <= m; i++) { if (a[i] < lo) lo = a[i]; if (a[i] > hi) hi = a[i] }
-  return sprintf("%.2f-%.2f", lo, hi)
 }
 function ratios(name, a, m) { printf "%-54s %6.2f   (rounds: %s)\n", name, median(a, m), range(a, m) }
 function goal(text, ok) { printf "goal %-66s %s\n", text, ok ? "met" : "NOT met" }
@@ -195,17 +198,7 @@ if ((scaling)); then
   for ((r = 1; r <= rounds; r++)); do
     awk -v r="$r" '$1 == "crop" || $1 == "replicate" {print r, $1 "_" $2, $4, $7, $10, $7 * $NF}' "$work/scaling_${law}_$r.txt"
   done > "$work/sizes_$law.txt"
-  awk -v law="$law" '
-  function median(a, m,    i, j, x, b) {
-    for (i = 1; i <= m; i++) b[i] = a[i]
-    for (i = 2; i <= m; i++) for (j = i; j > 1 && b[j - 1] > b[j]; j--) { x = b[j]; b[j] = b[j - 1]; b[j - 1] = x }
-    return m % 2 ? b[(m + 1) / 2] : 0.5 * (b[m / 2] + b[m / 2 + 1])
-  }
-  function range(a, m,    i, lo, hi) {
-    lo = hi = a[1]
-    for (i = 2; i <= m; i++) { if (a[i] < lo) lo = a[i]; if (a[i] > hi) hi = a[i] }
-    return sprintf("%.2f-%.2f", lo, hi)
-  }
+  awk -v law="$law" "$awk_stats"'
   {
     if (!($2 in seen)) { seen[$2] = 1; order[++sizes] = $2; flowing[$2] = $3; contacts[$2] = $5 }
     k = ++count[$2]; ns[$2, k] = $4

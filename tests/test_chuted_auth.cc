@@ -21,6 +21,7 @@
 #include "tests/chuted_harness.h"
 #include "tests/service_specs.h"
 #include "tests/temp_dir.h"
+#include "tests/test_users.h"
 
 namespace chute {
 namespace {
@@ -28,9 +29,6 @@ namespace {
 using namespace test_support;
 namespace fs = std::filesystem;
 
-const TestUser kAlice{"alice", "user", "alice-7f3c0d9e"};
-const TestUser kBob{"bob", "user", "bob-52aa81c4"};
-const TestUser kRoot{"root", "admin", "root-e01b6f27"};
 const TestUser kCarol{"carol", "user", "carol-9d1e44b0"};
 
 std::string sha256_of(const std::string& s) {

@@ -58,6 +58,17 @@ void append_field(std::string& out, const char* name, double value) {
   append_number(out, value);
 }
 
+// One unary call of the service with the browser's token, as an Answer.
+template <class Request, class Response>
+Answer unary(v1::ChuteService::Stub& stub,
+             grpc::Status (v1::ChuteService::Stub::*method)(grpc::ClientContext*, const Request&, Response*),
+             const std::string& authorization, const Request& request) {
+  Response response;
+  auto ctx = call_context(authorization, kCallTimeout);
+  const auto status = (stub.*method)(ctx.get(), request, &response);
+  return answer(status, response);
+}
+
 }  // namespace
 
 std::unique_ptr<grpc::ClientContext> call_context(const std::string& authorization,
@@ -82,10 +93,7 @@ JsonApi::JsonApi(std::shared_ptr<grpc::Channel> channel, std::filesystem::path j
     : channel_(std::move(channel)), stub_(v1::ChuteService::NewStub(channel_)), jobs_dir_(std::move(jobs_dir)) {}
 
 Answer JsonApi::server_status(const std::string& authorization) {
-  v1::ServerStatus resp;
-  auto ctx = call_context(authorization, kCallTimeout);
-  const auto status = stub_->GetServerStatus(ctx.get(), v1::GetServerStatusRequest{}, &resp);
-  return answer(status, resp);
+  return unary(*stub_, &v1::ChuteService::Stub::GetServerStatus, authorization, v1::GetServerStatusRequest{});
 }
 
 Answer JsonApi::list_jobs(const std::string& authorization, const JobFilter& filter) {
@@ -118,28 +126,19 @@ Answer JsonApi::list_jobs(const std::string& authorization, const JobFilter& fil
 }
 
 Answer JsonApi::list_sweeps(const std::string& authorization) {
-  v1::ListSweepsResponse resp;
-  auto ctx = call_context(authorization, kCallTimeout);
-  const auto status = stub_->ListSweeps(ctx.get(), v1::ListSweepsRequest{}, &resp);
-  return answer(status, resp);
+  return unary(*stub_, &v1::ChuteService::Stub::ListSweeps, authorization, v1::ListSweepsRequest{});
 }
 
 Answer JsonApi::job(const std::string& authorization, const std::string& id) {
   v1::GetJobRequest req;
   req.set_job_id(id);
-  v1::Job resp;
-  auto ctx = call_context(authorization, kCallTimeout);
-  const auto status = stub_->GetJob(ctx.get(), req, &resp);
-  return answer(status, resp);
+  return unary(*stub_, &v1::ChuteService::Stub::GetJob, authorization, req);
 }
 
 Answer JsonApi::sweep(const std::string& authorization, const std::string& id) {
   v1::GetSweepRequest req;
   req.set_sweep_id(id);
-  v1::Sweep resp;
-  auto ctx = call_context(authorization, kCallTimeout);
-  const auto status = stub_->GetSweep(ctx.get(), req, &resp);
-  return answer(status, resp);
+  return unary(*stub_, &v1::ChuteService::Stub::GetSweep, authorization, req);
 }
 
 Answer JsonApi::events(const std::string& authorization, const std::string& id, std::int64_t after_seq) {

@@ -20,7 +20,9 @@
 #include "tests/chuted_harness.h"
 #include "tests/service_specs.h"
 #include "tests/temp_dir.h"
+#include "tests/test_files.h"
 #include "tests/test_certs.h"
+#include "tests/test_users.h"
 
 namespace chute {
 namespace {
@@ -28,16 +30,7 @@ namespace {
 using namespace test_support;
 namespace fs = std::filesystem;
 
-const TestUser kAlice{"alice", "user", "alice-7f3c0d9e"};
-const TestUser kBob{"bob", "user", "bob-52aa81c4"};
-const TestUser kRoot{"root", "admin", "root-e01b6f27"};
 
-std::string read_text(const fs::path& p) {
-  std::ifstream in(p);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 // HOST:PORT from DATA_DIR/http.addr.
 std::pair<std::string, int> http_address(const fs::path& data) {
