@@ -144,7 +144,7 @@ TEST(WebEndpoints, TokensOwnershipAndEveryStatusCode) {
   EXPECT_EQ(missing->status, 404);
   EXPECT_EQ(std::regex_replace(hidden->body, std::regex(bobs.id()), "ID"),
             std::regex_replace(missing->body, std::regex("0123456789abcdef"), "ID"));
-  for (const std::string sub : std::vector<std::string>{"/events", "/watch", "/profiles"}) {
+  for (const std::string& sub : std::vector<std::string>{"/events", "/watch", "/profiles"}) {
     r = v.client.Get("/api/jobs/" + bobs.id() + sub, bearer(kAlice));
     ASSERT_TRUE(r) << sub;
     EXPECT_EQ(r->status, 404) << sub << r->body;
@@ -180,7 +180,7 @@ TEST(WebEndpoints, TokensOwnershipAndEveryStatusCode) {
   EXPECT_NE(r->body.find("FAILED_PRECONDITION"), std::string::npos);
 
   // Unknown paths, ids that are no ids, and paths that climb.
-  for (const std::string path : std::vector<std::string>{"/nope", "/api", "/api/jobs/a/b", "/api/jobs/%3Cscript%3E", "/jobs/..%2F..%2Fetc",
+  for (const std::string& path : std::vector<std::string>{"/nope", "/api", "/api/jobs/a/b", "/api/jobs/%3Cscript%3E", "/jobs/..%2F..%2Fetc",
                                  "/static/../chuted.addr", "/static/chute.js", "/index.html/"}) {
     r = v.client.Get(path, bearer(kAlice));
     ASSERT_TRUE(r) << path;
