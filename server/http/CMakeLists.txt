@@ -25,6 +25,6 @@ add_library(chute_http STATIC
   web_server.cc
   ${CMAKE_CURRENT_BINARY_DIR}/web_assets.cc)
 target_include_directories(chute_http PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(chute_http PUBLIC chute_grpc chute_jobs chute_core PRIVATE PkgConfig::HTTPLIB spdlog::spdlog)
+target_link_libraries(chute_http PUBLIC chute_grpc chute_jobs chute_core PRIVATE chute_common PkgConfig::HTTPLIB spdlog::spdlog)
 target_compile_options(chute_http PRIVATE ${CHUTE_WARNINGS})
 target_compile_definitions(chute_http PRIVATE CHUTE_CHART_JS="${CHUTE_CHART_JS}")

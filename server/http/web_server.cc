@@ -3,11 +3,14 @@
 #include <httplib.h>
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
+#include <cctype>
 #include <charconv>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
 
+#include "common/loopback_address.h"
 #include "server/http/http_status.h"
 #include "server/http/web_assets.h"
 
@@ -76,6 +79,22 @@ std::pair<std::string, int> split_listen(const std::string& listen) {
   return {host, port};
 }
 
+// Without tokens nothing but the Host header tells a page of this view
+// from a page elsewhere that a browser was made to send here (DNS
+// rebinding: an attacker's name resolved to this address), so then only
+// the names of this machine's loopback and the --http-listen host are
+// served. A request without Host is no browser's.
+bool host_allowed(const std::string& host_header, const std::string& listen_host) {
+  if (host_header.empty() || is_loopback_address(host_header)) return true;
+  std::string host = host_of(host_header), listen = listen_host;
+  const auto lower = [](std::string& t) {
+    std::transform(t.begin(), t.end(), t.begin(), [](unsigned char c) { return std::tolower(c); });
+  };
+  lower(host);
+  lower(listen);
+  return host == listen;
+}
+
 }  // namespace
 
 WebServer::WebServer(const Options& options, std::shared_ptr<grpc::Channel> channel, std::filesystem::path jobs_dir)
@@ -100,6 +119,15 @@ WebServer::WebServer(const Options& options, std::shared_ptr<grpc::Channel> chan
   server_->set_write_timeout(kClientTimeoutSeconds, 0);
   server_->set_keep_alive_timeout(kClientTimeoutSeconds);
   server_->set_default_headers(kPageHeaders);
+  if (options.insecure_no_auth)
+    server_->set_pre_routing_handler([listen_host = host](const httplib::Request& req, httplib::Response& res) {
+      const std::string h = req.get_header_value("Host");
+      if (host_allowed(h, listen_host)) return httplib::Server::HandlerResponse::Unhandled;
+      refuse(res, grpc::StatusCode::PERMISSION_DENIED,
+             "Host " + h + " is not this server: without tokens (--insecure-no-auth) the view answers only to "
+             "loopback names and the --http-listen host");
+      return httplib::Server::HandlerResponse::Handled;
+    });
   add_routes();
 
   int bound = port;

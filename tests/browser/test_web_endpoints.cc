@@ -391,5 +391,41 @@ TEST(WebEndpoints, TlsWithTheDaemonsCertificateAndTheLoopbackRule) {
   EXPECT_NE(bad.err.find("--http-listen 127.0.0.1:99999"), std::string::npos) << bad.err;
 }
 
+// Without tokens the Host header is all that tells the view's own pages
+// from a page elsewhere whose name was made to resolve here (DNS
+// rebinding): such a Host sees nothing; loopback names and the listen
+// host are served. With tokens the token guards, whatever the Host.
+TEST(WebEndpoints, WithoutTokensOnlyThisServersNamesAreServed) {
+  TempDir dir;
+  const fs::path data = dir / "data";
+  {
+    Chuted open_daemon(data, {"--http-listen", "127.0.0.1:0"});  // no users: --insecure-no-auth
+    const auto [host, port] = http_address(data);
+    httplib::Client client(host, port);
+    for (const std::string& foreign : {std::string("rebind.example:") + std::to_string(port),
+                                       std::string("rebind.example"), std::string("127.0.0.1.rebind.example")}) {
+      for (const char* path : {"/", "/api/jobs", "/api/status", "/static/app.js"}) {
+        auto r = client.Get(path, {{"Host", foreign}});
+        ASSERT_TRUE(r) << path;
+        EXPECT_EQ(r->status, 403) << foreign << " " << path;
+        EXPECT_EQ(r->body.find("\"jobs\""), std::string::npos) << r->body;
+        EXPECT_EQ(r->body.find("<html"), std::string::npos) << r->body;
+      }
+    }
+    for (const std::string& own : {"127.0.0.1:" + std::to_string(port), std::string("localhost:9000"),
+                                   std::string("LOCALHOST"), std::string("[::1]:8080")}) {
+      auto r = client.Get("/api/status", {{"Host", own}});
+      ASSERT_TRUE(r) << own;
+      EXPECT_EQ(r->status, 200) << own << ": " << r->body;
+    }
+    open_daemon.terminate();
+  }
+  const TempDir other;
+  View v(other);
+  auto r = v.client.Get("/api/status", {{"Host", "rebind.example"}, {"Authorization", "Bearer " + kAlice.token}});
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->status, 200) << r->body;
+}
+
 }  // namespace
 }  // namespace chute
