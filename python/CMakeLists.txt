@@ -18,17 +18,8 @@ find_package(Python3 REQUIRED COMPONENTS Interpreter)
 find_program(GRPC_PYTHON_PLUGIN grpc_python_plugin REQUIRED)
 
 option(CHUTE_PYTHON_USER_SITE "Put build/python on the Python path of the user who builds (a .pth file in the user site-packages)" ON)
-# Debian's interpreter looks in /usr/lib/python3/dist-packages (prefix /usr)
-# and /usr/local/lib/python3.X/dist-packages (prefix /usr/local).
 set(CHUTE_PYTHON_INSTALL_DIR "" CACHE STRING
-    "Where `install` puts the Python package chute, relative to CMAKE_INSTALL_PREFIX (empty: Debian's dist-packages of the prefix)")
-if(CHUTE_PYTHON_INSTALL_DIR)
-  set(python_install_dir "${CHUTE_PYTHON_INSTALL_DIR}")
-elseif("${CMAKE_INSTALL_PREFIX}" STREQUAL "/usr")
-  set(python_install_dir "lib/python3/dist-packages")
-else()
-  set(python_install_dir "lib/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/dist-packages")
-endif()
+    "Where `install` puts the Python package chute, relative to the install prefix (empty: Debian's dist-packages of the prefix)")
 
 set(CHUTE_PYTHON_DIR ${CMAKE_CURRENT_BINARY_DIR} PARENT_SCOPE)
 set(CHUTE_PYTHON_EXECUTABLE ${Python3_EXECUTABLE} PARENT_SCOPE)
@@ -67,6 +58,19 @@ if(CHUTE_PYTHON_USER_SITE)
 endif()
 add_custom_target(chute_python ALL DEPENDS ${outputs})
 
-install(DIRECTORY ${out} DESTINATION ${python_install_dir}
-  FILES_MATCHING PATTERN "*.py" PATTERN "__pycache__" EXCLUDE)
+# Where the package goes is decided when installing, not when configuring:
+# the .deb (CPack) installs under /usr whatever prefix the build was
+# configured with. Debian's interpreter looks in /usr/lib/python3/dist-packages
+# (prefix /usr) and /usr/local/lib/python3.X/dist-packages (other prefixes).
+install(CODE "
+  if(NOT \"${CHUTE_PYTHON_INSTALL_DIR}\" STREQUAL \"\")
+    set(chute_python_dir \"${CHUTE_PYTHON_INSTALL_DIR}\")
+  elseif(CMAKE_INSTALL_PREFIX STREQUAL \"/usr\")
+    set(chute_python_dir lib/python3/dist-packages)
+  else()
+    set(chute_python_dir lib/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/dist-packages)
+  endif()
+  file(INSTALL DESTINATION \"\${CMAKE_INSTALL_PREFIX}/\${chute_python_dir}\" TYPE DIRECTORY FILES \"${out}\"
+       FILES_MATCHING PATTERN \"*.py\" PATTERN \"__pycache__\" EXCLUDE)
+")
 # Its tests are registered in tests/CMakeLists.txt (label python).

@@ -49,4 +49,13 @@ if command -v h5dump > /dev/null; then
   [[ -n "$count" && "$count" != 0 ]] || fail "results.h5 holds no bulk contacts (/contacts count = '$count')"
   echo "package_test: the example ran; /contacts count = $count"
 fi
+# The Python package where Debian's python3 finds it under /usr, and it
+# reads the run (when the Recommends, numpy and h5py, are present here).
+py="$root/usr/lib/python3/dist-packages"
+[[ -f "$py/chute/__init__.py" && -f "$py/chute/v1/chute_service_pb2.py" ]] ||
+  fail "the package lacks /usr/lib/python3/dist-packages/chute (found: $(cd "$root" && find . -name __init__.py -path '*chute*'))"
+if /usr/bin/python3 -c 'import h5py, numpy' 2> /dev/null; then
+  PYTHONPATH="$py" /usr/bin/python3 -c 'import sys, chute; r = chute.load(sys.argv[1]); print("package_test: chute.load read", r.name)' "$out" ||
+    fail "the packaged Python package cannot load the run"
+fi
 echo "package_test: ok"
