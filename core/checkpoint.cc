@@ -285,8 +285,10 @@ RunCheckpoint read_checkpoint(const std::string& path) {
   try {
     const QuietHdf5Errors quiet;
     return read_contents(path);
+  } catch (const std::bad_alloc&) {
+    throw;
   } catch (const std::exception& e) {
-    throw std::runtime_error("cannot read checkpoint " + path + ": " + e.what());
+    throw CheckpointError("cannot read checkpoint " + path + ": " + e.what());
   }
 }
 

@@ -7,6 +7,7 @@
 #pragma once
 
 #include <cstdint>
+#include <stdexcept>
 #include <string>
 
 #include "core/box.h"
@@ -28,8 +29,20 @@ struct RunCheckpoint {
   ChuteObservers::State observers;
 };
 
+// A checkpoint that cannot be resumed: unreadable, or another run's (its
+// spec or its pile differ). Its own type, so that a front end that may
+// start a job over (the daemon) does so for this and for nothing else: a
+// run that fails once resumed (out of memory, a full disk) keeps its
+// checkpoint.
+class CheckpointError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 // Throws std::runtime_error naming the file and the cause.
 void write_checkpoint(const std::string& path, const RunCheckpoint& checkpoint);
+// Throws CheckpointError naming the file and the cause (std::bad_alloc as
+// it is).
 RunCheckpoint read_checkpoint(const std::string& path);
 
 }  // namespace chute

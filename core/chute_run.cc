@@ -363,12 +363,10 @@ RunResults resume_chute(const RunConfig& config, const ProgressCallback& progres
   config.validate();
   RunCheckpoint cp = read_checkpoint(control.checkpoint_path);
   if (cp.spec_json != control.spec_json)
-    throw std::runtime_error("checkpoint " + control.checkpoint_path +
-                             " belongs to another job spec; refusing to resume");
+    throw CheckpointError("checkpoint " + control.checkpoint_path + " belongs to another job spec; refusing to resume");
   if (static_cast<std::int64_t>(cp.sim.particles.size()) - cp.base_particles !=
       config.geometry.flowing_particles)
-    throw std::runtime_error("checkpoint " + control.checkpoint_path +
-                             " holds a different number of flowing spheres");
+    throw CheckpointError("checkpoint " + control.checkpoint_path + " holds a different number of flowing spheres");
   Runner runner(config, control, std::move(cp));
   return runner.run(progress, true);
 }

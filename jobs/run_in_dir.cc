@@ -75,7 +75,7 @@ RunResults run_job_in_dir(const RunConfig& config, const std::string& spec_json,
   if (how == RunStart::kResume && settings.starting_over) {
     try {
       results = start(how);
-    } catch (const std::exception& e) {
+    } catch (const CheckpointError& e) {
       fs::remove(control.checkpoint_path);
       settings.starting_over(e.what());
       results = start(run_start(dir, spec_json));

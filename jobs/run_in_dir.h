@@ -44,9 +44,11 @@ struct DirRunSettings {
   // Told just before the core starts, and again when an unusable
   // checkpoint made it start over.
   std::function<void(RunStart)> starting;
-  // Set (the daemon): an unusable checkpoint costs the time it saved, not
-  // the job; it is removed, this is told why, and the run starts as the
-  // directory then says. Unset (`chute run --resume`): the error is thrown.
+  // Set (the daemon): an unusable checkpoint (CheckpointError) costs the
+  // time it saved, not the job; it is removed, this is told why, and the
+  // run starts as the directory then says. A resumed run that fails for
+  // another reason keeps its checkpoint. Unset (`chute run --resume`): the
+  // error is thrown.
   std::function<void(const std::string& why)> starting_over;
   // A stopped run's results so far go to kResultsFile (interrupted = 1):
   // `chute run` shows them. The daemon writes none; it resumes the job.

@@ -8,6 +8,7 @@
 
 #include <atomic>
 #include <fstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -129,6 +130,31 @@ TEST(RunInDir, AnUnusableCheckpointFailsTheRunUnlessItMayStartOver) {
   EXPECT_FALSE(ran.results.interrupted);
   EXPECT_TRUE(fs::exists(dir / chute::job::kResultsFile));
   EXPECT_FALSE(fs::exists(dir / chute::job::kCheckpointFile));
+}
+
+// Only a checkpoint that cannot be resumed is dropped: a resumed run that
+// fails for another reason (here its progress report throws, as a full
+// disk or an allocation might) keeps the checkpoint for the next try.
+TEST(RunInDir, AResumedRunThatFailsKeepsItsCheckpoint) {
+  TempDir root;
+  const fs::path dir = root / "job";
+  const chute::job::FilledJob job = chute::job::fill_job(chute::test_support::tiny_spec());
+  const std::string json = chute::job::job_spec_to_json(job.spec);
+  ASSERT_TRUE(run_in(dir, json, job.config, true).results.interrupted);
+  ASSERT_TRUE(fs::exists(dir / chute::job::kCheckpointFile));
+
+  std::atomic<bool> stop{false};
+  std::string why;
+  std::vector<RunStart> starts;
+  chute::job::DirRunSettings settings;
+  settings.stop = &stop;
+  settings.starting = [&](RunStart how) { starts.push_back(how); };
+  settings.starting_over = [&](const std::string& w) { why = w; };
+  settings.progress = [](const chute::Progress&) { throw std::runtime_error("no space left on device"); };
+  EXPECT_THROW(chute::job::run_job_in_dir(job.config, json, dir, settings), std::runtime_error);
+  EXPECT_EQ(starts, std::vector<RunStart>{RunStart::kResume}) << "no start over";
+  EXPECT_TRUE(why.empty()) << why;
+  EXPECT_TRUE(fs::exists(dir / chute::job::kCheckpointFile));
 }
 
 }  // namespace
