@@ -57,6 +57,10 @@ set(CPACK_PACKAGE_DESCRIPTION
  runs a research group's jobs; chute runs them locally or on the daemon.")
 set(CPACK_RESOURCE_FILE_LICENSE ${PROJECT_SOURCE_DIR}/LICENSE)
 set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
+# Installing and packaging take what the build made and build nothing: the
+# package test runs cpack while other tests run the binaries, and a rebuild
+# there (sources newer than the build) relinked them under those tests.
+set(CMAKE_SKIP_INSTALL_ALL_DEPENDENCY TRUE)
 set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
 set(CPACK_DEBIAN_PACKAGE_SECTION science)
 set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
