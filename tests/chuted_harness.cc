@@ -170,6 +170,16 @@ std::string fresh_request_id() {
 
 }  // namespace
 
+grpc::Status cancel_job(v1::ChuteService::Stub& stub, const std::string& id, v1::Job* job) {
+  v1::CancelJobRequest req;
+  req.set_job_id(id);
+  v1::Job resp;
+  auto ctx = deadline_context();
+  const auto status = stub.CancelJob(ctx.get(), req, &resp);
+  if (job) *job = resp;
+  return status;
+}
+
 grpc::Status submit(v1::ChuteService::Stub& stub, const v1::JobSpec& spec, v1::Job* job,
                     const std::string& request_id) {
   v1::SubmitJobRequest req;

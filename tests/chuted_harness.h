@@ -107,6 +107,8 @@ bool serving(const std::shared_ptr<grpc::Channel>& channel, double seconds = 10,
 // GetJob. The status goes to `status`; without one, a status other than
 // OK fails the calling test.
 v1::Job get_job(v1::ChuteService::Stub& stub, const std::string& id, grpc::Status* status = nullptr);
+// CancelJob of `id` (the job as it then stands in `job`, when given).
+grpc::Status cancel_job(v1::ChuteService::Stub& stub, const std::string& id, v1::Job* job = nullptr);
 // Watches from after_seq to the terminal event (or the deadline); returns
 // every message, the snapshot first.
 std::vector<v1::WatchJobResponse> watch_all(v1::ChuteService::Stub& stub, const std::string& id,

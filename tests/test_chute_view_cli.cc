@@ -46,13 +46,7 @@ std::size_t longest_line(const std::string& text) {
   return n;
 }
 
-void cancel(v1::ChuteService::Stub& stub, const std::string& id) {
-  v1::CancelJobRequest req;
-  req.set_job_id(id);
-  v1::Job job;
-  auto ctx = deadline_context();
-  ASSERT_TRUE(stub.CancelJob(ctx.get(), req, &job).ok()) << id;
-}
+void cancel(v1::ChuteService::Stub& stub, const std::string& id) { ASSERT_TRUE(cancel_job(stub, id).ok()) << id; }
 
 // A job named to clear the screen, move the cursor and start a line of its
 // own, as long as chuted accepts (1024 bytes), shows escaped and cut in ls,

@@ -24,13 +24,7 @@ namespace fs = std::filesystem;
 
 v1::Job::State state_of(v1::ChuteService::Stub& stub, const std::string& id) { return get_job(stub, id).state(); }
 
-void cancel(v1::ChuteService::Stub& stub, const std::string& id) {
-  v1::CancelJobRequest req;
-  req.set_job_id(id);
-  v1::Job job;
-  auto ctx = deadline_context();
-  ASSERT_TRUE(stub.CancelJob(ctx.get(), req, &job).ok()) << id;
-}
+void cancel(v1::ChuteService::Stub& stub, const std::string& id) { ASSERT_TRUE(cancel_job(stub, id).ok()) << id; }
 
 // Long enough (about a second on the 2-core development machine; 50
 // submits take a fifth of that) that alice's 50 submits end before her
