@@ -241,7 +241,7 @@ void ChuteObservers::finish(const Simulation& sim, RunResults& res) const {
   res.rheology = d.rheology;
 
   LifetimeObserver open = lifetimes_;
-  open.finish(sim.neighbors(), sim.particles());
+  open.finish(sim.neighbors(), sim.particles(), sim.step_count());
   LifetimeResults& lr = res.contacts;
   lr.linear_edges = d.bulk.linear.edges();
   lr.linear_density = d.bulk.linear.density();

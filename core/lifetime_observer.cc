@@ -87,10 +87,10 @@ void LifetimeObserver::record(const std::vector<ContactEvent>& ended, ThreadTeam
   });
 }
 
-void LifetimeObserver::finish(const NeighborList& list, const Particles& p) {
+void LifetimeObserver::finish(const NeighborList& list, const Particles& p, std::int64_t step) {
   for (std::uint32_t i = 0; i < list.rows(); ++i)
     for (std::uint32_t k = list.row_begin(i); k < list.row_end(i); ++k) {
-      const ContactHistory& h = list.history(k);
+      const ContactHistory& h = list.history(k, step);
       if (h.birth_step < start_step_) continue;  // also skips -1: not touching
       if (p.frozen[i] || p.frozen[list.neighbor(k)]) {
         ++censored_base_;

@@ -33,8 +33,9 @@ class LifetimeObserver {
   // With a team, its threads take slab ranges, each binning the events of
   // its slabs in the order given: the same sums as on one thread, to the bit.
   void record(const std::vector<ContactEvent>& ended, ThreadTeam* team = nullptr);
-  // Counts the contacts still open (born inside the window) as censored.
-  void finish(const NeighborList& list, const Particles& p);
+  // Counts the contacts still open (born inside the window) as censored;
+  // `step` is the current one.
+  void finish(const NeighborList& list, const Particles& p, std::int64_t step);
 
   struct Slab {
     Histogram linear, log;

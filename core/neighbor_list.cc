@@ -457,7 +457,7 @@ bool NeighborList::set_history(std::uint32_t i, std::uint32_t j, const ContactHi
   if (it == last || *it != j) return false;
   const std::size_t k = static_cast<std::size_t>(it - neighbor_.begin());
   spring_[k] = h.spring;
-  birth_[k] = {h.birth_step, h.birth_z};
+  birth_[k] = h.birth_step >= 0 ? ContactBirth(h.birth_step, h.birth_z) : ContactBirth{};
   open_[k] = h.birth_step >= 0;
   return true;
 }

@@ -30,10 +30,24 @@ struct BuildPosition {
   float x, y, z;
 };
 
-// When a listed pair's contact began (step -1: not touching).
+// When a listed pair's contact began, in 8 bytes rather than 16, since a
+// listed pair's history is most of the list's memory (30 B a sphere saved
+// at 3.75 listed pairs): the birth step's low 32 bits, made whole again
+// from any step less than 2^32 steps later (4e5 tau at dt = 1e-4; no
+// contact of a flowing pile lives a thousandth of that), and the midpoint
+// height in single precision (1e-5 d at 100 d, against slabs a diameter
+// thick). Whether the pair touches is its open flag, not this.
 struct ContactBirth {
-  std::int64_t step = -1;
-  double z = 0.0;  // height of the contact midpoint at birth, d
+  std::uint32_t step_low = 0;
+  float z = 0.0f;
+
+  ContactBirth() = default;
+  ContactBirth(std::int64_t step, double birth_z)
+      : step_low(static_cast<std::uint32_t>(step)), z(static_cast<float>(birth_z)) {}
+  // The birth step, given a step `now` at or after it (by less than 2^32).
+  std::int64_t step(std::int64_t now) const {
+    return now - static_cast<std::int64_t>(static_cast<std::uint32_t>(now) - step_low);
+  }
 };
 
 // Minimum image of a - b for positions inside the box ([0, lx) x [0, ly)):
@@ -81,9 +95,15 @@ class NeighborList {
   std::uint32_t row_begin(std::size_t i) const { return row_start_[i]; }
   std::uint32_t row_end(std::size_t i) const { return row_start_[i + 1]; }
   std::uint32_t neighbor(std::uint32_t k) const { return neighbor_[k]; }
-  ContactHistory history(std::uint32_t k) const { return {spring_[k], birth_[k].step, birth_[k].z}; }
+  // Pair k's history; `now` is the current step (births are kept modulo
+  // 2^32 steps, see ContactBirth).
+  ContactHistory history(std::uint32_t k, std::int64_t now) const {
+    if (!open_[k]) return {spring_[k], -1, 0.0};
+    return {spring_[k], birth_[k].step(now), birth_[k].z};
+  }
   bool open(std::uint32_t k) const { return open_[k] != 0; }
   // Sets the history of pair (i, j), i < j; false if the pair is not listed.
+  // The birth height is kept in single precision (ContactBirth).
   bool set_history(std::uint32_t i, std::uint32_t j, const ContactHistory& h);
   std::size_t pair_count() const { return neighbor_.size(); }
   std::int64_t build_count() const { return builds_; }

@@ -166,7 +166,7 @@ template <class Law, bool kAdvance>
                                    std::vector<ContactEvent>* events) {
   ContactBirth& birth = cx.births[k];
   if (events)
-    events->push_back({birth.step, cx.step, birth.z, (cx.frozen[i] | cx.frozen[cx.neighbors[k]]) != 0});
+    events->push_back({birth.step(cx.step), cx.step, birth.z, (cx.frozen[i] | cx.frozen[cx.neighbors[k]]) != 0});
   cx.springs[k] = Vec3{};
   cx.open[k] = 0;
   birth = ContactBirth{};

@@ -48,7 +48,7 @@ Simulation::State Simulation::state() const {
   s.contacts = stats_;
   for (std::uint32_t i = 0; i < list_.rows(); ++i)
     for (std::uint32_t k = list_.row_begin(i); k < list_.row_end(i); ++k)
-      if (list_.open(k)) s.open_contacts.push_back({i, list_.neighbor(k), list_.history(k)});
+      if (list_.open(k)) s.open_contacts.push_back({i, list_.neighbor(k), list_.history(k, step_)});
   return s;
 }
 

@@ -119,8 +119,8 @@ TEST(NeighborList, ContactHistorySurvivesRebuilds) {
   const NeighborList& nl = lazy.neighbors();
   for (std::uint32_t i = 0; i < nl.rows(); ++i)
     for (std::uint32_t k = nl.row_begin(i); k < nl.row_end(i); ++k)
-      if (nl.history(k).birth_step >= 0 && nl.history(k).birth_step < second_last &&
-          norm2(nl.history(k).spring) > 0)
+      if (nl.history(k, lazy.step_count()).birth_step >= 0 && nl.history(k, lazy.step_count()).birth_step < second_last &&
+          norm2(nl.history(k, lazy.step_count()).spring) > 0)
         ++carried;
   EXPECT_GT(carried, 10);
 
@@ -136,10 +136,24 @@ TEST(NeighborList, ContactHistorySurvivesRebuilds) {
   EXPECT_EQ(a.x, b.x);
 }
 
+// A birth is kept as its step's low 32 bits (ContactBirth): made whole
+// again from a later step, across the wrap of the low bits and far beyond
+// 2^32 steps, and the midpoint height in single precision.
+TEST(NeighborList, BirthStepsAreWholeAgainFromALaterStep) {
+  const std::int64_t wrap = std::int64_t{1} << 32;
+  for (const std::int64_t birth : {std::int64_t{0}, std::int64_t{77}, wrap - 3, wrap, 5 * wrap + 12345}) {
+    const ContactBirth b(birth, 37.3);
+    for (const std::int64_t later : {std::int64_t{0}, std::int64_t{1}, std::int64_t{10}, wrap / 2, wrap - 1})
+      EXPECT_EQ(b.step(birth + later), birth) << birth << " + " << later;
+    EXPECT_EQ(b.z, static_cast<float>(37.3));
+  }
+}
+
 // A sphere moved far by hand between builds: its contacts are no longer
 // listed and go, every other contact keeps its history in its new place
 // (the rebuild drops the gone ones before it spreads the rest out).
 TEST(NeighborList, ContactsOfASphereMovedAwayGoTheOthersStay) {
+  constexpr std::int64_t kNow = 5000;
   Rng rng(9);
   const Box box{8.0, 8.0};
   Particles p = random_particles(rng, box, 600, 6.0);
@@ -165,7 +179,7 @@ TEST(NeighborList, ContactsOfASphereMovedAwayGoTheOthersStay) {
     for (std::uint32_t k = list.row_begin(i); k < list.row_end(i); ++k) {
       if (list.neighbor(k) != j) continue;
       found = true;
-      const ContactHistory h = list.history(k);
+      const ContactHistory h = list.history(k, kNow);
       EXPECT_EQ(h.birth_step, 1000 + i);
       EXPECT_EQ(h.birth_z, 0.25 * j);
       EXPECT_EQ(h.spring.x, 1.0 * i);
@@ -185,7 +199,7 @@ TEST(NeighborList, ContactsOfASphereMovedAwayGoTheOthersStay) {
     for (std::uint32_t k = list.row_begin(i); k < list.row_end(i); ++k)
       if (i == moved || list.neighbor(k) == moved) {
         EXPECT_FALSE(list.open(k));
-        EXPECT_EQ(list.history(k).birth_step, -1);
+        EXPECT_EQ(list.history(k, kNow).birth_step, -1);
       }
 }
 

@@ -98,7 +98,7 @@ struct Result {
 // The listed history of pair (i, j), i < j, or null.
 std::optional<ContactHistory> listed(const NeighborList& list, std::uint32_t i, std::uint32_t j) {
   for (std::uint32_t k = list.row_begin(i); k < list.row_end(i); ++k)
-    if (list.neighbor(k) == j) return list.history(k);
+    if (list.neighbor(k) == j) return list.history(k, kStep);
   return std::nullopt;
 }
 
@@ -180,7 +180,7 @@ TEST_P(PairLoop, MatchesABruteForceReferenceOnRandomDenseConfigurations) {
         list.build(c.p, c.box);
         seed_history(list, seed + 100);
         std::vector<ContactHistory> before;
-        for (std::uint32_t k = 0; k < list.pair_count(); ++k) before.push_back(list.history(k));
+        for (std::uint32_t k = 0; k < list.pair_count(); ++k) before.push_back(list.history(k, kStep));
         const Result ref = reference(c, params, list, weight);
         ASSERT_GT(ref.stats.flowing_contacts, static_cast<std::int64_t>(c.p.size()));
         ASSERT_GT(ref.stats.base_contacts, 0);
@@ -213,7 +213,7 @@ TEST_P(PairLoop, MatchesABruteForceReferenceOnRandomDenseConfigurations) {
         for (std::uint32_t i = 0; i < list.rows(); ++i)
           for (std::uint32_t k = list.row_begin(i); k < list.row_end(i); ++k) {
             const std::uint32_t j = list.neighbor(k);
-            const ContactHistory h = list.history(k);
+            const ContactHistory h = list.history(k, kStep);
             EXPECT_EQ(h.spring, reference_spring(c, params, i, j, before[k]));
             if (!touching(c, i, j)) {
               EXPECT_EQ(h.birth_step, -1);
@@ -264,14 +264,14 @@ TEST_P(PairLoop, WithoutUpdateTheHistoryIsUntouched) {
   list.build(c.p, c.box);
   seed_history(list, 9);
   std::vector<ContactHistory> before;
-  for (std::uint32_t k = 0; k < list.pair_count(); ++k) before.push_back(list.history(k));
+  for (std::uint32_t k = 0; k < list.pair_count(); ++k) before.push_back(list.history(k, kStep));
   Particles p = c.p;
   PairForces pair(params);
   ThreadTeam team(2);
   pair.compute(kDt, kStep, c.box, p, list, &team, Vec3{}, false);
   for (std::uint32_t k = 0; k < list.pair_count(); ++k) {
-    EXPECT_EQ(list.history(k).spring, before[k].spring);
-    EXPECT_EQ(list.history(k).birth_step, before[k].birth_step);
+    EXPECT_EQ(list.history(k, kStep).spring, before[k].spring);
+    EXPECT_EQ(list.history(k, kStep).birth_step, before[k].birth_step);
   }
   // And the forces are those of the unchanged springs.
   std::vector<PairForces::ContactForce> contacts;
