@@ -313,12 +313,14 @@ PairStats PairForces::compute_with(double dt, std::int64_t step, const Box& box,
     // The earlier blocks' halos over each block, in block order, and the
     // second half kick, in even shares like the drift's, each once the
     // rows that touch the block are done. Every row has been taken by a
-    // running thread by now, so the wait ends.
+    // running thread by now, so the wait ends, unless a member threw (out
+    // of memory): then the rows may never come and the step is void.
     for (int q; (q = sums_queue_.next(t)) >= 0;) {
       const BlockScratch& s = blocks_[static_cast<std::size_t>(q)];
       for (int u = s.first_reader; u <= q; ++u)
         ThreadTeam::spin_until([&] {
-          return blocks_[static_cast<std::size_t>(u)].rows_done.pass.load(std::memory_order_acquire) == pass;
+          return blocks_[static_cast<std::size_t>(u)].rows_done.pass.load(std::memory_order_acquire) == pass ||
+                 team->failed();
         });
       for (int u = 0; u < q; ++u) {
         const BlockScratch& h = blocks_[static_cast<std::size_t>(u)];

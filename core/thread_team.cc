@@ -60,10 +60,27 @@ void ThreadTeam::wait_change(const std::atomic<std::uint32_t>& word, std::uint32
                                    : std::max(kMinSpinUs, spin_us / 2);
 }
 
+void ThreadTeam::member(Call call, void* fn, int t) noexcept {
+  try {
+    call(fn, t);
+  } catch (...) {
+    {
+      const std::lock_guard<std::mutex> lock(error_mutex_);
+      if (!error_) error_ = std::current_exception();
+    }
+    failed_.store(true);
+    // Wakes the members waiting at a barrier that this one will never reach.
+    barrier_gen_.fetch_add(1);
+    barrier_gen_.notify_all();
+  }
+}
+
 void ThreadTeam::dispatch(Call call, void* fn) {
   tl_index = 0;
   call_ = call;
   fn_ = fn;
+  failed_.store(false, std::memory_order_relaxed);  // published with the job below
+  arrived_.store(0, std::memory_order_relaxed);
   const std::uint32_t gen = start_gen_.load(std::memory_order_relaxed) + 1;
   finished_.store(0, std::memory_order_relaxed);
   // Released by the stores below: a worker that sees the new generation
@@ -71,9 +88,19 @@ void ThreadTeam::dispatch(Call call, void* fn) {
   job_.store(static_cast<std::uint64_t>(gen) << 32, std::memory_order_release);
   start_gen_.store(gen, std::memory_order_release);
   start_gen_.notify_all();
-  call(fn, 0);
+  member(call, fn, 0);
   const std::uint32_t joined = close_job();
+  // Every member must be out of fn before it goes, thrown or not.
   for (std::uint32_t f; (f = finished_.load(std::memory_order_acquire)) != joined;) wait_change(finished_, f);
+  if (failed_.load(std::memory_order_acquire)) {
+    std::exception_ptr e;
+    {
+      const std::lock_guard<std::mutex> lock(error_mutex_);
+      e = std::move(error_);
+      error_ = nullptr;
+    }
+    std::rethrow_exception(e);
+  }
 }
 
 std::uint32_t ThreadTeam::close_job() {
@@ -100,7 +127,7 @@ void ThreadTeam::worker(int t) {
         break;
       }
     if (!joined) continue;
-    call_(fn_, t);
+    member(call_, fn_, t);
     finished_.fetch_add(1, std::memory_order_acq_rel);
     finished_.notify_all();
   }
@@ -109,7 +136,11 @@ void ThreadTeam::worker(int t) {
 void ThreadTeam::barrier() {
   if (size_ == 1) return;
   const std::uint32_t members = close_job() + 1;  // the workers in the job and the caller of run()
-  const std::uint32_t gen = barrier_gen_.load(std::memory_order_acquire);
+  const std::uint32_t gen = barrier_gen_.load();
+  // A member that fails sets failed_ and then bumps barrier_gen_ (both
+  // seq_cst): either the bump comes after the load above and the wait
+  // below ends, or the flag is seen here. So nobody waits for it forever.
+  if (failed_.load()) return;
   if (arrived_.fetch_add(1, std::memory_order_acq_rel) + 1 == members) {
     arrived_.store(0, std::memory_order_relaxed);
     barrier_gen_.fetch_add(1, std::memory_order_release);

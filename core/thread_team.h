@@ -9,12 +9,17 @@
 // a wake-up), shorter after long ones (the partner is not running). Work
 // is shared through WorkQueues, and a worker that has not joined a job by
 // the time the calling thread is done with its share is left out of it
-// (see run()): a worker that is not running holds nobody up.
+// (see run()): a worker that is not running holds nobody up. A member that
+// throws (out of memory, say) ends the job for everybody: the others stop
+// waiting for it, and run() rethrows on the calling thread once every
+// member has returned, so a failed step fails its run, not the process.
 #pragma once
 
 #include <atomic>
 #include <cstdint>
+#include <exception>
 #include <memory>
+#include <mutex>
 #include <thread>
 #include <type_traits>
 #include <vector>
@@ -72,7 +77,10 @@ class ThreadTeam {
   // calling thread's fn(0) returns, whichever comes first. So a worker that
   // is not running (its core taken by other work) holds nobody up; fn must
   // therefore share its work through a WorkQueue (or run_chunks()), never
-  // by a fixed share per t. Not reentrant. fn must not throw.
+  // by a fixed share per t. Not reentrant. If fn throws on any member, the
+  // first exception is rethrown here after all members have returned;
+  // what the job was computing is then incomplete (not every chunk need
+  // have run) and must be discarded.
   template <class Fn>
   void run(Fn&& fn) {
     if (size_ == 1) {
@@ -105,8 +113,14 @@ class ThreadTeam {
   static int chunks_for(int threads, std::size_t items);
 
   // Inside run(): returns once every thread that joined the job has called
-  // it (and closes the job to latecomers).
+  // it (and closes the job to latecomers), or at once when a member has
+  // failed (threw): the job is then void.
   void barrier();
+
+  // Inside run(): whether a member of the current job has thrown. A member
+  // waiting for another's work (spin_until) must stop when it turns true,
+  // since that work may never come.
+  bool failed() const { return failed_.load(); }
 
   static constexpr int kMinSpinUs = 10, kMaxSpinUs = 400;
 
@@ -130,6 +144,8 @@ class ThreadTeam {
   static void cpu_relax();
   using Call = void (*)(void*, int);
   void dispatch(Call call, void* fn);
+  // Runs one member's share; an exception is kept for run() and fails the job.
+  void member(Call call, void* fn, int t) noexcept;
   void worker(int t);
   // Closes the current job to workers not yet in it; returns how many are.
   std::uint32_t close_job();
@@ -159,6 +175,11 @@ class ThreadTeam {
   alignas(64) std::atomic<std::uint32_t> finished_{0};    // workers done with the job
   alignas(64) std::atomic<std::uint32_t> arrived_{0};     // at the barrier
   alignas(64) std::atomic<std::uint32_t> barrier_gen_{0};
+  // A member threw in the current job (seq_cst: see barrier()); the first
+  // exception, under error_mutex_.
+  alignas(64) std::atomic<bool> failed_{false};
+  std::mutex error_mutex_;
+  std::exception_ptr error_;
 };
 
 }  // namespace chute

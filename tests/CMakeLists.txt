@@ -52,6 +52,7 @@ chute_test(test_neighbor_list test_neighbor_list.cc
 chute_test(test_chute_builder test_chute_builder.cc)
 chute_test(test_threads test_threads.cc PROCESSORS 2 SLOW physics Threads.OneAndTwoThreadsGiveTheSameFlowStatistics)
 chute_test(test_thread_team PROCESSORS 2 test_thread_team.cc)
+chute_test(test_team_out_of_memory PROCESSORS 2 test_team_out_of_memory.cc)
 chute_test(test_pair_forces PROCESSORS 2 test_pair_forces.cc)
 chute_test(test_contact_law test_contact_law.cc)
 # As chute_core is built: the two kernels are held to the same bits.

@@ -6,7 +6,11 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <chrono>
 #include <cstdio>
+#include <stdexcept>
+#include <string>
+#include <thread>
 #include <vector>
 
 #include "core/thread_team.h"
@@ -52,6 +56,66 @@ TEST(ThreadTeam, WorkAfterABarrierSeesAllTheWorkBeforeIt) {
     }
     std::printf("%d threads: workers joined %d of %d possible times\n", threads, joined_runs.load(),
                 3000 * (threads - 1));
+  }
+}
+
+// A chunk that throws, on whichever thread takes it (the caller's first
+// chunk, a worker's, a stolen one): run_chunks rethrows it on the caller
+// once every member is out, and the next job runs every chunk once.
+TEST(ThreadTeam, AThrowingChunkIsRethrownAndTheTeamGoesOn) {
+  const std::thread::id caller = std::this_thread::get_id();
+  for (const int threads : {2, 3, 8}) {
+    ThreadTeam team(threads);
+    constexpr int kChunks = 37;
+    std::vector<int> done(kChunks);
+    std::atomic<int> on_workers{0};
+    for (int job = 0; job < 300; ++job) {
+      const int bad = job % kChunks;
+      try {
+        team.run_chunks(kChunks, [&](int c) {
+          // Long enough for the workers to join: the throw lands on them too.
+          const auto until = std::chrono::steady_clock::now() + std::chrono::microseconds(20);
+          while (std::chrono::steady_clock::now() < until) {
+          }
+          if (c == bad) {
+            on_workers += std::this_thread::get_id() != caller;
+            throw std::runtime_error("chunk " + std::to_string(c));
+          }
+        });
+        ADD_FAILURE() << "no exception, " << threads << " threads, job " << job;
+      } catch (const std::runtime_error& e) {
+        ASSERT_EQ(std::string(e.what()), "chunk " + std::to_string(bad));
+      }
+      std::fill(done.begin(), done.end(), 0);
+      team.run_chunks(kChunks, [&](int c) { ++done[static_cast<std::size_t>(c)]; });
+      for (int c = 0; c < kChunks; ++c) ASSERT_EQ(done[static_cast<std::size_t>(c)], 1) << threads << " " << job << " " << c;
+    }
+    EXPECT_GT(on_workers.load(), 0) << threads << " threads: every throw was the caller's";
+  }
+}
+
+// A member that throws before a barrier leaves nobody waiting there for it.
+TEST(ThreadTeam, AMemberThatThrowsHoldsNobodyAtABarrier) {
+  for (const int threads : {2, 3, 8}) {
+    ThreadTeam team(threads);
+    constexpr int kChunks = 24;
+    WorkQueue before;
+    for (int job = 0; job < 1000; ++job) {
+      before.deal_evenly(kChunks, threads);
+      const int bad = (job * 7) % kChunks;
+      bool thrown = false;
+      try {
+        team.run([&](int t) {
+          for (int c; (c = before.next(t)) >= 0;)
+            if (c == bad) throw std::runtime_error("before the barrier");
+          team.barrier();
+          team.barrier();
+        });
+      } catch (const std::runtime_error&) {
+        thrown = true;
+      }
+      ASSERT_TRUE(thrown) << threads << " threads, job " << job;
+    }
   }
 }
 
