@@ -1,5 +1,6 @@
 // chute fetch ID... [--into DIR]: a job's files (every file chuted sends:
-// spec.json, results.h5, events.jsonl, dumps, ...) each checked against its
+// spec.json, results.h5, events.jsonl, final_state.h5, dumps, ...; the list
+// is jobs/job_dir.h's kFetchableFiles) each checked against its
 // SHA-256 before it replaces what is there. A sweep id fetches every
 // finished job of the sweep into DIR/<job-name>/. Resumable: a file that is
 // there already with the SHA-256 chuted announces is not written again, and
@@ -10,6 +11,7 @@
 #include <fstream>
 #include <map>
 #include <optional>
+#include <set>
 #include <sstream>
 
 #include "client/error_line.h"
@@ -22,6 +24,7 @@
 #include "client/usage_error.h"
 #include "common/sha256.h"
 #include "jobs/atomic_file.h"
+#include "jobs/job_dir.h"
 
 namespace chute::cli {
 
@@ -31,8 +34,9 @@ namespace {
 
 const char* const kUsage =
     "usage: chute fetch ID... [--into DIR] [REMOTE FLAGS]\n"
-    "The files of SUCCEEDED jobs (spec.json, results.h5, events.jsonl and any\n"
-    "other output), each verified against the SHA-256 chuted sends.\n"
+    "The files of SUCCEEDED jobs (spec.json, results.h5, events.jsonl, the\n"
+    "final state that chute run --extend DIR goes on from, and any other\n"
+    "output), each verified against the SHA-256 chuted sends.\n"
     "  one job ID          into DIR exactly (default results/<name>-<id>/)\n"
     "  several job IDs     into DIR/<name>-<id>/ each (DIR default results/)\n"
     "  a sweep ID (sw-...) every SUCCEEDED job of the sweep into DIR/<job-name>/\n"
@@ -60,13 +64,15 @@ std::string record_text(const v1::Job& job, const std::map<std::string, FileReco
   return s.str();
 }
 
-// Whether `dir` holds a complete fetch of `job` whose files are unchanged.
+// Whether `dir` holds a complete fetch of `job` whose files are unchanged:
+// every file the record lists, and among them every file each fetch sends
+// (a record made before fetches sent one of them is not complete).
 bool fetched_already(const fs::path& dir, const v1::Job& job) {
   std::ifstream in(dir / kFetchedRecord);
   std::string word, id;
   std::int64_t end = 0;
   if (!(in >> word >> id >> end) || word != "job" || id != job.id() || end != job.end_time_unix_ms()) return false;
-  int files = 0;
+  std::set<std::string> names;
   FileRecord f;
   std::string name;
   while (in >> f.size >> f.sha256_hex && in.get() == ' ' && std::getline(in, name)) {
@@ -77,9 +83,11 @@ bool fetched_already(const fs::path& dir, const v1::Job& job) {
     } catch (const std::exception&) {
       return false;
     }
-    ++files;
+    names.insert(name);
   }
-  return files > 0;
+  for (const auto& file : job::kFetchableFiles)
+    if (file.required && names.count(file.name) == 0) return false;
+  return true;
 }
 
 // One file being received: written to NAME.part, renamed once complete and

@@ -305,7 +305,7 @@ int run_command(const std::vector<std::string>& args) {
     }
     if (!fs::exists(final_state)) {
       print_error("--extend " + dir.string() + ": no " + job::kFinalStateFile +
-                  " (the run did not finish, or a chute that kept no final state ran it)");
+                  " (the run did not finish, or was run or fetched by a chute that kept no final state)");
       return kExitUsage;
     }
     // The spec the final state was reached under, not spec.json: an

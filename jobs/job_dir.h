@@ -42,18 +42,24 @@ inline constexpr const char* kSlurmScriptFile = "slurm-job.sh";
 
 struct FetchableFile {
   const char* name;
-  bool required;  // every SUCCEEDED job has it; the others only if the spec asked
+  // Every SUCCEEDED job has it (FetchResults sends it always, and `chute
+  // fetch` holds a fetch without it incomplete); the others only if the spec
+  // asked.
+  bool required;
 };
 
-// What FetchResults sends, in this order: the products of the run, and the
-// uploaded initial state, since spec.json names it (a fetched directory is
-// then a complete record: `chute run spec.json` there runs the job again).
-// Not the checkpoint (gone once a job has SUCCEEDED) nor temporary files
-// (*.tmp). A new output of a job is added here.
-inline constexpr std::array<FetchableFile, 6> kFetchableFiles{{
+// What FetchResults sends, in this order: the products of the run, its
+// final state (so that `chute run --extend` on the fetched directory goes
+// on exactly as ExtendJob would), and the uploaded initial state, since
+// spec.json names it (a fetched directory is then a complete record: `chute
+// run spec.json` there runs the job again). Not the checkpoint (gone once a
+// job has SUCCEEDED) nor temporary files (*.tmp). A new output of a job is
+// added here.
+inline constexpr std::array<FetchableFile, 7> kFetchableFiles{{
     {kSpecFile, true},
     {kResultsFile, true},
     {kEventsFile, true},
+    {kFinalStateFile, true},
     {kTrajectoryFile, false},
     {kFinalDataFile, false},
     {kInitialStateFile, false},

@@ -13,6 +13,7 @@
 #include "core/checkpoint.h"
 #include "core/results_file.h"
 #include "jobs/job_spec_json.h"
+#include "tests/same_results.h"
 #include "tests/subprocess.h"
 #include "tests/test_files.h"
 #include "tests/temp_dir.h"
@@ -21,66 +22,14 @@
 namespace {
 
 namespace fs = std::filesystem;
+using chute::test_support::expect_same_results;
 using chute::test_support::lines_of;
 using chute::test_support::read_text;
 using chute::test_support::write_spec;
 using chute::test_support::run_process;
+using chute::test_support::same;
 using chute::test_support::TempDir;
 using chute::test_support::tiny_spec;
-
-// Bit for bit, NaN included.
-bool same(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
-bool same(const std::vector<double>& a, const std::vector<double>& b) {
-  return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0);
-}
-
-#define EXPECT_SAME(field) EXPECT_TRUE(same(a.field, b.field)) << #field
-
-void expect_same_results(const chute::RunResults& a, const chute::RunResults& b) {
-  EXPECT_EQ(a.steps_equilibrate, b.steps_equilibrate);
-  EXPECT_EQ(a.steps_sample, b.steps_sample);
-  EXPECT_EQ(a.interrupted, b.interrupted);
-  EXPECT_EQ(a.steady_reached, b.steady_reached);
-  EXPECT_SAME(steady_time);
-  EXPECT_SAME(drift.ke_change);
-  EXPECT_SAME(drift.vx_mean_change);
-  EXPECT_EQ(a.drift.samples, b.drift.samples);
-  EXPECT_SAME(timeseries.t);
-  EXPECT_SAME(timeseries.ke_per_particle);
-  EXPECT_SAME(timeseries.vx_mean);
-  EXPECT_SAME(timeseries.n_c);
-  EXPECT_EQ(a.profiles.samples, b.profiles.samples);
-  EXPECT_SAME(profiles.z);
-  EXPECT_SAME(profiles.phi);
-  EXPECT_SAME(profiles.vx);
-  EXPECT_SAME(profiles.shear_rate);
-  EXPECT_SAME(profiles.granular_temperature);
-  EXPECT_SAME(profiles.n_c);
-  EXPECT_SAME(profiles.tau_c_mean_star);
-  EXPECT_SAME(profiles.sigma_xz);
-  EXPECT_SAME(profiles.stress_measured);
-  EXPECT_SAME(profiles.omega);
-  EXPECT_SAME(contacts.linear_density);
-  EXPECT_SAME(contacts.log_density);
-  EXPECT_SAME(contacts.slab_linear_density);
-  EXPECT_SAME(contacts.slab_count);
-  EXPECT_SAME(contacts.slab_mean_tau_star);
-  EXPECT_EQ(a.contacts.bulk.count, b.contacts.bulk.count);
-  EXPECT_SAME(contacts.bulk.mean_tau_star);
-  EXPECT_SAME(contacts.bulk.max_tau_star);
-  EXPECT_SAME(contacts.bulk.tau_l_star);
-  EXPECT_EQ(a.contacts.censored, b.contacts.censored);
-  EXPECT_EQ(a.contacts.base_count, b.contacts.base_count);
-  EXPECT_SAME(contacts.base_mean_tau_star);
-  EXPECT_SAME(contacts.n_c);
-  EXPECT_EQ(a.rheology.fit.ok, b.rheology.fit.ok);
-  EXPECT_SAME(rheology.fit.kappa);
-  EXPECT_SAME(rheology.fit.beta);
-  EXPECT_SAME(rheology.fit.kappa_err);
-  EXPECT_SAME(rheology.h);
-  EXPECT_SAME(rheology.omega_mid);
-  EXPECT_SAME(rheology.gdot_tau_l_mid);
-}
 
 chute::v1::JobSpec extend_spec(double sample_tau) {
   auto spec = tiny_spec();

@@ -4,13 +4,17 @@
 
 #include <filesystem>
 #include <fstream>
+#include <sstream>
+#include <string>
 
-#include "jobs/job_spec_json.h"
 #include "common/sha256.h"
+#include "core/results_file.h"
+#include "jobs/job_spec_json.h"
 #include "tests/chuted_harness.h"
-#include "tests/test_files.h"
+#include "tests/same_results.h"
 #include "tests/service_specs.h"
 #include "tests/temp_dir.h"
+#include "tests/test_files.h"
 
 namespace chute {
 namespace {
@@ -44,7 +48,7 @@ TEST(ChuteRemoteCli, SubmitWaitStatusLsFetch) {
   }
   EXPECT_NE(r.err.find("up to date"), std::string::npos) << r.err;
   const fs::path got = dir / "results";
-  for (const char* name : {"spec.json", "results.h5", "events.jsonl"}) {
+  for (const char* name : {"spec.json", "results.h5", "events.jsonl", "final_state.h5"}) {
     ASSERT_TRUE(fs::exists(got / name)) << name;
     EXPECT_EQ(chute::sha256_file(got / name).sha256_hex,
               chute::sha256_file(dir / "data" / "jobs" / id / name).sha256_hex)
@@ -52,6 +56,62 @@ TEST(ChuteRemoteCli, SubmitWaitStatusLsFetch) {
   }
   EXPECT_TRUE(fs::is_empty(got) == false);
   for (const auto& entry : fs::directory_iterator(got)) EXPECT_NE(entry.path().extension(), ".part");
+}
+
+// A job fetched to another machine goes on there as it would on the
+// daemon: fetch brings its final state, and `chute run --extend` on the
+// fetched directory gives, bit for bit, what ExtendJob gives the job.
+TEST(ChuteRemoteCli, AFetchedJobExtendsLocallyAsTheDaemonExtendsIt) {
+  TempDir dir;
+  Chuted d(dir / "data");
+  auto spec = settled_spec();  // it samples contacts
+  spec.set_name("fetched");
+  spec.mutable_run()->set_equilibrate_tau(0.5);
+  spec.mutable_run()->set_sample_tau(0.5);
+  spec.mutable_output()->set_dump_interval_tau(0.05);
+  spec.mutable_output()->set_write_final_lammps_data(true);
+  auto r = chute(d.address(), {"submit", write_spec(dir / "job.json", spec).string(), "--wait"});
+  ASSERT_EQ(r.exit_status, 0) << r.err;
+  const std::string id = lines_of(r.out).at(0);
+  const fs::path local = dir / "local", remote = dir / "remote";
+  r = chute(d.address(), {"fetch", id, "--into", local.string()});
+  ASSERT_EQ(r.exit_status, 0) << r.err;
+  ASSERT_TRUE(fs::exists(local / "final_state.h5")) << r.err;
+  EXPECT_EQ(chute::sha256_file(local / "final_state.h5").sha256_hex,
+            chute::sha256_file(dir / "data" / "jobs" / id / "final_state.h5").sha256_hex);
+
+  // A directory fetched in full before fetches sent the final state (its
+  // record lists no final_state.h5) is not up to date: the final state
+  // alone is fetched into it.
+  fs::remove(local / "final_state.h5");
+  std::istringstream record(read_text(local / ".fetched"));
+  std::string older, line;
+  while (std::getline(record, line))
+    if (!contains(line, " final_state.h5")) older += line + "\n";
+  std::ofstream(local / ".fetched", std::ios::trunc) << older;
+  r = chute(d.address(), {"fetch", id, "--into", local.string()});
+  ASSERT_EQ(r.exit_status, 0) << r.err;
+  EXPECT_TRUE(contains(r.err, " 1 written")) << r.err;
+  ASSERT_TRUE(fs::exists(local / "final_state.h5"));
+
+  // The same extension here and on the daemon.
+  r = run_process({CHUTE_BIN, "run", "--extend", local.string(), "--sample-tau", "0.25"});
+  ASSERT_EQ(r.exit_status, 0) << r.err;
+  r = chute(d.address(), {"extend", id, "--sample-tau", "0.25"});
+  ASSERT_EQ(r.exit_status, 0) << r.err;
+  ASSERT_EQ(wait_terminal(d.stub(), id).state(), v1::Job::SUCCEEDED);
+  r = chute(d.address(), {"fetch", id, "--into", remote.string()});
+  ASSERT_EQ(r.exit_status, 0) << r.err;
+
+  EXPECT_EQ(read_text(local / "spec.json"), read_text(remote / "spec.json"));
+  // (Not EXPECT_EQ: a failure would print megabytes.)
+  EXPECT_TRUE(read_text(local / "final.data") == read_text(remote / "final.data"));
+  EXPECT_TRUE(read_text(local / "trajectory.lammpstrj") == read_text(remote / "trajectory.lammpstrj"));
+  const RunResults a = read_results_file((remote / "results.h5").string());
+  const RunResults b = read_results_file((local / "results.h5").string());
+  EXPECT_GT(a.contacts.bulk.count, 0);
+  expect_same_results(a, b);
+  EXPECT_TRUE(same(a.rheology.omega_mid_blocks, b.rheology.omega_mid_blocks));
 }
 
 TEST(ChuteRemoteCli, SweepSubmitsTheGridWithNamedJobs) {

@@ -123,7 +123,7 @@ TEST(ChuteSweeps, AGridWithReplicasIsOneSweepThatEveryCommandTakes) {
   ASSERT_EQ(r.exit_status, 0) << r.err;
   for (int i = 0; i < 8; ++i) {
     const fs::path got = study / names[static_cast<std::size_t>(i)];
-    for (const char* f : {"spec.json", "results.h5", "events.jsonl"})
+    for (const char* f : {"spec.json", "results.h5", "events.jsonl", "final_state.h5"})
       EXPECT_EQ(chute::sha256_file(got / f).sha256_hex,
                 chute::sha256_file(dir / "data" / "jobs" / listed.jobs(i).id() / f).sha256_hex)
           << got / f;
@@ -134,7 +134,8 @@ TEST(ChuteSweeps, AGridWithReplicasIsOneSweepThatEveryCommandTakes) {
   const fs::path hit = study / names[1], lost = study / names[6];
   std::map<fs::path, FileId> before;
   for (const auto& n : names)
-    for (const char* f : {"spec.json", "results.h5", "events.jsonl"}) before[study / n / f] = file_id(study / n / f);
+    for (const char* f : {"spec.json", "results.h5", "events.jsonl", "final_state.h5"})
+      before[study / n / f] = file_id(study / n / f);
   {
     std::fstream f(hit / "results.h5", std::ios::in | std::ios::out | std::ios::binary);
     f.seekp(100);
@@ -144,8 +145,8 @@ TEST(ChuteSweeps, AGridWithReplicasIsOneSweepThatEveryCommandTakes) {
   r = chute(d.address(), {"fetch", sweep, "--into", study.string()});
   ASSERT_EQ(r.exit_status, 0) << r.err;
   EXPECT_EQ(count_of(r.err, "up to date"), 6) << r.err;
-  EXPECT_NE(r.err.find(hit.string() + ": 3 files, 1 written, 2 already there"), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find(lost.string() + ": 3 files, 1 written, 2 already there"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find(hit.string() + ": 4 files, 1 written, 3 already there"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find(lost.string() + ": 4 files, 1 written, 3 already there"), std::string::npos) << r.err;
   for (const auto& [path, id] : before) {
     const bool rewritten = path == hit / "results.h5" || path == lost / "events.jsonl";
     if (!rewritten) {

@@ -233,8 +233,9 @@ TEST(Chuted, SubmitWatchFetchWithChecksums) {
   ASSERT_TRUE(fetch.status.ok());
   EXPECT_TRUE(fetch.problems.empty()) << testing::PrintToString(fetch.problems);  // offsets, sizes, digests
   std::map<std::string, std::string>& data = fetch.data;
-  ASSERT_EQ(data.size(), 3u);
-  for (const char* name : {"spec.json", "results.h5", "events.jsonl"}) ASSERT_TRUE(data.count(name)) << name;
+  ASSERT_EQ(data.size(), 4u);
+  for (const char* name : {"spec.json", "results.h5", "events.jsonl", "final_state.h5"})
+    ASSERT_TRUE(data.count(name)) << name;
   const fs::path copy = dir / "results.h5";
   std::ofstream(copy, std::ios::binary) << data["results.h5"];
   const RunResults r = read_results_file(copy.string());

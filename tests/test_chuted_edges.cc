@@ -103,8 +103,8 @@ TEST(ChutedEdges, FetchResultsSendsEveryFileTheJobProduced) {
   EXPECT_TRUE(f.problems.empty()) << testing::PrintToString(f.problems);  // sizes, offsets, SHA-256s
   std::vector<std::string> names;
   for (const auto& [name, bytes] : f.data) names.push_back(name);
-  EXPECT_EQ(names, (std::vector<std::string>{"events.jsonl", "final.data", "results.h5", "spec.json",
-                                             "trajectory.lammpstrj"}));
+  EXPECT_EQ(names, (std::vector<std::string>{"events.jsonl", "final.data", "final_state.h5", "results.h5",
+                                             "spec.json", "trajectory.lammpstrj"}));
   for (const auto& name : names) {
     EXPECT_EQ(f.data.at(name), read_text(job_dir / name)) << name;
     EXPECT_EQ(f.sha256.at(name).size(), 64u) << name;
