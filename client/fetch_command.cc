@@ -65,8 +65,10 @@ std::string record_text(const v1::Job& job, const std::map<std::string, FileReco
 }
 
 // Whether `dir` holds a complete fetch of `job` whose files are unchanged:
-// every file the record lists, and among them every file each fetch sends
-// (a record made before fetches sent one of them is not complete).
+// every file the record lists, and among them every required one and the
+// final state (a record made before fetches sent it is not complete; for a
+// job too old to have one, every fetch asks again, costing only the
+// transfer, since unchanged files are not rewritten).
 bool fetched_already(const fs::path& dir, const v1::Job& job) {
   std::ifstream in(dir / kFetchedRecord);
   std::string word, id;
@@ -86,7 +88,8 @@ bool fetched_already(const fs::path& dir, const v1::Job& job) {
     names.insert(name);
   }
   for (const auto& file : job::kFetchableFiles)
-    if (file.required && names.count(file.name) == 0) return false;
+    if ((file.required || std::string(file.name) == job::kFinalStateFile) && names.count(file.name) == 0)
+      return false;
   return true;
 }
 

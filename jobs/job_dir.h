@@ -42,9 +42,9 @@ inline constexpr const char* kSlurmScriptFile = "slurm-job.sh";
 
 struct FetchableFile {
   const char* name;
-  // Every SUCCEEDED job has it (FetchResults sends it always, and `chute
-  // fetch` holds a fetch without it incomplete); the others only if the spec
-  // asked.
+  // Every SUCCEEDED job has it (FetchResults fails without it); the others
+  // only if the spec asked, or (the final state) if the job finished after
+  // chute began to keep one.
   bool required;
 };
 
@@ -59,7 +59,9 @@ inline constexpr std::array<FetchableFile, 7> kFetchableFiles{{
     {kSpecFile, true},
     {kResultsFile, true},
     {kEventsFile, true},
-    {kFinalStateFile, true},
+    // Not required: a job that SUCCEEDED before chute kept final states
+    // has none, and must still be fetchable.
+    {kFinalStateFile, false},
     {kTrajectoryFile, false},
     {kFinalDataFile, false},
     {kInitialStateFile, false},

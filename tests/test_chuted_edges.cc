@@ -113,5 +113,21 @@ TEST(ChutedEdges, FetchResultsSendsEveryFileTheJobProduced) {
   EXPECT_TRUE(contains(f.data.at("final.data"), "Atoms"));
 }
 
+// A job that SUCCEEDED before chute kept final states (its directory has
+// none) is still fetched, with what it has.
+TEST(ChutedEdges, AJobWithoutAFinalStateIsStillFetched) {
+  TempDir dir;
+  Chuted d(dir / "data");
+  v1::Job job;
+  ASSERT_TRUE(submit(d.stub(), quick_spec(), &job).ok());
+  ASSERT_EQ(wait_terminal(d.stub(), job.id()).state(), v1::Job::SUCCEEDED);
+  ASSERT_TRUE(fs::remove(dir / "data" / "jobs" / job.id() / "final_state.h5"));
+  const Fetched f = fetch_results(d.stub(), job.id());
+  ASSERT_TRUE(f.status.ok()) << f.status.error_message();
+  std::vector<std::string> names;
+  for (const auto& [name, bytes] : f.data) names.push_back(name);
+  EXPECT_EQ(names, (std::vector<std::string>{"events.jsonl", "results.h5", "spec.json"}));
+}
+
 }  // namespace
 }  // namespace chute
