@@ -103,14 +103,30 @@ TEST(ChutedEdges, FetchResultsSendsEveryFileTheJobProduced) {
   EXPECT_TRUE(f.problems.empty()) << testing::PrintToString(f.problems);  // sizes, offsets, SHA-256s
   std::vector<std::string> names;
   for (const auto& [name, bytes] : f.data) names.push_back(name);
-  EXPECT_EQ(names, (std::vector<std::string>{"events.jsonl", "final.data", "results.h5", "spec.json",
-                                             "trajectory.lammpstrj"}));
+  EXPECT_EQ(names, (std::vector<std::string>{"events.jsonl", "final.data", "final_state.h5", "results.h5",
+                                             "spec.json", "trajectory.lammpstrj"}));
   for (const auto& name : names) {
     EXPECT_EQ(f.data.at(name), read_text(job_dir / name)) << name;
     EXPECT_EQ(f.sha256.at(name).size(), 64u) << name;
   }
   EXPECT_TRUE(contains(f.data.at("trajectory.lammpstrj"), "ITEM: TIMESTEP"));
   EXPECT_TRUE(contains(f.data.at("final.data"), "Atoms"));
+}
+
+// A job that SUCCEEDED before chute kept final states (its directory has
+// none) is still fetched, with what it has.
+TEST(ChutedEdges, AJobWithoutAFinalStateIsStillFetched) {
+  TempDir dir;
+  Chuted d(dir / "data");
+  v1::Job job;
+  ASSERT_TRUE(submit(d.stub(), quick_spec(), &job).ok());
+  ASSERT_EQ(wait_terminal(d.stub(), job.id()).state(), v1::Job::SUCCEEDED);
+  ASSERT_TRUE(fs::remove(dir / "data" / "jobs" / job.id() / "final_state.h5"));
+  const Fetched f = fetch_results(d.stub(), job.id());
+  ASSERT_TRUE(f.status.ok()) << f.status.error_message();
+  std::vector<std::string> names;
+  for (const auto& [name, bytes] : f.data) names.push_back(name);
+  EXPECT_EQ(names, (std::vector<std::string>{"events.jsonl", "results.h5", "spec.json"}));
 }
 
 }  // namespace
