@@ -10,22 +10,21 @@
 
 namespace chute::cli {
 
+namespace {
+
+const char* const kUsage =
+    "usage: chute cancel ID... [REMOTE FLAGS]\n"
+    "A queued job ends at once; a running one after its current step.\n"
+    "A sweep id (sw-...) cancels every unfinished job of the sweep.\n";
+
+}  // namespace
+
 int cancel_command(const std::vector<std::string>& args) {
   RemoteOptions ro;
-  try {
-    ro = parse_remote_options(args);
+  const auto parsed = parse_remote_command(args, kUsage, ro, [&] {
     if (!ro.help && ro.rest.empty()) throw UsageError("cancel: no job id given");
-  } catch (const UsageError& e) {
-    print_error(e.what());
-    return kExitUsage;
-  }
-  if (ro.help) {
-    std::fputs("usage: chute cancel ID... [REMOTE FLAGS]\n"
-               "A queued job ends at once; a running one after its current step.\n"
-               "A sweep id (sw-...) cancels every unfinished job of the sweep.\n", stdout);
-    std::fputs(kRemoteFlagsUsage, stdout);
-    return kExitOk;
-  }
+  });
+  if (parsed) return *parsed;
   Remote remote(ro);
   for (const auto& id : ro.rest) {
     if (is_sweep_id(id)) {

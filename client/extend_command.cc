@@ -50,26 +50,21 @@ ExtendArgs parse_extend_args(const std::vector<std::string>& rest) {
   return a;
 }
 
+const char* const kUsage =
+    "usage: chute extend ID --sample-tau T [REMOTE FLAGS]\n"
+    "A SUCCEEDED job samples T tau more from its exact final state, adding to its\n"
+    "statistics: it queues again, and its results then equal those of a job whose\n"
+    "run.sample_tau had been T longer (as chute run --extend does locally).\n";
+
 }  // namespace
 
 int extend_command(const std::vector<std::string>& args) {
   RemoteOptions ro;
   ExtendArgs ea;
-  try {
-    ro = parse_remote_options(args);
+  const auto parsed = parse_remote_command(args, kUsage, ro, [&] {
     if (!ro.help) ea = parse_extend_args(ro.rest);
-  } catch (const UsageError& e) {
-    print_error(e.what());
-    return kExitUsage;
-  }
-  if (ro.help) {
-    std::fputs("usage: chute extend ID --sample-tau T [REMOTE FLAGS]\n"
-               "A SUCCEEDED job samples T tau more from its exact final state, adding to its\n"
-               "statistics: it queues again, and its results then equal those of a job whose\n"
-               "run.sample_tau had been T longer (as chute run --extend does locally).\n", stdout);
-    std::fputs(kRemoteFlagsUsage, stdout);
-    return kExitOk;
-  }
+  });
+  if (parsed) return *parsed;
   Remote remote(ro);
   v1::ExtendJobRequest req;
   req.set_job_id(ea.id);

@@ -234,8 +234,7 @@ int fetch_command(const std::vector<std::string>& args) {
   RemoteOptions ro;
   std::optional<fs::path> into;
   std::vector<std::string> ids;
-  try {
-    ro = parse_remote_options(args);
+  const auto parsed = parse_remote_command(args, kUsage, ro, [&] {
     for (std::size_t i = 0; i < ro.rest.size(); ++i) {
       if (ro.rest[i] == "--into" && i + 1 < ro.rest.size()) {
         into = ro.rest[++i];
@@ -248,15 +247,8 @@ int fetch_command(const std::vector<std::string>& args) {
     for (const auto& id : ids) sweeps += is_sweep_id(id);
     if (sweeps > 0 && ids.size() > 1 && into)
       throw UsageError("fetch: --into with a sweep id takes that one id only");
-  } catch (const UsageError& e) {
-    print_error(e.what());
-    return kExitUsage;
-  }
-  if (ro.help) {
-    std::fputs(kUsage, stdout);
-    std::fputs(kRemoteFlagsUsage, stdout);
-    return kExitOk;
-  }
+  });
+  if (parsed) return *parsed;
   Remote remote(ro);
   int status = kExitOk;
   for (const auto& id : ids) {

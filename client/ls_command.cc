@@ -47,8 +47,7 @@ int ls_command(const std::vector<std::string>& args) {
   RemoteOptions ro;
   v1::ListJobsRequest req;
   bool sweeps = false;
-  try {
-    ro = parse_remote_options(args);
+  const auto parsed = parse_remote_command(args, kUsage, ro, [&] {
     for (std::size_t i = 0; i < ro.rest.size(); ++i) {
       const std::string& a = ro.rest[i];
       if (a == "--state" && i + 1 < ro.rest.size()) req.add_states(parse_state(ro.rest[++i]));
@@ -60,15 +59,8 @@ int ls_command(const std::vector<std::string>& args) {
       else if (a == "--sweeps") sweeps = true;
       else throw UsageError("ls: unexpected argument " + printable(a));
     }
-  } catch (const UsageError& e) {
-    print_error(e.what());
-    return kExitUsage;
-  }
-  if (ro.help) {
-    std::fputs(kUsage, stdout);
-    std::fputs(kRemoteFlagsUsage, stdout);
-    return kExitOk;
-  }
+  });
+  if (parsed) return *parsed;
   Remote remote(ro);
   if (sweeps) return list_sweeps(remote, req.owner());
   if (!req.sweep_id().empty()) {

@@ -32,6 +32,23 @@ const char* const kRemoteFlagsUsage =
     "  --json              machine-readable output on stdout, one JSON object a line\n"
     "  --timeout SECONDS   deadline of each call (default 10)\n";
 
+std::optional<int> parse_remote_command(const std::vector<std::string>& args, const char* usage,
+                                        RemoteOptions& ro, const std::function<void()>& parse_rest) {
+  try {
+    ro = parse_remote_options(args);
+    if (parse_rest) parse_rest();
+  } catch (const UsageError& e) {
+    print_error(e.what());
+    return kExitUsage;
+  }
+  if (ro.help) {
+    std::fputs(usage, stdout);
+    std::fputs(kRemoteFlagsUsage, stdout);
+    return kExitOk;
+  }
+  return std::nullopt;
+}
+
 namespace {
 
 std::optional<std::string> env(const char* name) {

@@ -6,7 +6,9 @@
 #include <grpcpp/grpcpp.h>
 
 #include <cstdint>
+#include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -37,6 +39,15 @@ struct RemoteOptions {
 // token that would go over plain TCP to a server other than loopback.
 RemoteOptions parse_remote_options(const std::vector<std::string>& args);
 extern const char* const kRemoteFlagsUsage;
+
+// The arguments of a remote command: the remote flags into `ro`, then what
+// the command itself takes from ro.rest by `parse_rest` (which throws
+// UsageError; it runs with --help too). Returns the exit status when the
+// command ends here: a usage error printed (kExitUsage), or --help printed
+// as `usage` and the remote flags (kExitOk); nullopt to go on.
+std::optional<int> parse_remote_command(const std::vector<std::string>& args, const char* usage,
+                                        RemoteOptions& ro,
+                                        const std::function<void()>& parse_rest = {});
 
 class Remote {
  public:

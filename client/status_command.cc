@@ -37,17 +37,7 @@ int server_status(Remote& remote) {
 
 int status_command(const std::vector<std::string>& args) {
   RemoteOptions ro;
-  try {
-    ro = parse_remote_options(args);
-  } catch (const UsageError& e) {
-    print_error(e.what());
-    return kExitUsage;
-  }
-  if (ro.help) {
-    std::fputs(kUsage, stdout);
-    std::fputs(kRemoteFlagsUsage, stdout);
-    return kExitOk;
-  }
+  if (const auto parsed = parse_remote_command(args, kUsage, ro)) return *parsed;
   Remote remote(ro);
   if (ro.rest.empty()) return server_status(remote);
   for (const auto& id : ro.rest) {

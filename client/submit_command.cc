@@ -47,8 +47,7 @@ int submit_command(const std::vector<std::string>& args) {
   RemoteOptions ro;
   SubmitFlags flags;
   std::vector<std::string> args_paths;
-  try {
-    ro = parse_remote_options(args);
+  const auto parsed = parse_remote_command(args, kUsage, ro, [&] {
     for (std::size_t i = 0; i < ro.rest.size(); ++i) {
       const std::string& a = ro.rest[i];
       if (a == "--wait") flags.wait = true;
@@ -61,15 +60,8 @@ int submit_command(const std::vector<std::string>& args) {
     if (!ro.help && args_paths.empty()) throw UsageError("submit: no SPEC.json given");
     if (std::count(args_paths.begin(), args_paths.end(), "-") > 1)
       throw UsageError("submit: '-' (standard input) given twice");
-  } catch (const UsageError& e) {
-    print_error(e.what());
-    return kExitUsage;
-  }
-  if (ro.help) {
-    std::fputs(kUsage, stdout);
-    std::fputs(kRemoteFlagsUsage, stdout);
-    return kExitOk;
-  }
+  });
+  if (parsed) return *parsed;
   // Every file read and parsed before anything is sent; every bad one
   // reported, each on its line.
   std::vector<SpecFile> specs;

@@ -49,8 +49,7 @@ int sweep_command(const std::vector<std::string>& args) {
   std::string path, points_path;
   bool dry_run = false;
   job::SweepGrid grid;
-  try {
-    ro = parse_remote_options(args);
+  const auto parsed = parse_remote_command(args, kUsage, ro, [&] {
     for (std::size_t i = 0; i < ro.rest.size(); ++i) {
       const std::string& a = ro.rest[i];
       const bool has_value = i + 1 < ro.rest.size();
@@ -78,15 +77,8 @@ int sweep_command(const std::vector<std::string>& args) {
         throw UsageError(grid.axes.empty() ? "sweep: needs --set FIELD=V1,V2,... or --points FILE.csv"
                                            : "sweep: --set and --points do not go together");
     }
-  } catch (const UsageError& e) {
-    print_error(e.what());
-    return kExitUsage;
-  }
-  if (ro.help) {
-    std::fputs(kUsage, stdout);
-    std::fputs(kRemoteFlagsUsage, stdout);
-    return kExitOk;
-  }
+  });
+  if (parsed) return *parsed;
   SpecFile base;
   std::vector<job::SweepPointSpec> points;
   // The file a bad point is reported against: the CSV for a list.

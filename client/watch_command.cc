@@ -18,30 +18,25 @@ namespace chute::cli {
 
 namespace {
 constexpr int kQueuePollSeconds = 3;
+const char* const kUsage =
+    "usage: chute watch ID [REMOTE FLAGS]\n"
+    "Shows the job live until it ends, on stderr: a header with its id, name and\n"
+    "state (while queued, its place in the queue and the estimated wait), its\n"
+    "state changes and log lines, progress, Omega(h/2) and P(tau_c*). A lost\n"
+    "connection shows 'reconnecting...'; watching goes on where it stopped, each\n"
+    "event shown once. With --json, every snapshot and event as one JSON line on\n"
+    "stdout. Exit 0 if it SUCCEEDED, else 1.\n"
+    "A sweep id (sw-...): one live line per job until all have ended\n"
+    "(with --json, the sweep once a second); exit 0 if all SUCCEEDED.\n";
+
 }  // namespace
 
 int watch_command(const std::vector<std::string>& args) {
   RemoteOptions ro;
-  try {
-    ro = parse_remote_options(args);
+  const auto parsed = parse_remote_command(args, kUsage, ro, [&] {
     if (!ro.help && ro.rest.size() != 1) throw UsageError("watch: expected one job id");
-  } catch (const UsageError& e) {
-    print_error(e.what());
-    return kExitUsage;
-  }
-  if (ro.help) {
-    std::fputs("usage: chute watch ID [REMOTE FLAGS]\n"
-               "Shows the job live until it ends, on stderr: a header with its id, name and\n"
-               "state (while queued, its place in the queue and the estimated wait), its\n"
-               "state changes and log lines, progress, Omega(h/2) and P(tau_c*). A lost\n"
-               "connection shows 'reconnecting...'; watching goes on where it stopped, each\n"
-               "event shown once. With --json, every snapshot and event as one JSON line on\n"
-               "stdout. Exit 0 if it SUCCEEDED, else 1.\n"
-               "A sweep id (sw-...): one live line per job until all have ended\n"
-               "(with --json, the sweep once a second); exit 0 if all SUCCEEDED.\n", stdout);
-    std::fputs(kRemoteFlagsUsage, stdout);
-    return kExitOk;
-  }
+  });
+  if (parsed) return *parsed;
   Remote remote(ro);
   if (is_sweep_id(ro.rest[0])) return sweep_watch(remote, ro.rest[0]);
   WatchView view(ro.json ? stdout : stderr, ro.json);
