@@ -7,6 +7,7 @@
 
 #include <atomic>
 #include <filesystem>
+#include <functional>
 #include <optional>
 #include <string>
 
@@ -25,6 +26,14 @@ struct ExecutorJob {
   // Left RUNNING by an earlier daemon: it may be running still (Slurm) and
   // is taken over, not started again.
   bool adopting = false;
+  // RUNNING in the store as it is handed over (an adopted job whose run
+  // had begun); else QUEUED.
+  bool running = false;
+  // What an executor whose jobs wait elsewhere before they run
+  // (starts_when_taken() false) says of the job, each time it changes: it
+  // waits there and why (the job is QUEUED with that reason), or its run
+  // has begun (RUNNING). A job it ends while QUEUED never ran.
+  std::function<void(const std::string& reason)> waiting, started;
   // What spec_json converts to, when this daemon converted it at submit
   // (Scheduler::queued); else the executor converts spec_json.
   std::optional<RunConfig> config;
@@ -38,6 +47,10 @@ class Executor {
   // Whether a job the daemon left RUNNING is re-adopted at the next start
   // (it ran on, elsewhere) rather than requeued.
   virtual bool adopts_running() const = 0;
+  // Whether a job runs as soon as a worker takes it (local threads): it is
+  // RUNNING from then on. Otherwise (Slurm) the job stays QUEUED, held by
+  // the worker, until the executor reports it started.
+  virtual bool starts_when_taken() const { return true; }
   // Runs the job to its end. `stop` is set for a cancel (the store has
   // cancel_requested) or for the daemon's drain. Never throws.
   virtual JobOutcome run(const ExecutorJob& job, const std::atomic<bool>& stop) = 0;

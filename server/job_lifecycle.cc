@@ -24,12 +24,12 @@ void JobLifecycle::submitted(const std::string& id) {
 }
 
 bool JobLifecycle::transition(const std::string& id, v1::Job::State from, v1::Job::State to,
-                              const std::string& reason) {
+                              const std::string& reason, bool held) {
   if (!transition_allowed(from, to))
     throw IllegalTransitionError("job " + id + ": no transition from " + state_name(from) + " to " + state_name(to));
   // The store first: a watcher that has seen the event finds the job in
   // its new state in GetJob and FetchResults.
-  if (!store_.transition(id, {from}, to, reason)) return false;
+  if (!store_.transition(id, {from}, to, reason, held)) return false;
   log_state(id, from, to, reason);
   return true;
 }
@@ -43,6 +43,21 @@ void JobLifecycle::log_state(const std::string& id, v1::Job::State from, v1::Job
   else
     hub_.append_state(id, to, reason);
   count(from, to);
+}
+
+bool JobLifecycle::hold(const std::string& id, const std::string& reason) { return store_.hold(id, reason); }
+
+void JobLifecycle::waiting(const std::string& id, const std::string& reason) {
+  if (store_.set_wait_reason(id, reason))
+    hub_.append_log(id, "info", reason);
+  else
+    (void)transition(id, v1::Job::RUNNING, v1::Job::QUEUED, reason, true);
+}
+
+bool JobLifecycle::release(const std::string& id, const std::string& reason) {
+  if (!store_.release(id, reason)) return false;
+  hub_.append_log(id, "info", reason);
+  return true;
 }
 
 bool JobLifecycle::extend(const std::string& id, const std::string& spec_json, const std::string& reason) {

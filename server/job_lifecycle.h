@@ -37,13 +37,16 @@ struct JobTransition {
 // is "not stored yet".
 inline constexpr JobTransition kJobTransitions[] = {
     {v1::Job::STATE_UNSPECIFIED, v1::Job::QUEUED, "submitted (JobStore::insert, insert_all, insert_sweep)"},
-    {v1::Job::QUEUED, v1::Job::RUNNING, "a worker takes it"},
-    {v1::Job::QUEUED, v1::Job::CANCELLED, "cancelled while queued"},
+    {v1::Job::QUEUED, v1::Job::RUNNING, "a local worker takes it, or its run starts on a Slurm node"},
+    {v1::Job::QUEUED, v1::Job::CANCELLED, "cancelled while queued (in chuted's queue or Slurm's)"},
+    {v1::Job::QUEUED, v1::Job::FAILED, "Slurm refused it, or stayed unreachable, before its run began"},
     {v1::Job::RUNNING, v1::Job::SUCCEEDED, "the run finished"},
     {v1::Job::RUNNING, v1::Job::FAILED, "the run failed"},
     {v1::Job::RUNNING, v1::Job::CANCELLED,
      "a cancel accepted while it ran (also across a restart), or Slurm's scancel from outside"},
-    {v1::Job::RUNNING, v1::Job::QUEUED, "a drain stopped it, or the daemon restarted while it ran"},
+    {v1::Job::RUNNING, v1::Job::QUEUED,
+     "a drain stopped it, the daemon restarted while it ran, or it waits in Slurm's queue again (resubmitted "
+     "or requeued by Slurm)"},
     {v1::Job::SUCCEEDED, v1::Job::QUEUED, "ExtendJob: it samples on"},
 };
 
@@ -67,7 +70,25 @@ class JobLifecycle {
   // count. False, and nothing written, when the job is not in `from` (a
   // cancel and a worker raced; the other won). Throws
   // IllegalTransitionError for a pair kJobTransitions does not hold.
-  bool transition(const std::string& id, v1::Job::State from, v1::Job::State to, const std::string& reason);
+  // `held`: to QUEUED with a worker holding the job (JobStore::transition).
+  bool transition(const std::string& id, v1::Job::State from, v1::Job::State to, const std::string& reason,
+                  bool held = false);
+
+  // A QUEUED job that a worker hands to an executor where it waits before
+  // its run begins (Slurm's queue): held, no other worker takes it; the
+  // state stays QUEUED (it is not running yet), the reason says where it
+  // waits. Not a transition: no state event, no count. False when the job
+  // is not a free QUEUED one.
+  bool hold(const std::string& id, const std::string& reason);
+  // Why a held job waits now (Slurm's pending reason): a QUEUED one keeps
+  // its state and gets the reason and a log event saying it (none when the
+  // reason is unchanged); a RUNNING one (resubmitted, or requeued by Slurm)
+  // goes back to QUEUED, held. The transition to RUNNING when its run
+  // begins is transition(QUEUED, RUNNING).
+  void waiting(const std::string& id, const std::string& reason);
+  // A held QUEUED job back in chuted's own queue (a restart found it held
+  // by an executor that does not re-adopt). False when it was not held.
+  bool release(const std::string& id, const std::string& reason);
 
   // ExtendJob: SUCCEEDED -> QUEUED under `spec_json` (JobStore::extend:
   // the spec changes with the state, and the job counts as unfetched

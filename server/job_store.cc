@@ -157,7 +157,7 @@ JobStore::JobStore(const std::string& path) {
     Stmt q(db_, "PRAGMA table_info(jobs)");
     while (q.step()) have.push_back(q.text(1));
   }
-  for (const char* column : {"priority", "fetch_ms", "removed_ms", "cancel_requested"})
+  for (const char* column : {"priority", "fetch_ms", "removed_ms", "cancel_requested", "held"})
     if (std::find(have.begin(), have.end(), column) == have.end())
       exec((std::string("ALTER TABLE jobs ADD COLUMN ") + column + " INTEGER NOT NULL DEFAULT 0").c_str());
   exec("CREATE INDEX IF NOT EXISTS jobs_state_owner ON jobs(state, owner)");
@@ -430,20 +430,19 @@ JobStore::Page JobStore::list(const std::vector<v1::Job::State>& states, const s
 }
 
 bool JobStore::transition(const std::string& id, std::initializer_list<v1::Job::State> from,
-                          v1::Job::State to, const std::string& reason) {
-  std::string sql = "UPDATE jobs SET state = ?, reason = ?";
+                          v1::Job::State to, const std::string& reason, bool held) {
+  std::string sql = "UPDATE jobs SET state = ?, reason = ?, held = ?";
   if (to == v1::Job::RUNNING) sql += ", start_ms = ?";
-  else if (is_terminal(to)) sql += ", end_ms = ?";
-  else sql += ", end_ms = ?";  // back to QUEUED: not finished
+  else sql += ", end_ms = ?";  // terminal: the end time; back to QUEUED: not finished
   sql += " WHERE id = ? AND state IN (";
   for (std::size_t i = 0; i < from.size(); ++i) sql += i ? ",?" : "?";
   sql += ")";
   std::lock_guard lock(mutex_);
   Stmt u(db_, sql.c_str());
-  u.bind(1, std::int64_t{to}).bind(2, reason);
-  u.bind(3, (to == v1::Job::QUEUED) ? std::int64_t{0} : now_unix_ms());
-  u.bind(4, id);
-  int i = 5;
+  u.bind(1, std::int64_t{to}).bind(2, reason).bind(3, std::int64_t{held && to == v1::Job::QUEUED});
+  u.bind(4, (to == v1::Job::QUEUED) ? std::int64_t{0} : now_unix_ms());
+  u.bind(5, id);
+  int i = 6;
   for (auto s : from) u.bind(i++, std::int64_t{s});
   u.step();
   return sqlite3_changes(db_) == 1;
@@ -460,10 +459,35 @@ bool JobStore::extend(const std::string& id, const std::string& spec_json, const
   return sqlite3_changes(db_) == 1;
 }
 
+namespace {
+bool update_queued(sqlite3* db, const char* sql, const std::string& id, const std::string& reason) {
+  Stmt u(db, sql);
+  u.bind(1, reason).bind(2, id).bind(3, std::int64_t{v1::Job::QUEUED});
+  u.step();
+  return sqlite3_changes(db) == 1;
+}
+}  // namespace
+
+bool JobStore::hold(const std::string& id, const std::string& reason) {
+  std::lock_guard lock(mutex_);
+  return update_queued(db_, "UPDATE jobs SET held = 1, reason = ? WHERE id = ? AND state = ? AND held = 0", id, reason);
+}
+
+bool JobStore::release(const std::string& id, const std::string& reason) {
+  std::lock_guard lock(mutex_);
+  return update_queued(db_, "UPDATE jobs SET held = 0, reason = ? WHERE id = ? AND state = ? AND held = 1", id, reason);
+}
+
+bool JobStore::set_wait_reason(const std::string& id, const std::string& reason) {
+  std::lock_guard lock(mutex_);
+  return update_queued(db_, "UPDATE jobs SET reason = ?1 WHERE id = ?2 AND state = ?3 AND held = 1 AND reason != ?1",
+                       id, reason);
+}
+
 bool JobStore::request_cancel(const std::string& id) {
   std::lock_guard lock(mutex_);
-  Stmt u(db_, "UPDATE jobs SET cancel_requested = 1 WHERE id = ? AND state = ?");
-  u.bind(1, id).bind(2, std::int64_t{v1::Job::RUNNING});
+  Stmt u(db_, "UPDATE jobs SET cancel_requested = 1 WHERE id = ? AND (state = ? OR (state = ? AND held = 1))");
+  u.bind(1, id).bind(2, std::int64_t{v1::Job::RUNNING}).bind(3, std::int64_t{v1::Job::QUEUED});
   u.step();
   return sqlite3_changes(db_) == 1;
 }
@@ -485,7 +509,8 @@ std::optional<std::string> JobStore::oldest_queued() {
 
 std::optional<std::string> JobStore::next_queued_of(const std::string& owner) {
   std::lock_guard lock(mutex_);
-  Stmt q(db_, "SELECT id FROM jobs WHERE state = ? AND owner = ? ORDER BY priority DESC, rowid LIMIT 1");
+  Stmt q(db_,
+         "SELECT id FROM jobs WHERE state = ? AND owner = ? AND held = 0 ORDER BY priority DESC, rowid LIMIT 1");
   q.bind(1, std::int64_t{v1::Job::QUEUED}).bind(2, owner);
   if (!q.step()) return std::nullopt;
   return q.text(0);
@@ -497,6 +522,24 @@ std::map<std::string, int> JobStore::count_by_owner(v1::Job::State state) {
   q.bind(1, std::int64_t{state});
   std::map<std::string, int> out;
   while (q.step()) out[q.text(0)] = static_cast<int>(q.int64(1));
+  return out;
+}
+
+std::map<std::string, int> JobStore::count_held_by_owner() {
+  std::lock_guard lock(mutex_);
+  Stmt q(db_, "SELECT owner, COUNT(*) FROM jobs WHERE state = ? AND held = 1 GROUP BY owner");
+  q.bind(1, std::int64_t{v1::Job::QUEUED});
+  std::map<std::string, int> out;
+  while (q.step()) out[q.text(0)] = static_cast<int>(q.int64(1));
+  return out;
+}
+
+std::vector<std::string> JobStore::ids_held() {
+  std::lock_guard lock(mutex_);
+  Stmt q(db_, "SELECT id FROM jobs WHERE state = ? AND held = 1 ORDER BY rowid");
+  q.bind(1, std::int64_t{v1::Job::QUEUED});
+  std::vector<std::string> out;
+  while (q.step()) out.push_back(q.text(0));
   return out;
 }
 

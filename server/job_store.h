@@ -1,7 +1,8 @@
 // Every job the daemon knows, in SQLite (WAL) at DATA_DIR/jobs.db: id,
 // request_id (unique), owner, name, the filled spec as JSON, state, reason,
 // priority, timestamps (submit, start, end, first fetch, files removed),
-// whether a cancel was accepted while it ran, and the latest live
+// whether a cancel was accepted while it ran, whether a worker holds it
+// while it is still QUEUED (handed to Slurm, waiting in Slurm's queue), the latest live
 // statistics, and the sweep it belongs to. Sweeps (base spec, grid) have
 // their own table in the same database. A database of an earlier version
 // gets the columns and tables it lacks when opened. The store is the truth about a
@@ -88,10 +89,13 @@ class JobStore {
             const std::string& page_token, int page_size, const std::string& sweep_id = "");
 
   // Sets the state if it is one of `from`; false otherwise. RUNNING sets the
-  // start time, a terminal state the end time. Only JobLifecycle calls it
-  // (job_lifecycle.h: with the event, and only as its table allows).
+  // start time, a terminal state the end time. `held` (for QUEUED only; any
+  // other state clears it): a worker holds the queued job, which waits
+  // elsewhere (in Slurm's queue), so that no other worker takes it. Only
+  // JobLifecycle calls it (job_lifecycle.h: with the event, and only as its
+  // table allows).
   bool transition(const std::string& id, std::initializer_list<v1::Job::State> from,
-                  v1::Job::State to, const std::string& reason);
+                  v1::Job::State to, const std::string& reason, bool held = false);
 
   // A SUCCEEDED job whose files are still there goes back to QUEUED under
   // `spec_json` (its spec with a longer sampling), unfetched again; false
@@ -99,20 +103,31 @@ class JobStore {
   // JobLifecycle calls it, as it calls transition().
   bool extend(const std::string& id, const std::string& spec_json, const std::string& reason);
 
+  // A free QUEUED job held (hold) or a held one freed (release), with the
+  // reason; false when it was not. set_wait_reason: a held QUEUED job's
+  // new reason; false when it is not held or the reason is the same.
+  bool hold(const std::string& id, const std::string& reason);
+  bool release(const std::string& id, const std::string& reason);
+  bool set_wait_reason(const std::string& id, const std::string& reason);
+
   // Records, durably, that a cancel was accepted for the job, if it is
-  // RUNNING (check and write in one statement); false otherwise. The
+  // RUNNING or held (check and write in one statement); false otherwise. The
   // worker that ends the job, or the recovery after a crash, makes it
   // CANCELLED: an accepted cancel is never lost to a crash.
   bool request_cancel(const std::string& id);
   bool cancel_requested(const std::string& id);
 
   std::optional<std::string> oldest_queued();
-  // The owner's next job: highest priority, oldest among equals.
+  // The owner's next job not held by a worker: highest priority, oldest
+  // among equals.
   std::optional<std::string> next_queued_of(const std::string& owner);
   // Jobs by owner in one state (owners without any left out), by owner name.
   std::map<std::string, int> count_by_owner(v1::Job::State state);
   std::map<v1::Job::State, int> count_by_state();
   std::vector<std::string> ids_in_state(v1::Job::State state);
+  // The QUEUED jobs a worker holds (waiting in Slurm), by owner, and their ids.
+  std::map<std::string, int> count_held_by_owner();
+  std::vector<std::string> ids_held();
   int count_in_state(v1::Job::State state);
   void set_live(const std::string& id, const v1::LiveStats& live);
 

@@ -6,6 +6,8 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <iterator>
+#include <set>
 
 #include "core/checkpoint.h"
 #include "core/validation_error.h"
@@ -51,6 +53,20 @@ void Scheduler::recover() {
       const auto job = store_.get(id, false);
       spdlog::info("job={} user={} {}", id, job ? job->owner() : "", reason);
       if (cancelled) drop_checkpoint(id);
+    }
+  }
+  // Held in QUEUED by a worker of the earlier daemon: handed to Slurm,
+  // where it may wait or run still (re-adopted, as a RUNNING one), or, with
+  // an executor that does not re-adopt, back in the queue.
+  for (const auto& id : store_.ids_held()) {
+    if (executor_->adopts_running()) {
+      spdlog::info("job={} re-adopting the job the daemon left waiting in its executor", id);
+      adopt_.push_back(id);
+    } else if (store_.cancel_requested(id)) {
+      (void)lifecycle_.transition(id, v1::Job::QUEUED, v1::Job::CANCELLED,
+                                  "cancelled (the daemon restarted before the job stopped)");
+    } else {
+      (void)lifecycle_.release(id, "back in the queue: the daemon restarted with an executor that does not re-adopt");
     }
   }
   // A crash between a state change in the store and its event (a submit
@@ -174,15 +190,22 @@ std::optional<Scheduler::Taken> Scheduler::take_next() {
     const std::string id = adopt_.front();
     adopt_.pop_front();
     const auto job = store_.get(id, false);
-    if (job && job->state() == v1::Job::RUNNING)
-      return Taken{id, job->owner(), job->create_time_unix_ms(), false, true};
+    // RUNNING, or QUEUED held (recover() queued only those).
+    if (job && (job->state() == v1::Job::RUNNING || job->state() == v1::Job::QUEUED))
+      return Taken{id, job->owner(), job->create_time_unix_ms(), false, true, job->state() == v1::Job::RUNNING};
   }
-  const auto queued = store_.count_by_owner(v1::Job::QUEUED);
+  // A held job (waiting in Slurm) is out of chuted's queue and counts as
+  // its owner's running one: it has its place in Slurm.
+  auto queued = store_.count_by_owner(v1::Job::QUEUED);
+  auto running = store_.count_by_owner(v1::Job::RUNNING);
+  for (const auto& [o, n] : store_.count_held_by_owner()) {
+    running[o] += n;
+    if ((queued[o] -= n) <= 0) queued.erase(o);
+  }
   if (queued.empty()) return std::nullopt;
   // A job started on a full disk would only fail writing its checkpoints.
   if (disk_low()) return std::nullopt;
-  const auto owner = next_owner(queued, store_.count_by_owner(v1::Job::RUNNING), last_served_,
-                                options_.max_running_per_user);
+  const auto owner = next_owner(queued, running, last_served_, options_.max_running_per_user);
   if (!owner) return std::nullopt;  // every owner with queued jobs is at the running limit
   const auto id = store_.next_queued_of(*owner);
   // A job is claimed only once its QUEUED event is logged, so that its
@@ -190,9 +213,14 @@ std::optional<Scheduler::Taken> Scheduler::take_next() {
   // logs the event a moment later (then wakes the workers).
   if (!id || hub_.last_seq(*id) == 0) return std::nullopt;
   const auto job = store_.get(*id, false);
-  if (!job || !lifecycle_.transition(*id, v1::Job::QUEUED, v1::Job::RUNNING, "running")) return std::nullopt;
+  // An executor whose jobs wait elsewhere first (Slurm) gets the job
+  // still QUEUED, held; it says when the run begins.
+  const bool starts = executor_->starts_when_taken();
+  if (!job || !(starts ? lifecycle_.transition(*id, v1::Job::QUEUED, v1::Job::RUNNING, "running")
+                       : lifecycle_.hold(*id, "waiting to be submitted")))
+    return std::nullopt;
   last_served_ = *owner;
-  return Taken{*id, *owner, job->create_time_unix_ms(), job->start_time_unix_ms() == 0};
+  return Taken{*id, *owner, job->create_time_unix_ms(), job->start_time_unix_ms() == 0, false, starts};
 }
 
 void Scheduler::work() {
@@ -221,8 +249,24 @@ void Scheduler::work() {
     JobOutcome outcome;
     try {
       spec_json = store_.spec_json(id);
-      outcome = executor_->run({id, taken.owner, jobs_dir_ / id, spec_json, taken.adopting, take_config(id)},
-                               running->stop);
+      ExecutorJob job;
+      job.id = id;
+      job.owner = taken.owner;
+      job.dir = jobs_dir_ / id;
+      job.spec_json = spec_json;
+      job.adopting = taken.adopting;
+      job.running = taken.running;
+      job.config = take_config(id);
+      // Under mutex_, as every change of a job a worker holds (see cancel()).
+      job.waiting = [this, id](const std::string& reason) {
+        std::lock_guard lock(mutex_);
+        lifecycle_.waiting(id, reason);
+      };
+      job.started = [this, id](const std::string& reason) {
+        std::lock_guard lock(mutex_);
+        (void)lifecycle_.transition(id, v1::Job::QUEUED, v1::Job::RUNNING, reason);
+      };
+      outcome = executor_->run(job, running->stop);
     } catch (const std::exception& e) {
       outcome.failed = true;
       outcome.reason = e.what();
@@ -267,8 +311,18 @@ void Scheduler::work() {
         reason = outcome.reason;
       }
       // Under the lock, so that a cancel sees either the running job or
-      // the state it ends in.
-      (void)lifecycle_.transition(id, v1::Job::RUNNING, to, reason);
+      // the state it ends in. A job still QUEUED (held: it never left
+      // Slurm's queue) ends from there; one that finished had run, whether
+      // or not the executor saw it begin.
+      const auto now = store_.get(id, false);
+      auto from = now ? now->state() : v1::Job::RUNNING;
+      if (from == v1::Job::QUEUED && to == v1::Job::SUCCEEDED &&
+          lifecycle_.transition(id, v1::Job::QUEUED, v1::Job::RUNNING, "running"))
+        from = v1::Job::RUNNING;
+      if (from == v1::Job::QUEUED && to == v1::Job::QUEUED)
+        (void)lifecycle_.release(id, reason);
+      else
+        (void)lifecycle_.transition(id, from, to, reason);
       // Another worker may be waiting for this owner's running count to drop.
       wake_.notify_all();
     }
@@ -327,7 +381,17 @@ std::map<std::string, QueuePlace> Scheduler::forecast() {
     } while (!token.empty());
     return jobs;
   };
+  // A held job (waiting in Slurm) has left chuted's queue: it holds a
+  // slot, as a running one whose end is not known.
+  std::vector<v1::Job> held_jobs;
   auto queued_jobs = all_in(v1::Job::QUEUED);
+  {
+    const auto held = store_.ids_held();
+    const std::set<std::string> held_ids(held.begin(), held.end());
+    const auto is_held = [&](const v1::Job& j) { return held_ids.count(j.id()) > 0; };
+    std::copy_if(queued_jobs.begin(), queued_jobs.end(), std::back_inserter(held_jobs), is_held);
+    queued_jobs.erase(std::remove_if(queued_jobs.begin(), queued_jobs.end(), is_held), queued_jobs.end());
+  }
   const auto running_jobs = all_in(v1::Job::RUNNING);
   // Oldest first from the store; within an owner higher priority first,
   // as JobStore::next_queued_of takes them.
@@ -353,6 +417,10 @@ std::map<std::string, QueuePlace> Scheduler::forecast() {
       }
     }
     running.push_back(std::move(r));
+  }
+  for (const auto& j : held_jobs) {
+    kept[j.id()] = cost_of(j.id());
+    running.push_back({j.owner(), -1});
   }
   if (rates > 0) rate_ = rate_sum / rates;  // else the last measured stays
   std::vector<ForecastQueued> queued;

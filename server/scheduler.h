@@ -98,6 +98,7 @@ class Scheduler {
     std::int64_t create_ms = 0;
     bool first_start = false;
     bool adopting = false;
+    bool running = false;  // RUNNING in the store (else QUEUED, held)
   };
   std::optional<Taken> take_next();
   // Under mutex_: DATA_DIR's disk has less than --min-free-disk-mb free.

@@ -50,6 +50,19 @@ std::string fmt(double x) {
   return s.str();
 }
 
+// What the job waits for, while Slurm has it waiting to run (the job's
+// reason as squeue gives it: Resources, Priority, BeginTime, ...); empty
+// when it is not waiting.
+std::string waiting_text(const SlurmJobRow& row) {
+  const std::string job = " (job " + row.id + ")";
+  if (row.state == "PENDING" || row.state.rfind("REQUEUE", 0) == 0) {
+    if (row.reason.empty() || row.reason == "None" || row.reason == "(null)") return "waiting in Slurm" + job;
+    return "waiting in Slurm: " + row.reason + job;
+  }
+  if (row.state == "CONFIGURING") return "waiting in Slurm: its node is being configured" + job;
+  return "";
+}
+
 }  // namespace
 
 SlurmExecutor::SlurmExecutor(const Options& options, EventHub& hub, JobStore& store)
@@ -120,6 +133,27 @@ JobOutcome SlurmExecutor::follow(const ExecutorJob& job, const std::atomic<bool>
     else spdlog::info("job={} user={} {}", id, job.owner, text);
   };
 
+  std::string sid = read_word(dir / job::kSlurmJobIdFile);
+  // The job is QUEUED (held by this worker) while it waits in Slurm and
+  // RUNNING once its run has begun: Slurm says RUNNING, or the run's first
+  // events arrive. Told to the scheduler on each change only.
+  bool started = job.running;
+  Clock::time_point started_at{};  // when this executor saw it begin; {}: before it took the job
+  std::string told_waiting;
+  const auto mark_started = [&] {
+    if (started) return;
+    started = true;
+    started_at = Clock::now();
+    told_waiting.clear();
+    if (job.started) job.started("running (Slurm job " + sid + ")");
+  };
+  const auto mark_waiting = [&](const std::string& why) {
+    if (!started && told_waiting == why) return;
+    started = false;
+    told_waiting = why;
+    if (job.waiting) job.waiting(why);
+  };
+
   // The run's events, republished; the live statistics rebuilt from them
   // as a local worker keeps them.
   EventFileReader reader(dir);
@@ -144,6 +178,9 @@ JobOutcome SlurmExecutor::follow(const ExecutorJob& job, const std::atomic<bool>
         if (same) skip = j;
       }
     }
+    // Its events show that it runs (before they are republished, so that
+    // RUNNING comes first).
+    if (!events.empty()) mark_started();
     for (std::size_t k = 0; k < events.size(); ++k) {
       auto& e = events[k];
       if (e.has_progress()) *live.mutable_progress() = e.progress();
@@ -158,7 +195,6 @@ JobOutcome SlurmExecutor::follow(const ExecutorJob& job, const std::atomic<bool>
     }
   };
 
-  std::string sid = read_word(dir / job::kSlurmJobIdFile);
   const auto record = [&](const std::string& s) {
     sid = s;
     if (s.empty()) {
@@ -194,8 +230,10 @@ JobOutcome SlurmExecutor::follow(const ExecutorJob& job, const std::atomic<bool>
   bool told_unreachable = false, told_locked = false;
   std::string last_end;
   JobOutcome out;
-  const auto finish = [&](const RunOutcome& o) {
+  // `ran`: the outcome is the run's own (it wrote it), so the run began.
+  const auto finish = [&](const RunOutcome& o, bool ran = false) {
     publish(true);
+    if (ran) mark_started();
     if (!sid.empty()) {
       // A copy Slurm still holds (requeued after a controller restart)
       // must not run again: the job is over.
@@ -231,7 +269,7 @@ JobOutcome SlurmExecutor::follow(const ExecutorJob& job, const std::atomic<bool>
       // It ended while no Slurm id was stored (the daemon died between
       // that end and a resubmission): nothing to submit.
       if (const auto o = read_run_outcome(dir); (o.kind == "finished" || o.kind == "failed") && !job_dir_locked(dir))
-        return finish(o);
+        return finish(o, true);
       if (submits >= kMaxSubmits)
         return finish({"failed", "ran " + std::to_string(submits) + " times in Slurm without finishing (last: " +
                                      last_end + ")"});
@@ -268,13 +306,14 @@ JobOutcome SlurmExecutor::follow(const ExecutorJob& job, const std::atomic<bool>
       unreachable_since = {};
       told_unreachable = told_locked = false;
       log("info", "submitted to Slurm as job " + sid);
+      mark_waiting("waiting in Slurm (job " + sid + ")");
       continue;
     }
     // A run that ended by itself says so in its outcome file, and its lock
     // is free: no need to wait for Slurm to notice.
     {
       const auto o = read_run_outcome(dir);
-      if ((o.kind == "finished" || o.kind == "failed") && !job_dir_locked(dir)) return finish(o);
+      if ((o.kind == "finished" || o.kind == "failed") && !job_dir_locked(dir)) return finish(o, true);
     }
     const auto snap = poller_.newer_than(Clock::now() - std::chrono::hours(1), std::chrono::milliseconds(250));
     if (snap.generation == seen_generation) {
@@ -313,6 +352,14 @@ JobOutcome SlurmExecutor::follow(const ExecutorJob& job, const std::atomic<bool>
         // an admin. Its run, if any, has ended (the lock tells below).
         SlurmCommands::scancel(sid);
         ended = "held by Slurm (launch failed requeued held), cancelled";
+      } else if (it->second.state == "RUNNING") {
+        mark_started();  // on its node
+      } else if (const auto why = waiting_text(it->second); !why.empty() &&
+                 (!started || (snap.time > started_at && !job_dir_locked(dir)))) {
+        // Not begun, or back in Slurm's queue (requeued by Slurm) with no
+        // run holding its lock; a poll from before the run was seen to
+        // begin tells nothing.
+        mark_waiting(why);
       }
       unknown_polls = 0;
     } else if (const auto at = snap.sacct.find(sid); at != snap.sacct.end() && matches(at->second) &&
@@ -333,7 +380,7 @@ JobOutcome SlurmExecutor::follow(const ExecutorJob& job, const std::atomic<bool>
     }
     publish(false);
     const auto o = read_run_outcome(dir);
-    if (o.kind == "finished" || o.kind == "failed") return finish(o);
+    if (o.kind == "finished" || o.kind == "failed") return finish(o, true);
     poller_.untrack(sid);
     const std::string old = sid;
     record("");

@@ -34,6 +34,7 @@ class SlurmExecutor : public Executor {
   ~SlurmExecutor() override;
   int slots() const override { return options_.slurm_max_jobs; }
   bool adopts_running() const override { return true; }
+  bool starts_when_taken() const override { return false; }
   JobOutcome run(const ExecutorJob& job, const std::atomic<bool>& stop) override;
 
  private:

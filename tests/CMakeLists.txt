@@ -233,3 +233,11 @@ target_compile_options(test_chuted_slurm PRIVATE ${CHUTE_WARNINGS})
 add_dependencies(test_chuted_slurm chuted)
 gtest_discover_tests(test_chuted_slurm DISCOVERY_TIMEOUT 60
   PROPERTIES TIMEOUT 300 PROCESSORS 2 LABELS slurm RUN_SERIAL TRUE)
+add_executable(test_chuted_slurm_pending test_chuted_slurm_pending.cc)
+target_link_libraries(test_chuted_slurm_pending PRIVATE chute_slurm_cluster chute_chuted_harness GTest::gtest_main)
+target_compile_definitions(test_chuted_slurm_pending PRIVATE CHUTED_BIN="$<TARGET_FILE:chuted>"
+  CHUTE_BIN="$<TARGET_FILE:chute>")
+target_compile_options(test_chuted_slurm_pending PRIVATE ${CHUTE_WARNINGS})
+add_dependencies(test_chuted_slurm_pending chuted chute)
+gtest_discover_tests(test_chuted_slurm_pending DISCOVERY_TIMEOUT 60
+  PROPERTIES TIMEOUT 300 PROCESSORS 2 LABELS slurm RUN_SERIAL TRUE)

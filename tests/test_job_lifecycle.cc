@@ -7,6 +7,7 @@
 
 #include <chrono>
 #include <iterator>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -125,11 +126,47 @@ TEST(JobLifecycle, EveryPairOutsideTheTableIsRefusedAndChangesNothing) {
       EXPECT_EQ(d.all_counts(), counts_before);
       ++refused;
     }
-  // 6 x 6 pairs, of which the table allows 8.
-  EXPECT_EQ(refused, 36 - 8);
+  // 6 x 6 pairs, of which the table allows 9.
+  EXPECT_EQ(refused, 36 - 9);
   EXPECT_FALSE(server::transition_allowed(v1::Job::SUCCEEDED, v1::Job::RUNNING));
   EXPECT_FALSE(server::transition_allowed(v1::Job::CANCELLED, v1::Job::QUEUED));
   EXPECT_FALSE(server::transition_allowed(v1::Job::QUEUED, v1::Job::SUCCEEDED));
+}
+
+// A job handed to Slurm stays QUEUED, held: out of chuted's own queue,
+// cancellable as a running one, its reason Slurm's, logged once per change.
+TEST(JobLifecycle, AHeldJobStaysQueuedOutOfTheQueueWithItsReasonAndRunsWhenTold) {
+  TempDir dir;
+  Daemon d(dir);
+  const std::string id = d.job_in(v1::Job::QUEUED, "r");
+  const auto counts = d.all_counts();
+  ASSERT_TRUE(d.life.hold(id, "waiting to be submitted"));
+  EXPECT_FALSE(d.life.hold(id, "again"));
+  EXPECT_FALSE(d.store.next_queued_of("alice"));
+  EXPECT_EQ(d.store.count_held_by_owner(), (std::map<std::string, int>{{"alice", 1}}));
+  EXPECT_EQ(d.store.ids_held(), std::vector<std::string>{id});
+  const auto n = d.events(id).size();
+  d.life.waiting(id, "waiting in Slurm: Resources (job 7)");
+  d.life.waiting(id, "waiting in Slurm: Resources (job 7)");  // unchanged: nothing
+  auto job = d.store.get(id, false);
+  EXPECT_EQ(job->state(), v1::Job::QUEUED);
+  EXPECT_EQ(job->reason(), "waiting in Slurm: Resources (job 7)");
+  ASSERT_EQ(d.events(id).size(), n + 1);
+  EXPECT_EQ(d.events(id).back().log().text(), "waiting in Slurm: Resources (job 7)");
+  EXPECT_EQ(d.all_counts(), counts);  // no transition yet
+  EXPECT_TRUE(d.store.request_cancel(id));
+  // Its run begins; back in Slurm's queue (requeued) it is QUEUED, held, again.
+  ASSERT_TRUE(d.life.transition(id, v1::Job::QUEUED, v1::Job::RUNNING, "running (Slurm job 7)"));
+  EXPECT_TRUE(d.store.ids_held().empty());
+  d.life.waiting(id, "waiting in Slurm: BeginTime (job 7)");
+  job = d.store.get(id, false);
+  EXPECT_EQ(job->state(), v1::Job::QUEUED);
+  EXPECT_EQ(d.events(id).back().state().state(), v1::Job::QUEUED);
+  EXPECT_EQ(d.store.ids_held(), std::vector<std::string>{id});
+  EXPECT_FALSE(d.store.next_queued_of("alice"));
+  ASSERT_TRUE(d.life.release(id, "back in the queue"));
+  EXPECT_EQ(d.store.next_queued_of("alice"), id);
+  EXPECT_FALSE(d.store.request_cancel(id));  // free and queued: cancelled at once instead
 }
 
 TEST(JobLifecycle, ExtendReopensTheEventsOfASucceededJobAndCountsOnce) {
