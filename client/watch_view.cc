@@ -19,7 +19,10 @@ std::string WatchView::header() const {
     h += "  #" + std::to_string(queue_position_) + " in the queue";
     if (queue_eta_ > 0) h += ", starts in ~" + format_duration(queue_eta_);
   }
-  if (!reason_.empty() && (state_ == v1::Job::SUCCEEDED || state_ == v1::Job::FAILED || state_ == v1::Job::CANCELLED))
+  // Why it ended; or, queued but not in chuted's own queue (handed to
+  // Slurm), where it waits ("waiting in Slurm: Resources (job 12)").
+  if (!reason_.empty() && (state_ == v1::Job::SUCCEEDED || state_ == v1::Job::FAILED || state_ == v1::Job::CANCELLED ||
+                           (state_ == v1::Job::QUEUED && queue_position_ <= 0)))
     h += " (" + printable(reason_, kMaxReasonEcho) + ")";
   if (reconnecting_) h += "  [reconnecting\u2026]";
   return h;
@@ -107,6 +110,7 @@ void WatchView::on_queue_place(const v1::Job& job) {
   if (json_ || state_ != v1::Job::QUEUED || job.state() != v1::Job::QUEUED) return;
   const bool moved = job.queue_position() != queue_position_;
   queue_position_ = job.queue_position();
+  reason_ = job.reason();  // a held job's changes with Slurm's (its log event told a pipe)
   queue_eta_ = job.eta_seconds();
   if (terminal_) {
     for (int i = 0; i < drawn_lines_; ++i) std::fputs("\033[1A\033[2K", out_);

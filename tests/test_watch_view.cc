@@ -84,6 +84,25 @@ std::size_t count_of(const std::vector<std::string>& lines, const std::string& w
   return n;
 }
 
+// A job handed to Slurm is QUEUED outside chuted's queue (no position): the
+// header says where it waits, and follows Slurm's reason.
+TEST(WatchView, AJobWaitingInSlurmShowsSlurmsReasonInTheHeader) {
+  Capture out;
+  WatchView view(out.file(), false, true);
+  auto m = snapshot(v1::Job::QUEUED);
+  m.mutable_snapshot()->set_queue_position(0);
+  m.mutable_snapshot()->set_eta_seconds(0);
+  m.mutable_snapshot()->set_reason("waiting in Slurm: Priority (job 12)");
+  view.on(m);
+  EXPECT_EQ(screen_of(out.text()).front(), "job j0123456789 (tiny\\x1b[2J): QUEUED (waiting in Slurm: Priority (job 12))");
+  v1::Job now = m.snapshot();
+  now.set_reason("waiting in Slurm: Resources (job 12)");
+  view.on_queue_place(now);
+  EXPECT_EQ(screen_of(out.text()).front(), "job j0123456789 (tiny\\x1b[2J): QUEUED (waiting in Slurm: Resources (job 12))");
+  view.on(state_event(5, v1::Job::RUNNING, "running (Slurm job 12)"));
+  EXPECT_EQ(count_of(screen_of(out.text()), "tiny\\x1b[2J): RUNNING"), 1u) << out.text();
+}
+
 TEST(WatchView, OnATerminalTheHeaderFollowsTheStateAndAReconnectPrintsNothingTwice) {
   Capture out;
   WatchView view(out.file(), false, true);
