@@ -2,7 +2,10 @@
 // fair_share.h; within an owner's queue the highest priority, then the
 // oldest), sets it RUNNING (compare-and-set), hands it to the executor
 // (executor.h: run_job on this thread, or a Slurm job) and records the
-// outcome. Every state change goes through the scheduler's JobLifecycle
+// outcome. A Slurm job is not running while it waits in Slurm's queue: the
+// worker holds it QUEUED (JobStore's held, out of the queue, counted as its
+// owner's running one) and it becomes RUNNING when the executor says its
+// run began. Every state change goes through the scheduler's JobLifecycle
 // (job_lifecycle.h), which the intake and the service use too. An owner running --max-running-per-user
 // jobs waits for one of them to end; every queued job waits while the disk
 // has less than --min-free-disk-mb free.
@@ -48,7 +51,8 @@ class Scheduler {
   // (JobLifecycle::reconcile: the QUEUED of a job whose submit the crash
   // cut short, say). With an
   // executor that runs jobs elsewhere (Slurm) a RUNNING job stays RUNNING
-  // and is re-adopted by the first free worker. Call before start.
+  // and is re-adopted by the first free worker, as is a QUEUED one held
+  // (waiting in Slurm). Call before start.
   void recover();
   void start();
   void wake();  // a job was queued

@@ -4,7 +4,9 @@
 // daemon and the nodes at the same path. chuted follows the run's event
 // file (event_file.h) and republishes its events, so watchers see what a
 // local worker would send; the run's outcome file and Slurm's view of the
-// job (one poll for all jobs, slurm_commands.h) tell how it ended:
+// job (one poll for all jobs, slurm_commands.h) tell whether it waits in
+// Slurm's queue (the job stays QUEUED with Slurm's reason), runs (RUNNING:
+// Slurm says so, or the run's events arrive) or how it ended:
 //   finished / failed            -> SUCCEEDED / FAILED
 //   cancelled by chuted (scancel) -> CANCELLED (it checkpointed first)
 //   scancel from outside chuted  -> CANCELLED
