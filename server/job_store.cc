@@ -9,6 +9,7 @@
 
 #include "jobs/job_spec_json.h"
 #include "server/service_errors.h"
+#include "server/sqlite_statement.h"
 
 namespace chute::server {
 
@@ -20,47 +21,6 @@ std::int64_t now_unix_ms() {
 std::string state_name(v1::Job::State s) { return v1::Job::State_Name(s); }
 
 namespace {
-
-// A prepared statement, finalized on scope exit.
-class Stmt {
- public:
-  Stmt(sqlite3* db, const char* sql) : db_(db) {
-    if (sqlite3_prepare_v2(db, sql, -1, &s_, nullptr) != SQLITE_OK)
-      throw std::runtime_error(std::string("jobs.db: ") + sqlite3_errmsg(db));
-  }
-  ~Stmt() { sqlite3_finalize(s_); }
-  Stmt(const Stmt&) = delete;
-  Stmt& operator=(const Stmt&) = delete;
-  Stmt& bind(int i, const std::string& v) {
-    sqlite3_bind_text(s_, i, v.data(), static_cast<int>(v.size()), SQLITE_TRANSIENT);
-    return *this;
-  }
-  Stmt& bind(int i, std::int64_t v) {
-    sqlite3_bind_int64(s_, i, v);
-    return *this;
-  }
-  Stmt& bind_blob(int i, const std::string& v) {
-    sqlite3_bind_blob(s_, i, v.data(), static_cast<int>(v.size()), SQLITE_TRANSIENT);
-    return *this;
-  }
-  // true: a row is ready.
-  bool step() {
-    const int rc = sqlite3_step(s_);
-    if (rc == SQLITE_ROW) return true;
-    if (rc == SQLITE_DONE) return false;
-    throw std::runtime_error(std::string("jobs.db: ") + sqlite3_errmsg(db_));
-  }
-  sqlite3_stmt* get() { return s_; }
-  std::string text(int col) {
-    const auto* p = reinterpret_cast<const char*>(sqlite3_column_text(s_, col));
-    return p ? std::string(p, static_cast<std::size_t>(sqlite3_column_bytes(s_, col))) : std::string();
-  }
-  std::int64_t int64(int col) { return sqlite3_column_int64(s_, col); }
-
- private:
-  sqlite3* db_;
-  sqlite3_stmt* s_ = nullptr;
-};
 
 std::string text_col(sqlite3_stmt* s, int col) {
   const auto* p = reinterpret_cast<const char*>(sqlite3_column_blob(s, col));
@@ -88,32 +48,6 @@ constexpr const char* kColumns =
     " priority, fetch_ms, removed_ms, sweep_id";
 
 constexpr const char* kSweepColumns = "id, request_id, owner, name, create_ms, definition";
-
-// A transaction on a store's connection (whose mutex the caller holds):
-// rolled back unless committed.
-class Transaction {
- public:
-  explicit Transaction(sqlite3* db) : db_(db) { run("BEGIN IMMEDIATE"); }
-  ~Transaction() {
-    if (!done_) sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
-  }
-  void commit() {
-    run("COMMIT");
-    done_ = true;
-  }
-
- private:
-  void run(const char* sql) {
-    char* err = nullptr;
-    if (sqlite3_exec(db_, sql, nullptr, nullptr, &err) != SQLITE_OK) {
-      const std::string msg = err ? err : "error";
-      sqlite3_free(err);
-      throw std::runtime_error(std::string("jobs.db: ") + msg);
-    }
-  }
-  sqlite3* db_;
-  bool done_ = false;
-};
 
 // The same error with where it happened in front.
 [[noreturn]] void rethrow_at(const std::string& where) {
