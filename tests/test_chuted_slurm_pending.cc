@@ -114,6 +114,10 @@ TEST_F(SlurmPendingTest, AJobPendingInSlurmIsQueuedWithSlurmsReasonUntilItsRunBe
   EXPECT_EQ(status.exit_status, 0) << status.err;
   EXPECT_TRUE(contains(status.out, "state: QUEUED (waiting in Slurm: Resources")) << status.out;
   EXPECT_FALSE(contains(status.out, "RUNNING")) << status.out;
+  // And `chute ls`, on the job's line.
+  const auto ls = run_process({CHUTE_BIN, "ls", "--server", d.address()}, 60);
+  EXPECT_EQ(ls.exit_status, 0) << ls.err;
+  EXPECT_TRUE(contains(ls.out, "(waiting in Slurm: Resources")) << ls.out;
 
   cluster_->client({"scancel", blocker});
   EXPECT_TRUE(eventually([&] { return get_job(d.stub(), id).state() != v1::Job::QUEUED; }, 60));
