@@ -33,8 +33,9 @@ struct BuildPosition {
 // When a listed pair's contact began, in 8 bytes rather than 16, since a
 // listed pair's history is most of the list's memory (30 B a sphere saved
 // at 3.75 listed pairs): the birth step's low 32 bits, made whole again
-// from any step less than 2^32 steps later (4e5 tau at dt = 1e-4; no
-// contact of a flowing pile lives a thousandth of that), and the midpoint
+// from any step less than 2^32 steps later (4.3e5 tau at dt = 1e-4, months
+// of wall time; a contact older than that, in a pile jammed for so long,
+// would count 2^32 steps too young), and the midpoint
 // height in single precision (1e-5 d at 100 d, against slabs a diameter
 // thick). Whether the pair touches is its open flag, not this.
 struct ContactBirth {
