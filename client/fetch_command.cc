@@ -65,10 +65,11 @@ std::string record_text(const v1::Job& job, const std::map<std::string, FileReco
 }
 
 // Whether `dir` holds a complete fetch of `job` whose files are unchanged:
-// every file the record lists, and among them every required one and the
-// final state (a record made before fetches sent it is not complete; for a
-// job too old to have one, every fetch asks again, costing only the
-// transfer, since unchanged files are not rewritten).
+// every file the record lists, and among them every file that any job
+// finished since it was added has (kFetchableFiles: a record made by an
+// older chute is not complete; for a job too old to have such a file every
+// fetch asks again, costing only the transfer, since unchanged files are
+// not rewritten).
 bool fetched_already(const fs::path& dir, const v1::Job& job) {
   std::ifstream in(dir / kFetchedRecord);
   std::string word, id;
@@ -88,8 +89,7 @@ bool fetched_already(const fs::path& dir, const v1::Job& job) {
     names.insert(name);
   }
   for (const auto& file : job::kFetchableFiles)
-    if ((file.required || std::string(file.name) == job::kFinalStateFile) && names.count(file.name) == 0)
-      return false;
+    if (file.kept != job::Kept::kIfAsked && names.count(file.name) == 0) return false;
   return true;
 }
 

@@ -40,12 +40,18 @@ inline constexpr const char* kRunOutcomeFile = "run-outcome.txt";
 inline constexpr const char* kSlurmJobIdFile = "slurm-job";
 inline constexpr const char* kSlurmScriptFile = "slurm-job.sh";
 
+// Which SUCCEEDED jobs have a fetchable file.
+enum class Kept {
+  kAlways,      // every one: FetchResults fails without it
+  kSinceAdded,  // every one that finished since chute began to write it; an
+                // older one lacks it and is fetched without it, but a fetch
+                // record without it is not complete (chute fetch asks again)
+  kIfAsked,     // only where the spec asked for it (or uploaded it)
+};
+
 struct FetchableFile {
   const char* name;
-  // Every SUCCEEDED job has it (FetchResults fails without it); the others
-  // only if the spec asked, or (the final state) if the job finished after
-  // chute began to keep one.
-  bool required;
+  Kept kept;
 };
 
 // What FetchResults sends, in this order: the products of the run, its
@@ -56,15 +62,13 @@ struct FetchableFile {
 // job has SUCCEEDED) nor temporary files (*.tmp). A new output of a job is
 // added here.
 inline constexpr std::array<FetchableFile, 7> kFetchableFiles{{
-    {kSpecFile, true},
-    {kResultsFile, true},
-    {kEventsFile, true},
-    // Not required: a job that SUCCEEDED before chute kept final states
-    // has none, and must still be fetchable.
-    {kFinalStateFile, false},
-    {kTrajectoryFile, false},
-    {kFinalDataFile, false},
-    {kInitialStateFile, false},
+    {kSpecFile, Kept::kAlways},
+    {kResultsFile, Kept::kAlways},
+    {kEventsFile, Kept::kAlways},
+    {kFinalStateFile, Kept::kSinceAdded},
+    {kTrajectoryFile, Kept::kIfAsked},
+    {kFinalDataFile, Kept::kIfAsked},
+    {kInitialStateFile, Kept::kIfAsked},
 }};
 
 // What `chute run` writes in its directory (and `--force` may remove, with

@@ -216,7 +216,7 @@ grpc::Status ChuteServiceImpl::FetchResults(grpc::ServerContext* ctx, const v1::
     const fs::path dir = jobs_dir_ / job.id();
     for (const auto& file : job::kFetchableFiles) {
       std::error_code ec;
-      if (!file.required && !fs::is_regular_file(dir / file.name, ec)) continue;
+      if (file.kept != job::Kept::kAlways && !fs::is_regular_file(dir / file.name, ec)) continue;
       if (!send_file(dir, file.name, *writer)) return grpc::Status::OK;  // the client went away
     }
     // Every file went out: the retention time after a fetch starts now.
