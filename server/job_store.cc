@@ -450,22 +450,31 @@ std::optional<std::string> JobStore::next_queued_of(const std::string& owner) {
   return q.text(0);
 }
 
-std::map<std::string, int> JobStore::count_by_owner(v1::Job::State state) {
-  std::lock_guard lock(mutex_);
-  Stmt q(db_, "SELECT owner, COUNT(*) FROM jobs WHERE state = ? GROUP BY owner");
-  q.bind(1, std::int64_t{state});
+namespace {
+// Jobs by owner that match `where` (a condition on state and held, with the
+// states written in as numbers).
+std::map<std::string, int> owner_counts(sqlite3* db, const std::string& where) {
+  Stmt q(db, ("SELECT owner, COUNT(*) FROM jobs WHERE " + where + " GROUP BY owner").c_str());
   std::map<std::string, int> out;
   while (q.step()) out[q.text(0)] = static_cast<int>(q.int64(1));
   return out;
 }
+std::string state_is(v1::Job::State s) { return "state = " + std::to_string(static_cast<int>(s)); }
+}  // namespace
 
-std::map<std::string, int> JobStore::count_held_by_owner() {
+std::map<std::string, int> JobStore::count_by_owner(v1::Job::State state) {
   std::lock_guard lock(mutex_);
-  Stmt q(db_, "SELECT owner, COUNT(*) FROM jobs WHERE state = ? AND held = 1 GROUP BY owner");
-  q.bind(1, std::int64_t{v1::Job::QUEUED});
-  std::map<std::string, int> out;
-  while (q.step()) out[q.text(0)] = static_cast<int>(q.int64(1));
-  return out;
+  return owner_counts(db_, state_is(state));
+}
+
+std::map<std::string, int> JobStore::count_in_queue_by_owner() {
+  std::lock_guard lock(mutex_);
+  return owner_counts(db_, state_is(v1::Job::QUEUED) + " AND held = 0");
+}
+
+std::map<std::string, int> JobStore::count_in_slots_by_owner() {
+  std::lock_guard lock(mutex_);
+  return owner_counts(db_, state_is(v1::Job::RUNNING) + " OR (" + state_is(v1::Job::QUEUED) + " AND held = 1)");
 }
 
 std::vector<std::string> JobStore::ids_held() {

@@ -125,8 +125,12 @@ class JobStore {
   std::map<std::string, int> count_by_owner(v1::Job::State state);
   std::map<v1::Job::State, int> count_by_state();
   std::vector<std::string> ids_in_state(v1::Job::State state);
-  // The QUEUED jobs a worker holds (waiting in Slurm), by owner, and their ids.
-  std::map<std::string, int> count_held_by_owner();
+  // By owner, for the scheduler's turns and limits: the jobs in chuted's
+  // queue (QUEUED, not held), and those that hold a slot (RUNNING, or
+  // QUEUED held by a worker: waiting in Slurm).
+  std::map<std::string, int> count_in_queue_by_owner();
+  std::map<std::string, int> count_in_slots_by_owner();
+  // The QUEUED jobs a worker holds.
   std::vector<std::string> ids_held();
   int count_in_state(v1::Job::State state);
   void set_live(const std::string& id, const v1::LiveStats& live);

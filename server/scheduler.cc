@@ -196,16 +196,12 @@ std::optional<Scheduler::Taken> Scheduler::take_next() {
   }
   // A held job (waiting in Slurm) is out of chuted's queue and counts as
   // its owner's running one: it has its place in Slurm.
-  auto queued = store_.count_by_owner(v1::Job::QUEUED);
-  auto running = store_.count_by_owner(v1::Job::RUNNING);
-  for (const auto& [o, n] : store_.count_held_by_owner()) {
-    running[o] += n;
-    if ((queued[o] -= n) <= 0) queued.erase(o);
-  }
+  const auto queued = store_.count_in_queue_by_owner();
   if (queued.empty()) return std::nullopt;
   // A job started on a full disk would only fail writing its checkpoints.
   if (disk_low()) return std::nullopt;
-  const auto owner = next_owner(queued, running, last_served_, options_.max_running_per_user);
+  const auto owner =
+      next_owner(queued, store_.count_in_slots_by_owner(), last_served_, options_.max_running_per_user);
   if (!owner) return std::nullopt;  // every owner with queued jobs is at the running limit
   const auto id = store_.next_queued_of(*owner);
   // A job is claimed only once its QUEUED event is logged, so that its

@@ -143,7 +143,8 @@ TEST(JobLifecycle, AHeldJobStaysQueuedOutOfTheQueueWithItsReasonAndRunsWhenTold)
   ASSERT_TRUE(d.life.hold(id, "waiting to be submitted"));
   EXPECT_FALSE(d.life.hold(id, "again"));
   EXPECT_FALSE(d.store.next_queued_of("alice"));
-  EXPECT_EQ(d.store.count_held_by_owner(), (std::map<std::string, int>{{"alice", 1}}));
+  EXPECT_EQ(d.store.count_in_slots_by_owner(), (std::map<std::string, int>{{"alice", 1}}));
+  EXPECT_TRUE(d.store.count_in_queue_by_owner().empty());
   EXPECT_EQ(d.store.ids_held(), std::vector<std::string>{id});
   const auto n = d.events(id).size();
   d.life.waiting(id, "waiting in Slurm: Resources (job 7)");
