@@ -129,9 +129,7 @@ std::string job_line(const v1::Job& job, std::int64_t now_ms) {
                 duration.c_str());
   std::string line = b + job_name_text(job);
   if (!job.owner().empty()) line += "  (owner " + printable(job.owner(), 64) + ")";
-  // Queued but out of chuted's queue: it waits elsewhere (in Slurm's queue),
-  // and the reason says where and why.
-  if (job.state() == v1::Job::QUEUED && job.queue_position() <= 0 && !job.reason().empty())
+  if (waits_outside_queue(job.state(), job.queue_position()) && !job.reason().empty())
     line += "  (" + printable(job.reason(), 80) + ")";
   return line;
 }

@@ -29,6 +29,11 @@ std::string server_status_text(const v1::ServerStatus& status);
 std::string job_name_text(const v1::Job& job);
 // "#3 in ~4:10" for a queued job with a known position; "" otherwise.
 std::string queue_text(const v1::Job& job);
+// Queued but not in chuted's own queue (no place in it): handed to an
+// executor where it waits (Slurm's queue); its reason says where and why.
+inline bool waits_outside_queue(v1::Job::State state, std::int64_t queue_position) {
+  return state == v1::Job::QUEUED && queue_position <= 0;
+}
 // The daemon's progress in the one renderer's terms (progress_bar.h), its
 // phase escaped.
 ProgressFigures figures_of(const v1::JobProgress& p);

@@ -6,6 +6,7 @@
 #include "client/progress_bar.h"
 #include "client/remote.h"
 #include "client/terminal_text.h"
+#include "proto/chute/v1/job_state.h"
 
 namespace chute::cli {
 
@@ -19,10 +20,9 @@ std::string WatchView::header() const {
     h += "  #" + std::to_string(queue_position_) + " in the queue";
     if (queue_eta_ > 0) h += ", starts in ~" + format_duration(queue_eta_);
   }
-  // Why it ended; or, queued but not in chuted's own queue (handed to
-  // Slurm), where it waits ("waiting in Slurm: Resources (job 12)").
-  if (!reason_.empty() && (state_ == v1::Job::SUCCEEDED || state_ == v1::Job::FAILED || state_ == v1::Job::CANCELLED ||
-                           (state_ == v1::Job::QUEUED && queue_position_ <= 0)))
+  // Why it ended; or where it waits outside chuted's queue ("waiting in
+  // Slurm: Resources (job 12)").
+  if (!reason_.empty() && (is_terminal(state_) || waits_outside_queue(state_, queue_position_)))
     h += " (" + printable(reason_, kMaxReasonEcho) + ")";
   if (reconnecting_) h += "  [reconnecting\u2026]";
   return h;
