@@ -32,7 +32,8 @@ struct ExecutorJob {
   // What an executor whose jobs wait elsewhere before they run
   // (starts_when_taken() false) says of the job, each time it changes: it
   // waits there and why (the job is QUEUED with that reason), or its run
-  // has begun (RUNNING). A job it ends while QUEUED never ran.
+  // has begun (RUNNING), always before it returns the outcome of a run that
+  // began. A job it ends while QUEUED never ran.
   std::function<void(const std::string& reason)> waiting, started;
   // What spec_json converts to, when this daemon converted it at submit
   // (Scheduler::queued); else the executor converts spec_json.

@@ -308,13 +308,10 @@ void Scheduler::work() {
       }
       // Under the lock, so that a cancel sees either the running job or
       // the state it ends in. A job still QUEUED (held: it never left
-      // Slurm's queue) ends from there; one that finished had run, whether
-      // or not the executor saw it begin.
+      // Slurm's queue) ends from there; an executor reports a run's start
+      // before its outcome (executor.h), so a finished one is RUNNING.
       const auto now = store_.get(id, false);
-      auto from = now ? now->state() : v1::Job::RUNNING;
-      if (from == v1::Job::QUEUED && to == v1::Job::SUCCEEDED &&
-          lifecycle_.transition(id, v1::Job::QUEUED, v1::Job::RUNNING, "running"))
-        from = v1::Job::RUNNING;
+      const auto from = now ? now->state() : v1::Job::RUNNING;
       if (from == v1::Job::QUEUED && to == v1::Job::QUEUED)
         (void)lifecycle_.release(id, reason);
       else
