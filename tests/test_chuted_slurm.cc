@@ -20,7 +20,7 @@
 
 #include "tests/chuted_harness.h"
 #include "tests/service_specs.h"
-#include "tests/slurm/slurm_cluster.h"
+#include "tests/slurm/slurm_test.h"
 #include "tests/subprocess.h"
 #include "tests/temp_dir.h"
 
@@ -30,9 +30,6 @@ namespace {
 using namespace test_support;
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
-
-const std::vector<std::string> kSlurmFlags = {"--executor", "slurm", "--slurm-poll-interval", "0.5",
-                                              "--progress-interval", "0.2", "--histogram-interval", "0.5"};
 
 std::vector<std::string> with(std::vector<std::string> a, const std::vector<std::string>& b) {
   a.insert(a.end(), b.begin(), b.end());
@@ -140,15 +137,7 @@ std::string slurm_id(const fs::path& data, const std::string& id) {
   return s;
 }
 
-class SlurmTest : public ::testing::Test {
- protected:
-  void SetUp() override { cluster_ = std::make_unique<SlurmCluster>(); }
-  void TearDown() override {
-    if (HasFailure()) std::cerr << cluster_->logs();
-    cluster_.reset();
-  }
-  std::unique_ptr<SlurmCluster> cluster_;
-};
+class SlurmTest : public SlurmClusterTest {};
 
 // The core path: six jobs through Slurm on the 2-CPU node, each watched
 // live from its first event to its last, the same as under local workers.

@@ -16,9 +16,10 @@
 
 #include "tests/chuted_harness.h"
 #include "tests/service_specs.h"
-#include "tests/slurm/slurm_cluster.h"
+#include "tests/slurm/slurm_test.h"
 #include "tests/subprocess.h"
 #include "tests/temp_dir.h"
+#include "tests/test_files.h"
 
 namespace chute {
 namespace {
@@ -26,15 +27,10 @@ namespace {
 using namespace test_support;
 namespace fs = std::filesystem;
 
-const std::vector<std::string> kSlurmFlags = {"--executor", "slurm", "--slurm-poll-interval", "0.5",
-                                              "--progress-interval", "0.2"};
-
 std::string trimmed(std::string s) {
   while (!s.empty() && (s.back() == '\n' || s.back() == ' ')) s.pop_back();
   return s;
 }
-
-bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
 
 // What the job's events say, in order: "STATE: reason" for a state event,
 // "log: text" for a log line, "run" for any other (the run's progress).
@@ -59,13 +55,8 @@ std::size_t index_of(const std::vector<std::string>& lines, const std::string& p
   return lines.size();
 }
 
-class SlurmPendingTest : public ::testing::Test {
+class SlurmPendingTest : public SlurmClusterTest {
  protected:
-  void SetUp() override { cluster_ = std::make_unique<SlurmCluster>(); }
-  void TearDown() override {
-    if (HasFailure()) std::cerr << cluster_->logs();
-    cluster_.reset();
-  }
   // Another job that takes the whole node, running; its Slurm id.
   std::string hold_the_node() {
     const std::string id = trimmed(cluster_->client(
@@ -89,7 +80,6 @@ class SlurmPendingTest : public ::testing::Test {
         << v1::Job::State_Name(job.state()) << " (" << job.reason() << ")";
     return job;
   }
-  std::unique_ptr<SlurmCluster> cluster_;
 };
 
 TEST_F(SlurmPendingTest, AJobPendingInSlurmIsQueuedWithSlurmsReasonUntilItsRunBegins) {
